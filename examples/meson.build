@@ -1,0 +1,1 @@
+executable('khi_growth', 'khi_growth.c', dependencies : khsph_dep)

@@ -1,0 +1,330 @@
+/*
+ * khsph.h -- the whole public API of libkhsph.
+ *
+ * libkhsph simulates the two-phase Kelvin-Helmholtz instability (KHI) by
+ * weakly compressible smoothed particle hydrodynamics, following Shadloo &
+ * Yildiz, "Kelvin-Helmholtz instability by SPH".  What is not declared in this
+ * file is not API.
+ *
+ * Conventions
+ *  - Every function that can fail returns an int status: KHSPH_OK (0) or a
+ *    negative KHSPH_ERR_* code.  Codes are pinned forever.  khsph_strerror()
+ *    gives the static text of a code; khsph_errmsg() gives the handle's message
+ *    about the last failure (what exactly was wrong).
+ *  - SI units throughout: m, s, kg/m^3 (2D densities are per unit depth, so a
+ *    particle mass is kg/m), Pa, N/m.
+ *  - Phases: 1 is the upper, lighter fluid (density rho1); 2 is the lower,
+ *    heavier fluid (density rho2 = density_ratio * rho1).
+ *  - Threads: distinct handles are independent; one handle must be used by one
+ *    thread at a time.  The library has no global mutable state.
+ *  - The library never aborts, exits or prints.
+ */
+#ifndef KHSPH_H
+#define KHSPH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- version ----------------------------------------------------------- */
+#define KHSPH_VERSION_MAJOR 0
+#define KHSPH_VERSION_MINOR 1
+#define KHSPH_VERSION_PATCH 0
+#define KHSPH_VERSION_NUMBER \
+    (KHSPH_VERSION_MAJOR * 10000 + KHSPH_VERSION_MINOR * 100 + KHSPH_VERSION_PATCH)
+#define KHSPH_VERSION_STRING "0.1.0"
+
+/* ---- symbol visibility ------------------------------------------------- */
+#if defined(_WIN32) && defined(KHSPH_BUILDING_DLL)
+#define KHSPH_API __declspec(dllexport)
+#elif defined(__GNUC__) && __GNUC__ >= 4
+#define KHSPH_API __attribute__((visibility("default")))
+#else
+#define KHSPH_API
+#endif
+
+/** Run-time version: MAJOR*10000 + MINOR*100 + PATCH.  Same major, same ABI. */
+KHSPH_API unsigned khsph_version_number(void);
+/** Run-time version as "MAJOR.MINOR.PATCH" (static storage). */
+KHSPH_API const char *khsph_version_string(void);
+/** 1 if the library was built with the named feature ("openmp", "hdf5"), else 0. */
+KHSPH_API int khsph_has_feature(const char *name);
+
+/* ---- errors ------------------------------------------------------------ */
+/* One list generates the codes and their texts.  Values never change. */
+#define KHSPH_ERRNO_MAP(XX)                                                   \
+    XX(NULL_ARG,   -1, "a required pointer argument is NULL")                 \
+    XX(NOMEM,      -2, "out of memory")                                       \
+    XX(PARAM,      -3, "unknown parameter, field or diagnostic")              \
+    XX(RANGE,      -4, "value out of range or not finite")                    \
+    XX(STAGE,      -5, "call not allowed at this stage of the system")        \
+    XX(ARG,        -6, "invalid argument")                                    \
+    XX(NONFINITE,  -7, "simulation produced a non-finite value")              \
+    XX(DENSITY,    -8, "density deviation beyond the allowed bound")          \
+    XX(ESCAPE,     -9, "a particle left the box")                             \
+    XX(DT,        -10, "time step collapsed")                                 \
+    XX(DERIVED,   -11, "parameter is derived from others in this mode")       \
+    XX(IO,        -12, "file input/output failed")                            \
+    XX(FORMAT,    -13, "malformed or incompatible file")                      \
+    XX(UNSUPPORTED, -14, "feature not available in this build")               \
+    XX(NODATA,    -15, "not enough data")
+
+typedef enum khsph_status {
+    KHSPH_OK = 0,
+#define KHSPH__ERR_ENUM(name, code, text) KHSPH_ERR_##name = (code),
+    KHSPH_ERRNO_MAP(KHSPH__ERR_ENUM)
+#undef KHSPH__ERR_ENUM
+} khsph_status;
+
+/** Static text for a status code ("unknown error code" for others). */
+KHSPH_API const char *khsph_strerror(int code);
+/** Name of a status code, e.g. "KHSPH_ERR_RANGE" (static storage). */
+KHSPH_API const char *khsph_errname(int code);
+
+/* ---- the handle -------------------------------------------------------- */
+typedef struct khsph_system khsph_system;
+
+/** Create a system with every parameter at its default; writes *out. */
+KHSPH_API int khsph_create(khsph_system **out);
+/** Destroy a system; NULL is accepted and ignored. */
+KHSPH_API void khsph_destroy(khsph_system *sys);
+/** The handle's message about its last failure ("" if none).  Valid until the
+ *  next call on the handle. */
+KHSPH_API const char *khsph_errmsg(const khsph_system *sys);
+
+/* ---- parameters -------------------------------------------------------- */
+/*
+ * Parameters are set one at a time, by enum or by their stable lower-case
+ * name.  Every value is a double (choices and integers too: an integer
+ * parameter rejects a non-integral value).  Out of range or non-finite values
+ * are rejected with KHSPH_ERR_RANGE, never clamped.  Structural parameters
+ * (flag KHSPH_PFLAG_STRUCTURAL) are locked once particles exist
+ * (KHSPH_ERR_STAGE).  Units, default and bounds are queryable below; the
+ * README has the table.
+ *
+ * Richardson number.  ri_carrier decides how Ri, gravity and sigma relate:
+ *   given   (0): gravity and sigma are set; richardson is derived (eq. 21).
+ *   gravity (1): richardson is set; gravity = Ri * g1, sigma = 0.
+ *   sigma   (2): richardson is set; sigma = Ri * sigma1, gravity = 0.
+ *   split   (3): richardson is set; a fraction ri_gravity_fraction of Ri is
+ *                carried by gravity and the rest by surface tension.
+ * Setting a derived parameter returns KHSPH_ERR_DERIVED.  Reading one returns
+ * its current derived value.
+ */
+typedef enum khsph_param {
+    KHSPH_P_NX = 0,                  /* particles per side of the KHI lattice     */
+    KHSPH_P_DENSITY_RATIO = 1,       /* rho2 / rho1                               */
+    KHSPH_P_VELOCITY = 2,            /* U: upper at +U, lower at -U [m/s]         */
+    KHSPH_P_ZETA0 = 3,               /* initial amplitude / H                     */
+    KHSPH_P_RICHARDSON = 4,          /* Ri (eq. 21)                               */
+    KHSPH_P_GRAVITY = 5,             /* g, acting in -y [m/s^2]                   */
+    KHSPH_P_SIGMA = 6,               /* surface tension coefficient [N/m]         */
+    KHSPH_P_ALPHA = 7,               /* artificial viscosity constant (eq. 10-11) */
+    KHSPH_P_XSPH_EPSILON = 8,        /* XSPH correction factor (eq. 19)           */
+    KHSPH_P_SOUND_SPEED_FACTOR = 9,  /* c = factor * reference speed              */
+    KHSPH_P_BACKGROUND_PRESSURE = 10,/* p0 / (rho_heavy c^2), eq. 17              */
+    KHSPH_P_KERNEL = 11,             /* khsph_kernel                              */
+    KHSPH_P_H_OVER_DX = 12,          /* smoothing length / particle spacing       */
+    KHSPH_P_CFL = 13,                /* time-step safety factor                   */
+    KHSPH_P_THREADS = 14,            /* OpenMP threads used by this handle        */
+    KHSPH_P_RI_CARRIER = 15,         /* khsph_ri_carrier                          */
+    KHSPH_P_RI_GRAVITY_FRACTION = 16,/* share of Ri carried by gravity (split)    */
+    KHSPH_P_RHO1 = 17,               /* density of the light fluid [kg/m^3]       */
+    KHSPH_P_LENGTH = 18,             /* box length L (periodic in x) [m]          */
+    KHSPH_P_HEIGHT = 19,             /* box height H (walls at 0 and H) [m]       */
+    KHSPH_P_SOUND_SPEED = 20,        /* c [m/s]; 0 = sound_speed_factor * v_ref   */
+    KHSPH_P_DT = 21,                 /* fixed time step [s]; 0 = adaptive         */
+    KHSPH_P_MAX_DENSITY_DEVIATION = 22, /* failure bound on |rho/rho0 - 1|        */
+    KHSPH_P_NORMAL_THRESHOLD = 23,   /* |grad C| h below which normals are unused */
+    KHSPH_P_DT_MIN_RATIO = 24,       /* failure when dt < ratio * first dt        */
+    KHSPH_P_COUNT_ = 25              /* number of parameters (not a parameter)    */
+} khsph_param;
+
+typedef enum khsph_kernel {
+    KHSPH_KERNEL_QUINTIC = 0,   /* quintic spline (Morris 1996), support 3h */
+    KHSPH_KERNEL_WENDLAND2 = 1  /* Wendland C2, support 2h                  */
+} khsph_kernel;
+
+typedef enum khsph_ri_carrier {
+    KHSPH_RI_GIVEN = 0,
+    KHSPH_RI_GRAVITY = 1,
+    KHSPH_RI_SIGMA = 2,
+    KHSPH_RI_SPLIT = 3
+} khsph_ri_carrier;
+
+/* Parameter flags (bit set). */
+#define KHSPH_PFLAG_STRUCTURAL 1u /* locked once particles exist          */
+#define KHSPH_PFLAG_INTEGER    2u /* value must be integral               */
+#define KHSPH_PFLAG_CHOICE     4u /* value is one of named choices        */
+#define KHSPH_PFLAG_DERIVABLE  8u /* may be derived, see ri_carrier       */
+
+KHSPH_API int khsph_set(khsph_system *sys, khsph_param p, double value);
+KHSPH_API int khsph_get(const khsph_system *sys, khsph_param p, double *value);
+/** Set by name; value as a double. */
+KHSPH_API int khsph_set_by_name(khsph_system *sys, const char *name, double value);
+KHSPH_API int khsph_get_by_name(const khsph_system *sys, const char *name, double *value);
+/** Set by name from text: a number, or a choice name ("quintic", "split"). */
+KHSPH_API int khsph_set_text(khsph_system *sys, const char *name, const char *text);
+
+/** Number of parameters (KHSPH_P_COUNT_). */
+KHSPH_API int khsph_param_count(void);
+/** Look a parameter up by name. */
+KHSPH_API int khsph_param_lookup(const char *name, khsph_param *p);
+/** Static name, units ("1" for dimensionless) and one-line description; NULL if p is invalid. */
+KHSPH_API const char *khsph_param_name(khsph_param p);
+KHSPH_API const char *khsph_param_units(khsph_param p);
+KHSPH_API const char *khsph_param_description(khsph_param p);
+/** Default, inclusive bounds and flags of a parameter. */
+KHSPH_API int khsph_param_info(khsph_param p, double *def, double *min, double *max,
+                               unsigned *flags);
+/** Name of choice `value` of a choice parameter; NULL if none. */
+KHSPH_API const char *khsph_param_choice(khsph_param p, int value);
+
+/* ---- set-up -------------------------------------------------------------- */
+/**
+ * Lay out the paper's KHI case from the parameters: nx*nx particles on a
+ * lattice, interface at y = H/2 + zeta0*H*sin(2 pi x / L) applied by switching
+ * particle phase, upper fluid at +U, lower at -U, masses chosen so that the
+ * initial density is the hydrostatic one.  Fails with KHSPH_ERR_STAGE if the
+ * system already has particles.
+ */
+KHSPH_API int khsph_setup_khi(khsph_system *sys);
+/**
+ * Supply particles: n positions inside the box [0,L) x (0,H), velocities and
+ * phases (1 or 2), all copied in.  mass may be NULL: each particle then gets
+ * mass rho0(phase)/psi_i at the given positions, so its initial density is
+ * exactly its phase's reference density.  Particle ids are the input indices.
+ */
+KHSPH_API int khsph_set_particles(khsph_system *sys, size_t n, const double *x,
+                                  const double *y, const double *vx, const double *vy,
+                                  const int32_t *phase, const double *mass);
+
+/* ---- stepping ------------------------------------------------------------ */
+/**
+ * Advance by nsteps time steps.  On failure (non-finite value, density
+ * deviation, escaped particle, collapsed time step) the system stays in the
+ * state of the last completed step, the code says which failure, and
+ * khsph_errmsg() names the step, the particle (by id) and the quantity.
+ */
+KHSPH_API int khsph_step(khsph_system *sys, int64_t nsteps);
+/** Advance until time t_end [s]; the last step is shortened to land on it. */
+KHSPH_API int khsph_advance_to(khsph_system *sys, double t_end);
+
+/* ---- queries ------------------------------------------------------------- */
+KHSPH_API int khsph_time(const khsph_system *sys, double *t);
+/** t* = t |U1 - U2| / H (eq. 23). */
+KHSPH_API int khsph_tstar(const khsph_system *sys, double *tstar);
+KHSPH_API int khsph_step_count(const khsph_system *sys, int64_t *steps);
+/** The time step the next step would take [s] (the last one taken if failed). */
+KHSPH_API int khsph_dt(const khsph_system *sys, double *dt);
+KHSPH_API int khsph_particle_count(const khsph_system *sys, size_t *n);
+/** Incremented by every call that moves or replaces particle data; borrowed
+ *  field pointers obtained at another generation are stale. */
+KHSPH_API int khsph_generation(const khsph_system *sys, uint64_t *gen);
+
+typedef enum khsph_field {
+    KHSPH_FIELD_X = 0,        /* double, m                                   */
+    KHSPH_FIELD_Y = 1,        /* double, m                                   */
+    KHSPH_FIELD_VX = 2,       /* double, m/s                                 */
+    KHSPH_FIELD_VY = 3,       /* double, m/s                                 */
+    KHSPH_FIELD_DENSITY = 4,  /* double, kg/m^3 (at the last step's midpoint) */
+    KHSPH_FIELD_PRESSURE = 5, /* double, Pa (at the last step's midpoint)    */
+    KHSPH_FIELD_MASS = 6,     /* double, kg/m                                */
+    KHSPH_FIELD_PHASE = 7,    /* int32, 1 (light, upper) or 2 (heavy, lower) */
+    KHSPH_FIELD_ID = 8,       /* int32, stable particle identifier           */
+    KHSPH_FIELD_COUNT_ = 9
+} khsph_field;
+
+KHSPH_API const char *khsph_field_name(khsph_field f);
+KHSPH_API int khsph_field_lookup(const char *name, khsph_field *f);
+/** 1 for an int32 field (phase, id), 0 for a double field, <0 if invalid. */
+KHSPH_API int khsph_field_is_int(khsph_field f);
+/**
+ * Borrow a field (particle order is the library's cell order; use the id field
+ * to map back).  The pointer is read-only and valid until the next call that
+ * steps, sets up or destroys the system (see khsph_generation()).
+ * Wrong type for the field: KHSPH_ERR_ARG.  No particles: KHSPH_ERR_STAGE.
+ */
+KHSPH_API int khsph_field_f64(const khsph_system *sys, khsph_field f, const double **data);
+KHSPH_API int khsph_field_i32(const khsph_system *sys, khsph_field f, const int32_t **data);
+/** Copy any field out as doubles into dst, which holds capacity values. */
+KHSPH_API int khsph_copy_field(const khsph_system *sys, khsph_field f, double *dst,
+                               size_t capacity);
+
+typedef enum khsph_diag {
+    KHSPH_DIAG_AMPLITUDE = 0,            /* first-Fourier-mode amplitude [m]      */
+    KHSPH_DIAG_AMPLITUDE_HALFHEIGHT = 1, /* (max - min)/2 of column heights [m]   */
+    KHSPH_DIAG_KINETIC_ENERGY = 2,       /* sum m v^2 / 2 [J/m]                   */
+    KHSPH_DIAG_POTENTIAL_ENERGY = 3,     /* sum m g y [J/m]                       */
+    KHSPH_DIAG_MOMENTUM_X = 4,           /* sum m vx [kg/s]                       */
+    KHSPH_DIAG_MOMENTUM_Y = 5,           /* sum m vy [kg/s]                       */
+    KHSPH_DIAG_DENSITY_DEVIATION = 6,    /* max |rho/rho0(phase) - 1|             */
+    KHSPH_DIAG_MASS = 7,                 /* sum m [kg/m]                          */
+    KHSPH_DIAG_COUNT_ = 8
+} khsph_diag;
+
+KHSPH_API const char *khsph_diag_name(khsph_diag d);
+/**
+ * Compute a diagnostic of the current state.  Amplitude: with V_i = 1/psi_i
+ * the particle volume and k = 2 pi / L, the interface height eta(x) has first
+ * Fourier mode  zeta = (2/L) | sum_{i heavy} V_i exp(-i k x_i) |,  which does
+ * not depend on where the crest has drifted.  The half-height amplitude bins
+ * the heavy volume into columns of width 2 dx and takes (max - min)/2.
+ */
+KHSPH_API int khsph_get_diag(const khsph_system *sys, khsph_diag d, double *value);
+
+/* ---- linear theory and growth-rate measurement (pure functions) ---------- */
+/** Ri of eq. 21 for densities rho1 (upper) < rho2, velocity jump du, wave number k. */
+KHSPH_API int khsph_theory_richardson(double rho1, double rho2, double du, double g,
+                                      double sigma, double k, double *ri);
+/**
+ * Complex frequency of the KH dispersion relation with layer depths h1 (upper)
+ * and h2 (lower); a depth <= 0 or infinite means unbounded.  Writes the real
+ * part (k times the phase speed) and the imaginary part (growth rate, >= 0;
+ * 0 on the stable side) in 1/s; stable side: *omega_im = 0 and *omega_re is
+ * the larger root.
+ */
+KHSPH_API int khsph_theory_omega(double rho1, double rho2, double u1, double u2,
+                                 double g, double sigma, double k, double h1, double h2,
+                                 double *omega_re, double *omega_im);
+/**
+ * The paper's dimensionless growth rate G = Im(omega) H / |U1 - U2| for L = H,
+ * lambda = L: G = 2 pi sqrt(r)/(1+r) sqrt(1 - Ri T), with T = 1 for unbounded
+ * layers (eq. 20) and T = tanh(pi) with walls at H/2 (walls != 0).  0 when stable.
+ */
+KHSPH_API int khsph_theory_growth_rate(double density_ratio, double ri, int walls,
+                                       double *G);
+/** The same for this system's parameters (any L, H): G_e without (*g_inf) and
+ *  with (*g_walls) the finite depths H/2.  Either pointer may be NULL. */
+KHSPH_API int khsph_linear_growth(const khsph_system *sys, double *g_inf, double *g_walls);
+
+typedef enum khsph_fit_model {
+    KHSPH_FIT_EXP = 0,   /* zeta = a exp(G t*), least squares on log(zeta)   */
+    KHSPH_FIT_COSH = 1   /* zeta = a exp(G t*) + b exp(-G t*), least squares */
+} khsph_fit_model;
+
+/**
+ * Fit a growth rate to an amplitude history over the samples whose amplitude
+ * lies in [amp_lo, amp_hi], up to the first sample above amp_hi.  Writes G in
+ * the units of 1/t (pass t* for the paper's G) and the window used.  Fewer
+ * than 4 samples in the window: KHSPH_ERR_NODATA.
+ */
+KHSPH_API int khsph_fit_growth(const double *t, const double *amp, size_t n, double amp_lo,
+                               double amp_hi, khsph_fit_model model, double *rate,
+                               double *t_from, double *t_to);
+/**
+ * The paper's eq. 22: G_n = (zeta/zeta0 - 1)/t* at the first sample where the
+ * amplitude reaches `level`, linearly interpolated between samples.  Writes
+ * G_n and the t* at which the level was reached.  Never reached: NODATA.
+ */
+KHSPH_API int khsph_growth_eq22(const double *tstar, const double *amp, size_t n,
+                                double zeta0, double level, double *gn, double *t_at);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* KHSPH_H */

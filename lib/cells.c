@@ -1,0 +1,62 @@
+/* cells.c -- the cell list: a uniform grid of cells no smaller than the
+ * kernel support, so the neighbours of a particle lie in its own cell and the
+ * eight around it.  Particles are kept sorted by cell (stable counting sort),
+ * so a cell's particles are contiguous and neighbours are near in memory.
+ * Columns wrap (periodic in x); rows stop at the walls, where the pair loops
+ * use mirrored copies of the first and last rows (see forces.c). */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_t n)
+{
+    c->ncx = (int)floor(L / support);
+    c->ncy = (int)floor(H / support);
+    if (c->ncx < 3 || c->ncy < 2)
+        return KHSPH_ERR_RANGE;
+    c->csx = L / c->ncx;
+    c->csy = H / c->ncy;
+    size_t nc = (size_t)c->ncx * (size_t)c->ncy;
+    c->start = calloc(nc + 1, sizeof *c->start);
+    c->count = calloc(nc, sizeof *c->count);
+    c->cell_of = calloc(n ? n : 1, sizeof *c->cell_of);
+    c->perm = calloc(n ? n : 1, sizeof *c->perm);
+    if (!c->start || !c->count || !c->cell_of || !c->perm) {
+        khsph__cells_free(c);
+        return KHSPH_ERR_NOMEM;
+    }
+    return KHSPH_OK;
+}
+
+void khsph__cells_free(khsph__cells *c)
+{
+    free(c->start);
+    free(c->count);
+    free(c->cell_of);
+    free(c->perm);
+    c->start = c->count = c->cell_of = c->perm = NULL;
+}
+
+void khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n)
+{
+    const int ncx = c->ncx, ncy = c->ncy, nc = ncx * ncy;
+    const double ix = 1.0 / c->csx, iy = 1.0 / c->csy;
+    for (int k = 0; k < nc; k++)
+        c->count[k] = 0;
+    for (size_t i = 0; i < n; i++) {
+        int cx = (int)(x[i] * ix), cy = (int)(y[i] * iy);
+        cx = cx < 0 ? 0 : (cx >= ncx ? ncx - 1 : cx);
+        cy = cy < 0 ? 0 : (cy >= ncy ? ncy - 1 : cy);
+        int cell = cy * ncx + cx;
+        c->cell_of[i] = cell;
+        c->count[cell]++;
+    }
+    c->start[0] = 0;
+    for (int k = 0; k < nc; k++)
+        c->start[k + 1] = c->start[k] + c->count[k];
+    for (int k = 0; k < nc; k++)
+        c->count[k] = c->start[k];
+    for (size_t i = 0; i < n; i++)
+        c->perm[c->count[c->cell_of[i]]++] = (int)i;
+}

@@ -1,0 +1,244 @@
+/* integrator.c -- velocity-Verlet predictor-corrector with XSPH (eq. 16-19),
+ * the time-step limits, and failure detection.
+ *
+ * One step, with a the committed state and b the work buffer:
+ *   1. r^{n+1/2} = r^n + dt/2 v^n                                  (eq. 16)
+ *   2. sort into cells at r^{n+1/2}; copy into b in cell order
+ *   3. psi, rho, p at r^{n+1/2} (eq. 3, 7, 17); normals and curvature
+ *   4. a^{n+1/2} from eq. 8-12, with v^n in the viscous term
+ *   5. v^{n+1} = v^n + dt a^{n+1/2}                                (eq. 18)
+ *   6. r^{n+1} = r^{n+1/2} + dt/2 v*^{n+1}, v* the XSPH average    (eq. 19)
+ *   7. checks; on success a and b swap, else a stays as it was.
+ *
+ * Time step: dt = cfl * min( h/(c + |v|max), sqrt(h/|a|max), 0.5 h^2/nu,
+ * sqrt(rho_min h^3 / (2 pi sigma)) ) with nu = alpha h c / 8; with the default
+ * cfl = 0.25 these are the usual 0.25 (CFL and force), 0.125 (viscous) and
+ * 0.25 (capillary, Brackbill et al.) limits.  A fixed dt overrides them.
+ */
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+double khsph__compute_dt(const khsph_system *s)
+{
+    if (s->param[KHSPH_P_DT] > 0.0)
+        return s->param[KHSPH_P_DT];
+    const khsph__parts *A = &s->a;
+    double v2 = 0.0, a2 = 0.0;
+    for (size_t i = 0; i < s->n; i++) {
+        double v = A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i];
+        double a = A->ax[i] * A->ax[i] + A->ay[i] * A->ay[i];
+        v2 = v > v2 ? v : v2;
+        a2 = a > a2 ? a : a2;
+    }
+    const double h = s->kern.h;
+    double lim = h / (s->c + sqrt(v2));
+    if (a2 > 0.0)
+        lim = fmin(lim, sqrt(h / sqrt(a2)));
+    double nu = s->param[KHSPH_P_ALPHA] * h * s->c / 8.0;
+    if (nu > 0.0)
+        lim = fmin(lim, 0.5 * h * h / nu);
+    if (s->sigma > 0.0)
+        lim = fmin(lim, sqrt(fmin(s->rho1, s->rho2) * h * h * h / (2.0 * KHSPH__PI * s->sigma)));
+    return s->param[KHSPH_P_CFL] * lim;
+}
+
+static void swap_parts(khsph_system *s)
+{
+    khsph__parts t = s->a;
+    s->a = s->b;
+    s->b = t;
+}
+
+/* Steps 1-2: predictor by `half` (dt/2) and reorder a into b by cell. */
+static void predict_and_sort(khsph_system *s, double half)
+{
+    const khsph__parts *A = &s->a;
+    khsph__parts *B = &s->b;
+    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
+    const double L = s->L;
+    (void)nth;
+#pragma omp parallel for schedule(static) num_threads(nth)
+    for (int i = 0; i < n; i++) {
+        double x = A->x[i] + half * A->vx[i];
+        x = x < 0.0 ? x + L : (x >= L ? x - L : x);
+        s->xh[i] = x;
+        s->yh[i] = A->y[i] + half * A->vy[i];
+    }
+    khsph__cells_sort(&s->cells, s->xh, s->yh, s->n);
+    const int *perm = s->cells.perm;
+#pragma omp parallel for schedule(static) num_threads(nth)
+    for (int k = 0; k < n; k++) {
+        int o = perm[k];
+        B->x[k] = s->xh[o];
+        B->y[k] = s->yh[o];
+        B->vx[k] = A->vx[o];
+        B->vy[k] = A->vy[o];
+        B->m[k] = A->m[o];
+        B->colour[k] = A->colour[o];
+        B->phase[k] = A->phase[o];
+        B->id[k] = A->id[o];
+        B->rho[k] = A->rho[o]; /* target density at set-up (see khsph__evaluate) */
+    }
+}
+
+/* Step 3-4 on b. */
+static void compute_accelerations(khsph_system *s, khsph__parts *B)
+{
+    khsph__eos(s, B);
+    if (s->sigma > 0.0) {
+        khsph__pass_colour(s, B);
+        khsph__pass_curvature(s, B);
+    }
+    khsph__pass_forces(s, B);
+}
+
+void khsph__evaluate(khsph_system *s, int set_mass)
+{
+    predict_and_sort(s, 0.0);
+    khsph__parts *B = &s->b;
+    khsph__pass_density(s, B);
+    if (set_mass)
+        for (size_t i = 0; i < s->n; i++)
+            B->m[i] = B->rho[i] / B->psi[i];
+    compute_accelerations(s, B);
+    swap_parts(s);
+}
+
+static const char *const qty_names[] = {"x", "y", "vx", "vy", "density", "pressure", "ax", "ay"};
+
+/* Step 7: the new state in b must be finite, inside the box, and within the
+ * density bound.  The first offending particle in cell order is reported. */
+static int check_state(khsph_system *s, int64_t step)
+{
+    const khsph__parts *B = &s->b;
+    const double bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION], H = s->H;
+    for (size_t i = 0; i < s->n; i++) {
+        const double v[8] = {B->x[i], B->y[i], B->vx[i], B->vy[i],
+                             B->rho[i], B->p[i], B->ax[i], B->ay[i]};
+        for (int k = 0; k < 8; k++)
+            if (!isfinite(v[k]))
+                return khsph__fail(s, KHSPH_ERR_NONFINITE,
+                                   "step %lld (t = %.6g s): particle id %d has non-finite %s; "
+                                   "state kept at the last completed step",
+                                   (long long)step, s->t, (int)B->id[i], qty_names[k]);
+        double rho0 = s->rho1 + (s->rho2 - s->rho1) * B->colour[i];
+        double dev = fabs(B->rho[i] / rho0 - 1.0);
+        if (dev > bound)
+            return khsph__fail(s, KHSPH_ERR_DENSITY,
+                               "step %lld (t = %.6g s): particle id %d has density %.6g, "
+                               "deviation %.3g from rho0 = %g beyond max_density_deviation = %g; "
+                               "state kept at the last completed step",
+                               (long long)step, s->t, (int)B->id[i], B->rho[i], dev, rho0, bound);
+        if (!(B->y[i] > 0.0 && B->y[i] < H))
+            return khsph__fail(s, KHSPH_ERR_ESCAPE,
+                               "step %lld (t = %.6g s): particle id %d left the box through the %s "
+                               "wall (y = %.6g, box 0 < y < %g); state kept at the last completed "
+                               "step",
+                               (long long)step, s->t, (int)B->id[i], B->y[i] <= 0.0 ? "bottom" : "top",
+                               B->y[i], H);
+    }
+    return KHSPH_OK;
+}
+
+static int one_step(khsph_system *s, double dt)
+{
+    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
+    const double L = s->L;
+    (void)nth;
+    predict_and_sort(s, 0.5 * dt);
+    khsph__parts *B = &s->b;
+    khsph__pass_density(s, B);
+    compute_accelerations(s, B);
+#pragma omp parallel for schedule(static) num_threads(nth)
+    for (int i = 0; i < n; i++) {
+        B->vx[i] += dt * B->ax[i];
+        B->vy[i] += dt * B->ay[i];
+    }
+    const double *ux = B->vx, *uy = B->vy;
+    if (s->param[KHSPH_P_XSPH_EPSILON] > 0.0) {
+        khsph__pass_xsph(s, B);
+        ux = s->vxs;
+        uy = s->vys;
+    }
+#pragma omp parallel for schedule(static) num_threads(nth)
+    for (int i = 0; i < n; i++) {
+        double x = B->x[i] + 0.5 * dt * ux[i];
+        B->x[i] = x < 0.0 ? x + L : (x >= L ? x - L : x);
+        B->y[i] += 0.5 * dt * uy[i];
+    }
+    return check_state(s, s->steps + 1);
+}
+
+int khsph__advance(khsph_system *s, int64_t nsteps, double t_end)
+{
+    for (int64_t k = 0; nsteps < 0 || k < nsteps; k++) {
+        double dt = khsph__compute_dt(s);
+        if (t_end >= 0.0) {
+            double left = t_end - s->t;
+            if (left <= 1e-12 * (s->t > 1.0 ? s->t : 1.0))
+                break;
+            if (dt >= left || left - dt < 1e-6 * dt)
+                dt = left;
+        }
+        if (!isfinite(dt) || !(dt > 0.0))
+            return khsph__fail(s, KHSPH_ERR_DT,
+                               "step %lld (t = %.6g s): time step is %g; state kept at the last "
+                               "completed step", (long long)(s->steps + 1), s->t, dt);
+        if (s->dt_first <= 0.0)
+            s->dt_first = dt;
+        double floor_dt = s->param[KHSPH_P_DT_MIN_RATIO] * s->dt_first;
+        if (dt < floor_dt && (t_end < 0.0 || dt < t_end - s->t))
+            return khsph__fail(s, KHSPH_ERR_DT,
+                               "step %lld (t = %.6g s): time step collapsed to %.3g s, below "
+                               "dt_min_ratio = %g times the first step %.3g s; state kept at the "
+                               "last completed step",
+                               (long long)(s->steps + 1), s->t, dt,
+                               s->param[KHSPH_P_DT_MIN_RATIO], s->dt_first);
+        int rc = one_step(s, dt);
+        s->dt_last = dt;
+        if (rc != KHSPH_OK)
+            return rc;
+        swap_parts(s);
+        s->t += dt;
+        s->steps++;
+        s->generation++;
+    }
+    return KHSPH_OK;
+}
+
+/* ---- public stepping ---- */
+static int can_step(khsph_system *s)
+{
+    if (!s->have_particles)
+        return khsph__fail(s, KHSPH_ERR_STAGE, "no particles yet: call khsph_setup_khi or "
+                                               "khsph_set_particles before stepping");
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_step(khsph_system *s, int64_t nsteps)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    khsph__clear(s);
+    if (nsteps < 0)
+        return khsph__fail(s, KHSPH_ERR_RANGE, "nsteps = %lld must be >= 0", (long long)nsteps);
+    int rc = can_step(s);
+    return rc ? rc : khsph__advance(s, nsteps, -1.0);
+}
+
+KHSPH_API int khsph_advance_to(khsph_system *s, double t_end)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    khsph__clear(s);
+    int rc = can_step(s);
+    if (rc)
+        return rc;
+    if (!isfinite(t_end) || t_end < s->t)
+        return khsph__fail(s, KHSPH_ERR_RANGE,
+                           "t_end = %g must be finite and not before the current time %g", t_end,
+                           s->t);
+    return khsph__advance(s, -1, t_end);
+}

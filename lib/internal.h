@@ -1,0 +1,127 @@
+/* internal.h -- private declarations shared by the translation units of
+ * libkhsph.  Nothing here is API.  Names shared across files are khsph__*. */
+#ifndef KHSPH_INTERNAL_H
+#define KHSPH_INTERNAL_H
+
+#include "khsph.h"
+
+#include <stdarg.h>
+#include <stdint.h>
+
+#define KHSPH__PI 3.14159265358979323846
+
+/* ---- kernel (data; evaluated by the inline functions in kernel.h) ---- */
+typedef struct khsph__kernel {
+    int type;        /* khsph_kernel */
+    double h;        /* smoothing length [m] */
+    double support;  /* support radius [m]: 3h quintic, 2h Wendland C2 */
+    double inv_h;
+    double norm;     /* 2D normalisation / h^2 */
+} khsph__kernel;
+
+int khsph__kernel_init(khsph__kernel *k, int type, double h);
+/* Kernel value and dW/dr / r at distance r (scalar entry points for tests
+ * and set-up code; pair loops use kernel.h directly). */
+double khsph__kernel_w(const khsph__kernel *k, double r);
+double khsph__kernel_f(const khsph__kernel *k, double r);
+/* Number density sum_j W of an infinite square lattice of spacing dx. */
+double khsph__lattice_psi(const khsph__kernel *k, double dx);
+
+/* ---- particle arrays (structure of arrays) ---- */
+typedef struct khsph__parts {
+    double *x, *y, *vx, *vy, *m, *colour; /* colour C: 0 phase 1, 1 phase 2 */
+    double *psi, *rho, *p, *ax, *ay;
+    int32_t *phase, *id;
+} khsph__parts;
+
+/* ---- cell list ---- */
+/* Cells of side >= kernel support tile the box; ncx columns (periodic),
+ * ncy rows (walls at the bottom of row 0 and the top of row ncy-1).
+ * Particles are stored sorted by cell: cell c holds [start[c], start[c+1]). */
+typedef struct khsph__cells {
+    int ncx, ncy;
+    double csx, csy;  /* cell sides */
+    int *start;       /* ncx*ncy + 1 */
+    int *count;       /* scratch, ncx*ncy */
+    int *cell_of;     /* per particle */
+    int *perm;        /* new order: slot k takes old particle perm[k] */
+} khsph__cells;
+
+int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_t n);
+void khsph__cells_free(khsph__cells *c);
+/* Bin positions (x in [0,L), y clamped to the rows) and compute perm and
+ * start (stable counting sort: deterministic). */
+void khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n);
+
+/* ---- the system ---- */
+struct khsph_system {
+    double param[KHSPH_P_COUNT_];
+    unsigned char user_set[KHSPH_P_COUNT_]; /* set explicitly by the caller */
+    char *msg;            /* KHSPH__MSG_LEN bytes; writable through a const handle */
+
+    /* state */
+    int have_particles;
+    size_t n;
+    khsph__parts a, b;    /* a is the committed state; b is the work buffer */
+    /* scratch */
+    double *xh, *yh;      /* predictor positions */
+    double *gx, *gy;      /* colour gradient */
+    double *nxn, *nyn;    /* unit normals (0 where unreliable) */
+    double *nrel;         /* 1 where the normal is reliable, else 0 */
+    double *kappa;        /* curvature */
+    double *pterm;        /* p / psi^2 */
+    double *vxs, *vys;    /* XSPH velocities */
+    khsph__cells cells;
+    khsph__kernel kern;
+
+    /* constants fixed at set-up */
+    double L, H, dx, rho1, rho2, c, p0, g, sigma, vref;
+    double dt_first;      /* first time step (for collapse detection) */
+
+    double t;
+    int64_t steps;
+    double dt_last;
+    uint64_t generation;
+};
+
+/* messages (system.c) */
+#define KHSPH__MSG_LEN 512
+/* Record a message for the handle and return code.  Queries on a const
+ * handle report through this too: the message buffer is not part of the
+ * handle's logical state (as sqlite3_errmsg). */
+int khsph__fail(const khsph_system *s, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+void khsph__clear(const khsph_system *s);
+
+/* parameters (params.c) */
+void khsph__params_defaults(double *param);
+/* Recompute derived parameters (richardson or gravity/sigma). */
+void khsph__params_derive(khsph_system *s);
+int khsph__param_valid(khsph_param p);
+
+/* memory (system.c) */
+int khsph__alloc_particles(khsph_system *s, size_t n);
+
+/* forces (forces.c): every pass reads buffer `b` sorted by cells. */
+void khsph__pass_density(khsph_system *s, khsph__parts *P);
+void khsph__pass_colour(khsph_system *s, khsph__parts *P);
+void khsph__pass_curvature(khsph_system *s, khsph__parts *P);
+void khsph__pass_forces(khsph_system *s, khsph__parts *P);
+void khsph__pass_xsph(khsph_system *s, khsph__parts *P);
+/* Equation of state and surface-tension acceleration (per particle). */
+void khsph__eos(khsph_system *s, khsph__parts *P);
+
+/* integrator (integrator.c) */
+double khsph__compute_dt(const khsph_system *s);
+/* Evaluate density, pressure and accelerations of the committed state a
+ * (sorts it by cell first).  Used at set-up.  With set_mass, the mass of each
+ * particle becomes (its rho field on entry) / psi, so that its density equals
+ * that target at the given positions. */
+void khsph__evaluate(khsph_system *s, int set_mass);
+int khsph__advance(khsph_system *s, int64_t nsteps, double t_end);
+
+
+#endif

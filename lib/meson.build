@@ -1,0 +1,37 @@
+khsph_sources = files(
+  'cells.c',        # cell list (neighbour search)
+  'diagnostics.c',  # amplitude, energies, momentum
+  'forces.c',       # pair passes: density, colour, curvature, forces, XSPH
+  'integrator.c',   # predictor-corrector, time step, failure checks
+  'kernel.c',       # kernel set-up
+  'params.c',       # parameter table
+  'scene.c',        # KHI set-up and caller-supplied particles
+  'system.c',       # handle, errors, queries, fields
+  'theory.c',       # linear theory and growth-rate fits
+)
+
+khsph_deps = [m_dep, omp_dep]
+
+# Internal static library: the unit tests link it to reach khsph__* symbols.
+khsph_internal = static_library('khsph_internal', khsph_sources,
+  include_directories : inc,
+  dependencies : khsph_deps,
+  pic : true,
+  gnu_symbol_visibility : 'hidden')
+
+khsph_lib = shared_library('khsph',
+  link_whole : khsph_internal,
+  dependencies : khsph_deps,
+  version : meson.project_version(),
+  soversion : khsph_major,
+  gnu_symbol_visibility : 'hidden',
+  install : true)
+
+khsph_dep = declare_dependency(link_with : khsph_lib, include_directories : inc)
+khsph_internal_dep = declare_dependency(link_with : khsph_internal,
+  include_directories : [inc, include_directories('.')],
+  dependencies : khsph_deps)
+
+install_headers('../include/khsph.h')
+pkg = import('pkgconfig')
+pkg.generate(khsph_lib, name : 'khsph', description : 'SPH Kelvin-Helmholtz instability library')

@@ -1,0 +1,333 @@
+/* params.c -- the parameter table: names, units, defaults, bounds, flags,
+ * choices, and the derivation of Ri <-> (gravity, sigma) (eq. 21). */
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct param_def {
+    const char *name, *units, *desc;
+    double def, min, max;
+    unsigned flags;
+    const char *const *choices; /* NULL-terminated, for KHSPH_PFLAG_CHOICE */
+} param_def;
+
+static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
+static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
+
+#define S KHSPH_PFLAG_STRUCTURAL
+#define I KHSPH_PFLAG_INTEGER
+#define C KHSPH_PFLAG_CHOICE
+#define D KHSPH_PFLAG_DERIVABLE
+
+/* Indexed by khsph_param; the order is the enum's. */
+static const param_def defs[KHSPH_P_COUNT_] = {
+    [KHSPH_P_NX] = {"nx", "1", "particles per box length (dx = L/nx); the lattice is nx x (H/dx)",
+                    150, 8, 4096, S | I, NULL},
+    [KHSPH_P_DENSITY_RATIO] = {"density_ratio", "1", "rho2/rho1, heavy lower over light upper fluid",
+                               2, 1, 1000, S, NULL},
+    [KHSPH_P_VELOCITY] = {"velocity", "m/s", "U: upper fluid at +U, lower at -U (KHI set-up)",
+                          0.5, 0, 100, S, NULL},
+    [KHSPH_P_ZETA0] = {"zeta0", "1", "initial interface amplitude over H (KHI set-up)",
+                       0.03, 0, 0.25, S, NULL},
+    [KHSPH_P_RICHARDSON] = {"richardson", "1",
+                            "Richardson number of eq. 21; set it when ri_carrier is not 'given'",
+                            0, 0, 100, D, NULL},
+    [KHSPH_P_GRAVITY] = {"gravity", "m/s^2", "gravitational acceleration, acting in -y",
+                         0, 0, 1000, D, NULL},
+    [KHSPH_P_SIGMA] = {"sigma", "N/m", "surface tension coefficient (CSF, eq. 12-15)",
+                       0, 0, 1e6, D, NULL},
+    [KHSPH_P_ALPHA] = {"alpha", "1", "artificial viscosity constant (eq. 10-11)",
+                       0.001, 0, 10, 0, NULL},
+    [KHSPH_P_XSPH_EPSILON] = {"xsph_epsilon", "1", "XSPH velocity-averaging factor (eq. 19)",
+                              0.1, 0, 1, 0, NULL},
+    [KHSPH_P_SOUND_SPEED_FACTOR] = {"sound_speed_factor", "1",
+                                    "c = factor * v_ref when sound_speed is 0", 20, 1, 1000, S,
+                                    NULL},
+    [KHSPH_P_BACKGROUND_PRESSURE] = {"background_pressure", "1",
+                                     "p0 of eq. 17 in units of rho_heavy c^2", 0.01, -1, 10, 0,
+                                     NULL},
+    [KHSPH_P_KERNEL] = {"kernel", "1", "smoothing kernel: quintic (support 3h) or wendland2 (2h)",
+                        KHSPH_KERNEL_QUINTIC, 0, 1, S | I | C, kernel_choices},
+    [KHSPH_P_H_OVER_DX] = {"h_over_dx", "1", "smoothing length over particle spacing",
+                           1.0, 0.5, 4, S, NULL},
+    [KHSPH_P_CFL] = {"cfl", "1", "safety factor on every time-step limit (CFL, force, viscous, capillary)",
+                     0.25, 1e-4, 2, 0, NULL},
+    [KHSPH_P_THREADS] = {"threads", "1", "OpenMP threads used by this handle",
+                         1, 1, 256, I, NULL},
+    [KHSPH_P_RI_CARRIER] = {"ri_carrier", "1",
+                            "which force carries richardson: given, gravity, sigma or split",
+                            KHSPH_RI_GIVEN, 0, 3, I | C, carrier_choices},
+    [KHSPH_P_RI_GRAVITY_FRACTION] = {"ri_gravity_fraction", "1",
+                                     "share of Ri carried by gravity when ri_carrier is split",
+                                     0.5, 0, 1, 0, NULL},
+    [KHSPH_P_RHO1] = {"rho1", "kg/m^3", "density of the light (upper) fluid",
+                      1000, 1e-3, 1e5, S, NULL},
+    [KHSPH_P_LENGTH] = {"length", "m", "box length L, periodic in x", 1, 1e-3, 1e3, S, NULL},
+    [KHSPH_P_HEIGHT] = {"height", "m", "box height H, free-slip walls at y = 0 and y = H",
+                        1, 1e-3, 1e3, S, NULL},
+    [KHSPH_P_SOUND_SPEED] = {"sound_speed", "m/s",
+                             "artificial sound speed c; 0 = sound_speed_factor * v_ref", 0, 0,
+                             1e5, S, NULL},
+    [KHSPH_P_DT] = {"dt", "s", "fixed time step; 0 = adaptive (see cfl)", 0, 0, 1, 0, NULL},
+    [KHSPH_P_MAX_DENSITY_DEVIATION] = {"max_density_deviation", "1",
+                                       "failure when max |rho/rho0 - 1| exceeds this", 0.1, 1e-6,
+                                       10, 0, NULL},
+    [KHSPH_P_NORMAL_THRESHOLD] = {"normal_threshold", "1",
+                                  "normals with |grad C| h below this are unreliable and unused",
+                                  0.01, 0, 10, 0, NULL},
+    [KHSPH_P_DT_MIN_RATIO] = {"dt_min_ratio", "1",
+                              "failure when the time step falls below this times the first one",
+                              1e-3, 0, 1, 0, NULL},
+};
+
+#undef S
+#undef I
+#undef C
+#undef D
+
+int khsph__param_valid(khsph_param p) { return (int)p >= 0 && (int)p < KHSPH_P_COUNT_; }
+
+void khsph__params_defaults(double *param)
+{
+    for (int i = 0; i < KHSPH_P_COUNT_; i++)
+        param[i] = defs[i].def;
+}
+
+KHSPH_API int khsph_param_count(void) { return KHSPH_P_COUNT_; }
+
+KHSPH_API int khsph_param_lookup(const char *name, khsph_param *p)
+{
+    if (!name || !p)
+        return KHSPH_ERR_NULL_ARG;
+    for (int i = 0; i < KHSPH_P_COUNT_; i++)
+        if (strcmp(defs[i].name, name) == 0) {
+            *p = (khsph_param)i;
+            return KHSPH_OK;
+        }
+    return KHSPH_ERR_PARAM;
+}
+
+KHSPH_API const char *khsph_param_name(khsph_param p)
+{
+    return khsph__param_valid(p) ? defs[p].name : NULL;
+}
+
+KHSPH_API const char *khsph_param_units(khsph_param p)
+{
+    return khsph__param_valid(p) ? defs[p].units : NULL;
+}
+
+KHSPH_API const char *khsph_param_description(khsph_param p)
+{
+    return khsph__param_valid(p) ? defs[p].desc : NULL;
+}
+
+KHSPH_API int khsph_param_info(khsph_param p, double *def, double *min, double *max,
+                               unsigned *flags)
+{
+    if (!khsph__param_valid(p))
+        return KHSPH_ERR_PARAM;
+    if (def)
+        *def = defs[p].def;
+    if (min)
+        *min = defs[p].min;
+    if (max)
+        *max = defs[p].max;
+    if (flags)
+        *flags = defs[p].flags;
+    return KHSPH_OK;
+}
+
+KHSPH_API const char *khsph_param_choice(khsph_param p, int value)
+{
+    if (!khsph__param_valid(p) || !defs[p].choices || value < 0)
+        return NULL;
+    for (int i = 0; defs[p].choices[i]; i++)
+        if (i == value)
+            return defs[p].choices[i];
+    return NULL;
+}
+
+/* Is p derived (not settable) under the current ri_carrier? */
+static int is_derived(const double *param, khsph_param p)
+{
+    int carrier = (int)param[KHSPH_P_RI_CARRIER];
+    if (p == KHSPH_P_RICHARDSON)
+        return carrier == KHSPH_RI_GIVEN;
+    if (p == KHSPH_P_GRAVITY || p == KHSPH_P_SIGMA)
+        return carrier != KHSPH_RI_GIVEN;
+    return 0;
+}
+
+/* eq. 21 with k = 2 pi / L, U1 = +U, U2 = -U. On an impossible combination
+ * returns an error and a message in buf. */
+static int derive(double *param, char *buf, size_t len)
+{
+    double rho1 = param[KHSPH_P_RHO1], rho2 = rho1 * param[KHSPH_P_DENSITY_RATIO];
+    double du = 2.0 * param[KHSPH_P_VELOCITY], k = 2.0 * KHSPH__PI / param[KHSPH_P_LENGTH];
+    double scale = (rho1 + rho2) / (k * rho1 * rho2 * du * du); /* Ri per (g drho + k^2 sigma) */
+    int carrier = (int)param[KHSPH_P_RI_CARRIER];
+    if (carrier == KHSPH_RI_GIVEN) {
+        double num = param[KHSPH_P_GRAVITY] * (rho2 - rho1) + k * k * param[KHSPH_P_SIGMA];
+        param[KHSPH_P_RICHARDSON] = du > 0.0 ? scale * num : (num > 0.0 ? INFINITY : 0.0);
+        return KHSPH_OK;
+    }
+    double ri = param[KHSPH_P_RICHARDSON];
+    double fg = carrier == KHSPH_RI_GRAVITY ? 1.0
+              : carrier == KHSPH_RI_SIGMA   ? 0.0
+                                            : param[KHSPH_P_RI_GRAVITY_FRACTION];
+    double g = 0.0, sigma = 0.0;
+    if (ri > 0.0 && !(du > 0.0)) {
+        snprintf(buf, len, "richardson = %g cannot be carried by forces when velocity = 0 "
+                 "(Ri is undefined without shear); set ri_carrier = given", ri);
+        return KHSPH_ERR_RANGE;
+    }
+    if (ri > 0.0 && fg > 0.0 && !(rho2 > rho1)) {
+        snprintf(buf, len, "richardson = %g cannot be carried by gravity when density_ratio = 1 "
+                 "(no buoyancy); use ri_carrier = sigma", ri);
+        return KHSPH_ERR_RANGE;
+    }
+    if (ri > 0.0) {
+        if (fg > 0.0)
+            g = fg * ri / (scale * (rho2 - rho1));
+        sigma = (1.0 - fg) * ri / (scale * k * k);
+    }
+    param[KHSPH_P_GRAVITY] = g;
+    param[KHSPH_P_SIGMA] = sigma;
+    return KHSPH_OK;
+}
+
+void khsph__params_derive(khsph_system *s)
+{
+    char buf[8];
+    (void)derive(s->param, buf, sizeof buf);
+}
+
+static int is_locked(const khsph_system *s, khsph_param p)
+{
+    if (!s->have_particles)
+        return 0;
+    if (defs[p].flags & KHSPH_PFLAG_STRUCTURAL)
+        return 1;
+    /* After set-up, only the force carried by Ri may be re-derived; the
+     * quantities Ri depends on (rho, U, L) are structural already. */
+    return 0;
+}
+
+KHSPH_API int khsph_set(khsph_system *s, khsph_param p, double value)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    khsph__clear(s);
+    if (!khsph__param_valid(p))
+        return khsph__fail(s, KHSPH_ERR_PARAM, "unknown parameter %d (valid: 0 to %d)", (int)p,
+                           KHSPH_P_COUNT_ - 1);
+    const param_def *d = &defs[p];
+    if (!isfinite(value))
+        return khsph__fail(s, KHSPH_ERR_RANGE, "%s = %g is not finite; allowed range [%g, %g]",
+                           d->name, value, d->min, d->max);
+    if (value < d->min || value > d->max)
+        return khsph__fail(s, KHSPH_ERR_RANGE, "%s = %g is out of range; allowed range [%g, %g]",
+                           d->name, value, d->min, d->max);
+    if ((d->flags & KHSPH_PFLAG_INTEGER) && value != floor(value))
+        return khsph__fail(s, KHSPH_ERR_RANGE, "%s = %g must be an integer in [%g, %g]", d->name,
+                           value, d->min, d->max);
+    if (is_locked(s, p))
+        return khsph__fail(s, KHSPH_ERR_STAGE,
+                           "%s is structural and cannot change once particles exist", d->name);
+    if (is_derived(s->param, p))
+        return khsph__fail(s, KHSPH_ERR_DERIVED,
+                           "%s is derived while ri_carrier = %s; %s", d->name,
+                           carrier_choices[(int)s->param[KHSPH_P_RI_CARRIER]],
+                           p == KHSPH_P_RICHARDSON
+                               ? "set ri_carrier to gravity, sigma or split to set it"
+                               : "set ri_carrier = given to set it directly");
+    double trial[KHSPH_P_COUNT_];
+    memcpy(trial, s->param, sizeof trial);
+    trial[p] = value;
+    char why[256];
+    int rc = derive(trial, why, sizeof why);
+    if (rc != KHSPH_OK)
+        return khsph__fail(s, rc, "%s = %g rejected: %s", d->name, value, why);
+    memcpy(s->param, trial, sizeof trial);
+    s->user_set[p] = 1;
+    if (s->have_particles) {
+        s->g = s->param[KHSPH_P_GRAVITY];
+        s->sigma = s->param[KHSPH_P_SIGMA];
+        s->p0 = s->param[KHSPH_P_BACKGROUND_PRESSURE] * (s->rho2 > s->rho1 ? s->rho2 : s->rho1) *
+                s->c * s->c;
+    }
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_get(const khsph_system *s, khsph_param p, double *value)
+{
+    if (!s || !value)
+        return KHSPH_ERR_NULL_ARG;
+    if (!khsph__param_valid(p))
+        return KHSPH_ERR_PARAM;
+    *value = s->param[p];
+    return KHSPH_OK;
+}
+
+static int lookup_or_fail(khsph_system *s, const char *name, khsph_param *p)
+{
+    if (khsph_param_lookup(name, p) == KHSPH_OK)
+        return KHSPH_OK;
+    return khsph__fail(s, KHSPH_ERR_PARAM, "unknown parameter '%s'", name);
+}
+
+KHSPH_API int khsph_set_by_name(khsph_system *s, const char *name, double value)
+{
+    if (!s || !name)
+        return KHSPH_ERR_NULL_ARG;
+    khsph_param p;
+    int rc = lookup_or_fail(s, name, &p);
+    return rc ? rc : khsph_set(s, p, value);
+}
+
+KHSPH_API int khsph_get_by_name(const khsph_system *s, const char *name, double *value)
+{
+    if (!s || !name || !value)
+        return KHSPH_ERR_NULL_ARG;
+    khsph_param p;
+    if (khsph_param_lookup(name, &p) != KHSPH_OK)
+        return KHSPH_ERR_PARAM;
+    return khsph_get(s, p, value);
+}
+
+KHSPH_API int khsph_set_text(khsph_system *s, const char *name, const char *text)
+{
+    if (!s || !name || !text)
+        return KHSPH_ERR_NULL_ARG;
+    khsph_param p;
+    int rc = lookup_or_fail(s, name, &p);
+    if (rc)
+        return rc;
+    const param_def *d = &defs[p];
+    if (d->choices)
+        for (int i = 0; d->choices[i]; i++)
+            if (strcmp(d->choices[i], text) == 0)
+                return khsph_set(s, p, (double)i);
+    char *end = NULL;
+    double v = strtod(text, &end);
+    while (end && (*end == ' ' || *end == '\t'))
+        end++;
+    if (end == text || !end || *end != '\0') {
+        if (d->choices) {
+            char list[128] = "";
+            for (int i = 0; d->choices[i]; i++) {
+                strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
+                strncat(list, d->choices[i], sizeof list - strlen(list) - 1);
+            }
+            return khsph__fail(s, KHSPH_ERR_RANGE, "%s = '%s' is not one of: %s", name, text,
+                               list);
+        }
+        return khsph__fail(s, KHSPH_ERR_RANGE, "%s = '%s' is not a number; allowed range [%g, %g]",
+                           name, text, d->min, d->max);
+    }
+    return khsph_set(s, p, v);
+}

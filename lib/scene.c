@@ -1,0 +1,164 @@
+/* scene.c -- case set-up: the paper's KHI lattice, and particles supplied by
+ * the caller.  Both end in the same preparation: kernel, cell grid, sound
+ * speed, background pressure, and a first evaluation of density, pressure
+ * and accelerations so the state at t = 0 is complete. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+/* Constants fixed at set-up, the cell grid and the arrays for n particles.
+ * vref is the reference speed for the sound speed (see README). */
+static int prepare(khsph_system *s, size_t n, double vref)
+{
+    const double *P = s->param;
+    s->L = P[KHSPH_P_LENGTH];
+    s->H = P[KHSPH_P_HEIGHT];
+    s->dx = s->L / P[KHSPH_P_NX];
+    s->rho1 = P[KHSPH_P_RHO1];
+    s->rho2 = s->rho1 * P[KHSPH_P_DENSITY_RATIO];
+    s->g = P[KHSPH_P_GRAVITY];
+    s->sigma = P[KHSPH_P_SIGMA];
+    int rc = khsph__kernel_init(&s->kern, (int)P[KHSPH_P_KERNEL], P[KHSPH_P_H_OVER_DX] * s->dx);
+    if (rc)
+        return khsph__fail(s, rc, "invalid kernel settings");
+    if (vref <= 0.0 && s->g > 0.0)
+        vref = sqrt(s->g * s->H);
+    if (vref <= 0.0 && s->sigma > 0.0)
+        vref = sqrt(s->sigma / (fmin(s->rho1, s->rho2) * s->H));
+    if (P[KHSPH_P_SOUND_SPEED] > 0.0)
+        s->c = P[KHSPH_P_SOUND_SPEED];
+    else if (vref > 0.0)
+        s->c = P[KHSPH_P_SOUND_SPEED_FACTOR] * vref;
+    else
+        return khsph__fail(s, KHSPH_ERR_RANGE,
+                           "sound speed undefined: no flow speed, gravity or surface tension to "
+                           "scale it; set sound_speed");
+    s->vref = vref;
+    s->p0 = P[KHSPH_P_BACKGROUND_PRESSURE] * fmax(s->rho1, s->rho2) * s->c * s->c;
+    rc = khsph__cells_init(&s->cells, s->L, s->H, s->kern.support, n);
+    if (rc)
+        return khsph__fail(s, rc,
+                           "kernel support %.4g m (h_over_dx = %g, dx = %.4g m) is too large for "
+                           "the box %g x %g m: the cell grid needs at least 3 columns and 2 rows",
+                           s->kern.support, P[KHSPH_P_H_OVER_DX], s->dx, s->L, s->H);
+    rc = khsph__alloc_particles(s, n);
+    if (rc)
+        khsph__cells_free(&s->cells);
+    return rc;
+}
+
+static void finish(khsph_system *s, int set_mass)
+{
+    s->have_particles = 1;
+    s->t = 0.0;
+    s->steps = 0;
+    s->dt_first = 0.0;
+    s->generation++;
+    khsph__evaluate(s, set_mass);
+}
+
+static int fresh(khsph_system *s)
+{
+    if (s->have_particles)
+        return khsph__fail(s, KHSPH_ERR_STAGE,
+                           "the system already has particles; create a new system for a new case");
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_setup_khi(khsph_system *s)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    khsph__clear(s);
+    int rc = fresh(s);
+    if (rc)
+        return rc;
+    const double *P = s->param;
+    const int nx = (int)P[KHSPH_P_NX];
+    const double L = P[KHSPH_P_LENGTH], H = P[KHSPH_P_HEIGHT], dx = L / nx;
+    const double ny_real = H / dx;
+    const int ny = (int)lround(ny_real);
+    if (fabs(ny - ny_real) > 1e-9 * ny_real || ny < 4)
+        return khsph__fail(s, KHSPH_ERR_RANGE,
+                           "height / (length / nx) = %.9g must be an integer >= 4 for the KHI "
+                           "lattice (length %g, height %g, nx %d)",
+                           ny_real, L, H, nx);
+    const double U = P[KHSPH_P_VELOCITY];
+    rc = prepare(s, (size_t)nx * (size_t)ny, fabs(U));
+    if (rc)
+        return rc;
+    const double zeta = P[KHSPH_P_ZETA0] * H, k = 2.0 * KHSPH__PI / L;
+    const double g = s->g, c2 = s->c * s->c;
+    khsph__parts *A = &s->a;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            size_t q = (size_t)j * nx + i;
+            double x = (i + 0.5) * dx, y = (j + 0.5) * dx;
+            double eta = 0.5 * H + zeta * sin(k * x);
+            int heavy = y < eta;
+            /* hydrostatic pressure relative to p0, p0 at y = H/2 in the light fluid */
+            double dp = heavy ? g * (s->rho1 * (0.5 * H - eta) + s->rho2 * (eta - y))
+                              : g * s->rho1 * (0.5 * H - y);
+            A->x[q] = x;
+            A->y[q] = y;
+            A->vx[q] = heavy ? -U : U;
+            A->vy[q] = 0.0;
+            A->phase[q] = heavy ? 2 : 1;
+            A->colour[q] = heavy ? 1.0 : 0.0;
+            A->id[q] = (int32_t)q;
+            A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / c2; /* target density */
+        }
+    finish(s, 1);
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, const double *y,
+                                  const double *vx, const double *vy, const int32_t *phase,
+                                  const double *mass)
+{
+    if (!s || !x || !y || !vx || !vy || !phase)
+        return KHSPH_ERR_NULL_ARG;
+    khsph__clear(s);
+    int rc = fresh(s);
+    if (rc)
+        return rc;
+    if (n == 0 || n > (size_t)INT32_MAX)
+        return khsph__fail(s, KHSPH_ERR_RANGE, "particle count %zu must be in [1, %d]", n,
+                           INT32_MAX);
+    const double L = s->param[KHSPH_P_LENGTH], H = s->param[KHSPH_P_HEIGHT];
+    double vmax = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(x[i]) || !isfinite(y[i]) || !isfinite(vx[i]) || !isfinite(vy[i]))
+            return khsph__fail(s, KHSPH_ERR_RANGE, "particle %zu has a non-finite position or "
+                                                   "velocity", i);
+        if (!(x[i] >= 0.0 && x[i] < L && y[i] > 0.0 && y[i] < H))
+            return khsph__fail(s, KHSPH_ERR_RANGE,
+                               "particle %zu at (%g, %g) is outside the box [0, %g) x (0, %g)", i,
+                               x[i], y[i], L, H);
+        if (phase[i] != 1 && phase[i] != 2)
+            return khsph__fail(s, KHSPH_ERR_RANGE, "particle %zu has phase %d; allowed: 1 or 2",
+                               i, (int)phase[i]);
+        if (mass && !(mass[i] > 0.0 && isfinite(mass[i])))
+            return khsph__fail(s, KHSPH_ERR_RANGE, "particle %zu has mass %g; must be > 0", i,
+                               mass[i]);
+        vmax = fmax(vmax, sqrt(vx[i] * vx[i] + vy[i] * vy[i]));
+    }
+    rc = prepare(s, n, vmax);
+    if (rc)
+        return rc;
+    khsph__parts *A = &s->a;
+    for (size_t i = 0; i < n; i++) {
+        A->x[i] = x[i];
+        A->y[i] = y[i];
+        A->vx[i] = vx[i];
+        A->vy[i] = vy[i];
+        A->phase[i] = phase[i];
+        A->colour[i] = phase[i] == 2 ? 1.0 : 0.0;
+        A->id[i] = (int32_t)i;
+        A->rho[i] = phase[i] == 2 ? s->rho2 : s->rho1;
+        A->m[i] = mass ? mass[i] : 0.0;
+    }
+    finish(s, mass == NULL);
+    return KHSPH_OK;
+}

@@ -1,0 +1,308 @@
+/* system.c -- the handle: creation, errors and messages, version, memory,
+ * queries and field access. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- version and build ---- */
+KHSPH_API unsigned khsph_version_number(void) { return KHSPH_VERSION_NUMBER; }
+KHSPH_API const char *khsph_version_string(void) { return KHSPH_VERSION_STRING; }
+
+KHSPH_API int khsph_has_feature(const char *name)
+{
+    if (!name)
+        return 0;
+#ifdef _OPENMP
+    if (strcmp(name, "openmp") == 0)
+        return 1;
+#endif
+#ifdef KHSPH_HAVE_HDF5
+    if (strcmp(name, "hdf5") == 0)
+        return 1;
+#endif
+    return 0;
+}
+
+/* ---- errors ---- */
+KHSPH_API const char *khsph_strerror(int code)
+{
+    if (code == KHSPH_OK)
+        return "success";
+#define KHSPH__ERR_TEXT(name, value, text) \
+    if (code == (value))                   \
+        return text;
+    KHSPH_ERRNO_MAP(KHSPH__ERR_TEXT)
+#undef KHSPH__ERR_TEXT
+    return "unknown error code";
+}
+
+KHSPH_API const char *khsph_errname(int code)
+{
+    if (code == KHSPH_OK)
+        return "KHSPH_OK";
+#define KHSPH__ERR_NAME(name, value, text) \
+    if (code == (value))                   \
+        return "KHSPH_ERR_" #name;
+    KHSPH_ERRNO_MAP(KHSPH__ERR_NAME)
+#undef KHSPH__ERR_NAME
+    return "KHSPH_ERR_UNKNOWN";
+}
+
+int khsph__fail(const khsph_system *s, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->msg, KHSPH__MSG_LEN, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+void khsph__clear(const khsph_system *s) { s->msg[0] = '\0'; }
+
+KHSPH_API const char *khsph_errmsg(const khsph_system *s)
+{
+    return s ? s->msg : "NULL system handle";
+}
+
+/* ---- lifetime ---- */
+static void free_parts(khsph__parts *P)
+{
+    free(P->x);
+    free(P->y);
+    free(P->vx);
+    free(P->vy);
+    free(P->m);
+    free(P->colour);
+    free(P->psi);
+    free(P->rho);
+    free(P->p);
+    free(P->ax);
+    free(P->ay);
+    free(P->phase);
+    free(P->id);
+    memset(P, 0, sizeof *P);
+}
+
+static int alloc_parts(khsph__parts *P, size_t n)
+{
+    double **d[] = {&P->x, &P->y, &P->vx, &P->vy, &P->m, &P->colour,
+                    &P->psi, &P->rho, &P->p, &P->ax, &P->ay};
+    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++)
+        if (!(*d[k] = calloc(n, sizeof(double))))
+            return KHSPH_ERR_NOMEM;
+    if (!(P->phase = calloc(n, sizeof(int32_t))) || !(P->id = calloc(n, sizeof(int32_t))))
+        return KHSPH_ERR_NOMEM;
+    return KHSPH_OK;
+}
+
+static void free_state(khsph_system *s)
+{
+    free_parts(&s->a);
+    free_parts(&s->b);
+    double **d[] = {&s->xh, &s->yh, &s->gx, &s->gy, &s->nxn, &s->nyn,
+                    &s->nrel, &s->kappa, &s->pterm, &s->vxs, &s->vys};
+    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++) {
+        free(*d[k]);
+        *d[k] = NULL;
+    }
+    khsph__cells_free(&s->cells);
+    s->n = 0;
+    s->have_particles = 0;
+}
+
+int khsph__alloc_particles(khsph_system *s, size_t n)
+{
+    int rc = alloc_parts(&s->a, n);
+    if (rc == KHSPH_OK)
+        rc = alloc_parts(&s->b, n);
+    double **d[] = {&s->xh, &s->yh, &s->gx, &s->gy, &s->nxn, &s->nyn,
+                    &s->nrel, &s->kappa, &s->pterm, &s->vxs, &s->vys};
+    for (size_t k = 0; rc == KHSPH_OK && k < sizeof d / sizeof d[0]; k++)
+        if (!(*d[k] = calloc(n, sizeof(double))))
+            rc = KHSPH_ERR_NOMEM;
+    if (rc != KHSPH_OK) {
+        free_state(s);
+        return khsph__fail(s, rc, "cannot allocate %zu particles", n);
+    }
+    s->n = n;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_create(khsph_system **out)
+{
+    if (!out)
+        return KHSPH_ERR_NULL_ARG;
+    *out = NULL;
+    khsph_system *s = calloc(1, sizeof *s);
+    char *msg = calloc(KHSPH__MSG_LEN, 1);
+    if (!s || !msg) {
+        free(s);
+        free(msg);
+        return KHSPH_ERR_NOMEM;
+    }
+    s->msg = msg;
+    khsph__params_defaults(s->param);
+    khsph__params_derive(s);
+    *out = s;
+    return KHSPH_OK;
+}
+
+KHSPH_API void khsph_destroy(khsph_system *s)
+{
+    if (!s)
+        return;
+    free_state(s);
+    free(s->msg);
+    free(s);
+}
+
+/* ---- queries ---- */
+#define KHSPH__CHECK(s, out)          \
+    do {                              \
+        if (!(s) || !(out))           \
+            return KHSPH_ERR_NULL_ARG; \
+    } while (0)
+
+KHSPH_API int khsph_time(const khsph_system *s, double *t)
+{
+    KHSPH__CHECK(s, t);
+    *t = s->t;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_tstar(const khsph_system *s, double *ts)
+{
+    KHSPH__CHECK(s, ts);
+    *ts = s->t * 2.0 * s->param[KHSPH_P_VELOCITY] / s->param[KHSPH_P_HEIGHT];
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_step_count(const khsph_system *s, int64_t *steps)
+{
+    KHSPH__CHECK(s, steps);
+    *steps = s->steps;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_dt(const khsph_system *s, double *dt)
+{
+    KHSPH__CHECK(s, dt);
+    *dt = s->have_particles ? khsph__compute_dt(s) : 0.0;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_particle_count(const khsph_system *s, size_t *n)
+{
+    KHSPH__CHECK(s, n);
+    *n = s->n;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_generation(const khsph_system *s, uint64_t *gen)
+{
+    KHSPH__CHECK(s, gen);
+    *gen = s->generation;
+    return KHSPH_OK;
+}
+
+/* ---- fields ---- */
+static const char *const field_names[KHSPH_FIELD_COUNT_] = {
+    "x", "y", "vx", "vy", "density", "pressure", "mass", "phase", "id"};
+
+KHSPH_API const char *khsph_field_name(khsph_field f)
+{
+    return (int)f >= 0 && f < KHSPH_FIELD_COUNT_ ? field_names[f] : NULL;
+}
+
+KHSPH_API int khsph_field_lookup(const char *name, khsph_field *f)
+{
+    if (!name || !f)
+        return KHSPH_ERR_NULL_ARG;
+    for (int i = 0; i < KHSPH_FIELD_COUNT_; i++)
+        if (strcmp(field_names[i], name) == 0) {
+            *f = (khsph_field)i;
+            return KHSPH_OK;
+        }
+    return KHSPH_ERR_PARAM;
+}
+
+KHSPH_API int khsph_field_is_int(khsph_field f)
+{
+    if ((int)f < 0 || f >= KHSPH_FIELD_COUNT_)
+        return KHSPH_ERR_PARAM;
+    return f == KHSPH_FIELD_PHASE || f == KHSPH_FIELD_ID;
+}
+
+static const double *field_f64(const khsph__parts *P, khsph_field f)
+{
+    switch (f) {
+    case KHSPH_FIELD_X: return P->x;
+    case KHSPH_FIELD_Y: return P->y;
+    case KHSPH_FIELD_VX: return P->vx;
+    case KHSPH_FIELD_VY: return P->vy;
+    case KHSPH_FIELD_DENSITY: return P->rho;
+    case KHSPH_FIELD_PRESSURE: return P->p;
+    case KHSPH_FIELD_MASS: return P->m;
+    default: return NULL;
+    }
+}
+
+/* Common checks of the field accessors; the message goes to a const handle's
+ * buffer only through this cast, as in sqlite3_errmsg's design. */
+static int field_check(const khsph_system *s, khsph_field f, int want_int)
+{
+        int is_int = khsph_field_is_int(f);
+    if (is_int < 0)
+        return khsph__fail(s, KHSPH_ERR_PARAM, "unknown field %d", (int)f);
+    if (!s->have_particles)
+        return khsph__fail(s, KHSPH_ERR_STAGE, "no particles yet: call khsph_setup_khi or "
+                                               "khsph_set_particles first");
+    if (want_int >= 0 && is_int != want_int)
+        return khsph__fail(s, KHSPH_ERR_ARG, "field '%s' is %s; use khsph_field_%s",
+                           field_names[f], is_int ? "int32" : "double", is_int ? "i32" : "f64");
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_field_f64(const khsph_system *s, khsph_field f, const double **data)
+{
+    KHSPH__CHECK(s, data);
+    *data = NULL;
+    int rc = field_check(s, f, 0);
+    if (rc == KHSPH_OK)
+        *data = field_f64(&s->a, f);
+    return rc;
+}
+
+KHSPH_API int khsph_field_i32(const khsph_system *s, khsph_field f, const int32_t **data)
+{
+    KHSPH__CHECK(s, data);
+    *data = NULL;
+    int rc = field_check(s, f, 1);
+    if (rc == KHSPH_OK)
+        *data = f == KHSPH_FIELD_PHASE ? s->a.phase : s->a.id;
+    return rc;
+}
+
+KHSPH_API int khsph_copy_field(const khsph_system *s, khsph_field f, double *dst,
+                               size_t capacity)
+{
+    KHSPH__CHECK(s, dst);
+    int rc = field_check(s, f, -1);
+    if (rc != KHSPH_OK)
+        return rc;
+    if (capacity < s->n)
+        return khsph__fail(s, KHSPH_ERR_ARG,
+                           "destination holds %zu values but field '%s' has %zu", capacity,
+                           field_names[f], s->n);
+    if (khsph_field_is_int(f)) {
+        const int32_t *src = f == KHSPH_FIELD_PHASE ? s->a.phase : s->a.id;
+        for (size_t i = 0; i < s->n; i++)
+            dst[i] = (double)src[i];
+    } else {
+        memcpy(dst, field_f64(&s->a, f), s->n * sizeof(double));
+    }
+    return KHSPH_OK;
+}

@@ -1,0 +1,30 @@
+project('libkhsph', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 1.1',
+  default_options : ['c_std=c11', 'warning_level=2', 'b_ndebug=if-release',
+                     'buildtype=debugoptimized'])
+
+cc = meson.get_compiler('c')
+
+# The soname follows the header's major version (as dav1d does).
+khsph_major = cc.get_define('KHSPH_VERSION_MAJOR',
+  prefix : '#include "khsph.h"',
+  include_directories : include_directories('include')).strip()
+
+add_project_arguments(cc.get_supported_arguments([
+  '-Wshadow', '-Wstrict-prototypes', '-Wmissing-prototypes', '-Wpointer-arith',
+  '-Wcast-qual', '-Wwrite-strings', '-Wundef', '-Wvla', '-Wformat=2',
+  '-Wno-unknown-pragmas', '-D_POSIX_C_SOURCE=200809L',
+]), language : 'c')
+
+m_dep = cc.find_library('m', required : false)
+omp_dep = dependency('openmp', required : get_option('openmp'))
+
+inc = include_directories('include')
+
+subdir('lib')
+subdir('examples')
+if get_option('tests')
+  subdir('tests')
+endif
