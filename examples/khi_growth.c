@@ -3,11 +3,12 @@
  *
  * It samples the first-Fourier-mode amplitude every few steps, prints the
  * history, and reports the fitted rate (zeta = a e^{G t*} + b e^{-G t*}
- * below 0.07 H), the paper's eq. 22 measure and linear theory G_e. */
+ * below fit_hi, default 0.07 H), the paper's eq. 22 measure and linear theory G_e. */
 #include <khsph.h>
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #define CHECK(call)                                                             \
     do {                                                                        \
@@ -35,6 +36,22 @@ int main(int argc, char **argv)
     CHECK(khsph_set_text(sys, "ri_carrier", "gravity"));
     CHECK(khsph_set(sys, KHSPH_P_RICHARDSON, ri));
     CHECK(khsph_set(sys, KHSPH_P_THREADS, 2));
+    double hi = 0.07; /* top of the fit window, in units of H */
+    for (int a = 5; a < argc; a++) { /* extra key=value parameters */
+        char key[64];
+        const char *eq = strchr(argv[a], '=');
+        if (!eq || eq - argv[a] >= (long)sizeof key) {
+            fprintf(stderr, "expected key=value, got '%s'\n", argv[a]);
+            khsph_destroy(sys);
+            return 2;
+        }
+        memcpy(key, argv[a], (size_t)(eq - argv[a]));
+        key[eq - argv[a]] = '\0';
+        if (strcmp(key, "fit_hi") == 0)
+            hi = atof(eq + 1);
+        else
+            CHECK(khsph_set_text(sys, key, eq + 1));
+    }
     CHECK(khsph_setup_khi(sys));
 
     enum { MAXS = 100000 };
@@ -56,8 +73,8 @@ int main(int argc, char **argv)
     }
     double ge = 0, gw = 0, gfit = 0, gexp = 0, gn = 0, t0 = 0, t1 = 0;
     CHECK(khsph_linear_growth(sys, &ge, &gw));
-    int rc = khsph_fit_growth(ts, amp, n, 0.0 + amp[0] * 0.999, 0.07, KHSPH_FIT_COSH, &gfit, &t0, &t1);
-    int rc2 = khsph_fit_growth(ts, amp, n, 0.0 + amp[0] * 0.999, 0.07, KHSPH_FIT_EXP, &gexp, NULL, NULL);
+    int rc = khsph_fit_growth(ts, amp, n, 0.0 + amp[0] * 0.999, hi, KHSPH_FIT_COSH, &gfit, &t0, &t1);
+    int rc2 = khsph_fit_growth(ts, amp, n, 0.0 + amp[0] * 0.999, hi, KHSPH_FIT_EXP, &gexp, NULL, NULL);
     int rc3 = khsph_growth_eq22(ts, amp, n, amp[0], 0.1, &gn, NULL);
     printf("linear theory G_e = %.4f (walls: %.4f)\n", ge, gw);
     printf("fit (a e^Gt + b e^-Gt, t* %.3f..%.3f): G = %.4f (%s), error %+.1f%%\n", t0, t1, gfit,

@@ -60,3 +60,28 @@ void khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t
     for (size_t i = 0; i < n; i++)
         c->perm[c->count[c->cell_of[i]]++] = (int)i;
 }
+
+void khsph__neighbour_cells(const khsph__cells *c, double L, double H, int cell,
+                            khsph__nref nb[9])
+{
+    const int ncx = c->ncx, ncy = c->ncy, cx = cell % ncx, cy = cell / ncx;
+    int k = 0;
+    for (int oy = -1; oy <= 1; oy++) {
+        int row = cy + oy;
+        double ys = 1.0, yo = 0.0, mir = 0.0;
+        if (row < 0) { /* below the bottom wall: mirror image of row 0 */
+            row = 0, ys = -1.0, mir = 1.0;
+        } else if (row >= ncy) { /* above the top wall: mirror of the top row */
+            row = ncy - 1, ys = -1.0, yo = 2.0 * H, mir = 1.0;
+        }
+        for (int ox = -1; ox <= 1; ox++) {
+            int col = cx + ox;
+            double sx = 0.0;
+            if (col < 0)
+                col += ncx, sx = -L;
+            else if (col >= ncx)
+                col -= ncx, sx = L;
+            nb[k++] = (khsph__nref){row * ncx + col, sx, ys, yo, mir};
+        }
+    }
+}

@@ -25,39 +25,6 @@
 
 #include <math.h>
 
-typedef struct nref {
-    int cell;
-    double sx;  /* x shift of the neighbour image */
-    double ys;  /* y sign: +1 or -1 (mirror) */
-    double yo;  /* y offset: 0, or 2H for the top mirror */
-    double mir; /* 1 for a mirrored ghost cell, else 0 */
-} nref;
-
-static inline void neighbour_cells(const khsph__cells *c, double L, double H, int cell,
-                                   nref nb[9])
-{
-    const int ncx = c->ncx, ncy = c->ncy, cx = cell % ncx, cy = cell / ncx;
-    int k = 0;
-    for (int oy = -1; oy <= 1; oy++) {
-        int row = cy + oy;
-        double ys = 1.0, yo = 0.0, mir = 0.0;
-        if (row < 0) {
-            row = 0, ys = -1.0, mir = 1.0;
-        } else if (row >= ncy) {
-            row = ncy - 1, ys = -1.0, yo = 2.0 * H, mir = 1.0;
-        }
-        for (int ox = -1; ox <= 1; ox++) {
-            int col = cx + ox;
-            double sx = 0.0;
-            if (col < 0)
-                col += ncx, sx = -L;
-            else if (col >= ncx)
-                col -= ncx, sx = L;
-            nb[k++] = (nref){row * ncx + col, sx, ys, yo, mir};
-        }
-    }
-}
-
 /* The pair-loop skeleton.  INIT runs once per particle i; PAIR once per
  * neighbour image j within the support, with rx, ry (r_i - r_j'), r2, q = r/h,
  * ys (y sign), mir (ghost flag) and j in scope; FINISH once per i. */
@@ -71,8 +38,8 @@ static inline void neighbour_cells(const khsph__cells *c, double L, double H, in
         (void)nth_;                                                                         \
         _Pragma("omp parallel for schedule(static) num_threads(nth_)")                      \
         for (int cell_ = 0; cell_ < ncell_; cell_++) {                                      \
-            nref nb_[9];                                                                    \
-            neighbour_cells(C_, L_, H_, cell_, nb_);                                        \
+            khsph__nref nb_[9];                                                                    \
+            khsph__neighbour_cells(C_, L_, H_, cell_, nb_);                                        \
             for (int i = C_->start[cell_]; i < C_->start[cell_ + 1]; i++) {                 \
                 const double xi = (P)->x[i], yi = (P)->y[i];                                \
                 INIT;                                                                       \

@@ -47,6 +47,21 @@ typedef struct khsph__cells {
     int *perm;        /* new order: slot k takes old particle perm[k] */
 } khsph__cells;
 
+/* One of the 9 neighbour cells of a cell, as the pair loops see it: the
+ * source cell and how its particles are imaged (periodic shift in x, mirror
+ * in a wall). A neighbour image of particle j is
+ * (x_j + sx, ys * y_j + yo) with vy -> ys * vy. */
+typedef struct khsph__nref {
+    int cell;
+    double sx;  /* x shift of the image: 0 or +-L */
+    double ys;  /* y sign: +1, or -1 for a mirror */
+    double yo;  /* y offset: 0, or 2H for the top mirror */
+    double mir; /* 1 for a mirrored (wall ghost) image, else 0 */
+} khsph__nref;
+
+void khsph__neighbour_cells(const khsph__cells *c, double L, double H, int cell,
+                            khsph__nref nb[9]);
+
 int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_t n);
 void khsph__cells_free(khsph__cells *c);
 /* Bin positions (x in [0,L), y clamped to the rows) and compute perm and

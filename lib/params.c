@@ -47,7 +47,7 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                     "c = factor * v_ref when sound_speed is 0", 20, 1, 1000, S,
                                     NULL},
     [KHSPH_P_BACKGROUND_PRESSURE] = {"background_pressure", "1",
-                                     "p0 of eq. 17 in units of rho_heavy c^2", 0.01, -1, 10, 0,
+                                     "p0 of eq. 17 in units of rho_heavy c^2", 0.005, -1, 10, 0,
                                      NULL},
     [KHSPH_P_KERNEL] = {"kernel", "1", "smoothing kernel: quintic (support 3h) or wendland2 (2h)",
                         KHSPH_KERNEL_QUINTIC, 0, 1, S | I | C, kernel_choices},
@@ -168,7 +168,8 @@ static int derive(double *param, char *buf, size_t len)
 {
     double rho1 = param[KHSPH_P_RHO1], rho2 = rho1 * param[KHSPH_P_DENSITY_RATIO];
     double du = 2.0 * param[KHSPH_P_VELOCITY], k = 2.0 * KHSPH__PI / param[KHSPH_P_LENGTH];
-    double scale = (rho1 + rho2) / (k * rho1 * rho2 * du * du); /* Ri per (g drho + k^2 sigma) */
+    /* Ri per unit of (g drho + k^2 sigma); undefined without shear */
+    double scale = du > 0.0 ? (rho1 + rho2) / (k * rho1 * rho2 * du * du) : 0.0;
     int carrier = (int)param[KHSPH_P_RI_CARRIER];
     if (carrier == KHSPH_RI_GIVEN) {
         double num = param[KHSPH_P_GRAVITY] * (rho2 - rho1) + k * k * param[KHSPH_P_SIGMA];

@@ -1,0 +1,17 @@
+cmocka_dep = dependency('cmocka')
+
+# name : [source, suite, links the internal library?]
+khsph_tests = {
+  'kernel' : ['test_kernel.c', 'unit', true],
+  'cells' : ['test_cells.c', 'unit', true],
+  'header' : ['test_header.c', 'api', false],
+  'api' : ['test_api.c', 'api', false],
+  'physics' : ['test_physics.c', 'physics', false],
+}
+
+foreach name, t : khsph_tests
+  exe = executable('test_' + name, t[0],
+    dependencies : [cmocka_dep, m_dep, t[2] ? khsph_internal_dep : khsph_dep])
+  test(name, exe, suite : t[1], timeout : 600,
+    env : ['CMOCKA_MESSAGE_OUTPUT=stdout'])
+endforeach

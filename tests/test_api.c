@@ -1,0 +1,519 @@
+/* test_api.c -- api: every public error path (NULL, out of range, NaN, wrong
+ * stage, wrong type) returns its code and a message that names what was
+ * wrong; parameter listing, round trips, Ri derivation; the linear-theory and
+ * fit helpers against closed forms.  Links the public library only. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "khsph.h"
+
+#define TWO_PI 6.283185307179586
+
+static khsph_system *new_sys(void)
+{
+    khsph_system *s = NULL;
+    assert_int_equal(khsph_create(&s), KHSPH_OK);
+    assert_non_null(s);
+    return s;
+}
+
+static void assert_msg_has(const khsph_system *s, const char *needle)
+{
+    const char *m = khsph_errmsg(s);
+    if (!strstr(m, needle))
+        fail_msg("message '%s' lacks '%s'", m, needle);
+}
+
+static khsph_system *small_khi(void)
+{
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 16), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    return s;
+}
+
+static void test_version_and_errors(void **state)
+{
+    (void)state;
+    assert_int_equal(khsph_version_number(), KHSPH_VERSION_NUMBER);
+    assert_string_equal(khsph_version_string(), KHSPH_VERSION_STRING);
+    assert_string_equal(khsph_strerror(KHSPH_OK), "success");
+    int codes[] = {
+#define X(name, code, text) code,
+        KHSPH_ERRNO_MAP(X)
+#undef X
+    };
+    size_t nc = sizeof codes / sizeof codes[0];
+    for (size_t i = 0; i < nc; i++) {
+        assert_true(codes[i] < 0);
+        assert_string_not_equal(khsph_strerror(codes[i]), "unknown error code");
+        assert_string_not_equal(khsph_errname(codes[i]), "KHSPH_ERR_UNKNOWN");
+        for (size_t j = 0; j < i; j++)
+            assert_int_not_equal(codes[i], codes[j]);
+    }
+    assert_string_equal(khsph_strerror(-9999), "unknown error code");
+    assert_string_equal(khsph_errname(KHSPH_ERR_RANGE), "KHSPH_ERR_RANGE");
+    assert_int_equal(khsph_has_feature(NULL), 0);
+    assert_int_equal(khsph_has_feature("no-such-feature"), 0);
+}
+
+static void test_null_args(void **state)
+{
+    (void)state;
+    double v;
+    assert_int_equal(khsph_create(NULL), KHSPH_ERR_NULL_ARG);
+    khsph_destroy(NULL); /* accepted */
+    assert_string_equal(khsph_errmsg(NULL), "NULL system handle");
+    assert_int_equal(khsph_set(NULL, KHSPH_P_NX, 10), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_get(NULL, KHSPH_P_NX, &v), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_step(NULL, 1), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_advance_to(NULL, 1.0), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_setup_khi(NULL), KHSPH_ERR_NULL_ARG);
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_get(s, KHSPH_P_NX, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_set_by_name(s, NULL, 1.0), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_set_text(s, "nx", NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_time(s, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_tstar(s, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_dt(s, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_step_count(s, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_particle_count(s, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_generation(s, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_MASS, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_X, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_field_i32(s, KHSPH_FIELD_ID, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_copy_field(s, KHSPH_FIELD_X, NULL, 10), KHSPH_ERR_NULL_ARG);
+    double a[1] = {0};
+    int32_t ph[1] = {1};
+    assert_int_equal(khsph_set_particles(s, 1, NULL, a, a, a, ph, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_set_particles(s, 1, a, a, a, a, NULL, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_param_lookup(NULL, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_linear_growth(NULL, &v, &v), KHSPH_ERR_NULL_ARG);
+    khsph_destroy(s);
+}
+
+static void test_param_table(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_param_count(), KHSPH_P_COUNT_);
+    const char *required[] = {"nx", "density_ratio", "velocity", "zeta0", "richardson",
+                              "gravity", "sigma", "alpha", "xsph_epsilon",
+                              "sound_speed_factor", "background_pressure", "kernel",
+                              "h_over_dx", "cfl", "threads"};
+    for (size_t i = 0; i < sizeof required / sizeof *required; i++) {
+        khsph_param p;
+        assert_int_equal(khsph_param_lookup(required[i], &p), KHSPH_OK);
+    }
+    for (int i = 0; i < khsph_param_count(); i++) {
+        khsph_param p = (khsph_param)i, q;
+        const char *name = khsph_param_name(p);
+        assert_non_null(name);
+        assert_non_null(khsph_param_units(p));
+        assert_non_null(khsph_param_description(p));
+        assert_int_equal(khsph_param_lookup(name, &q), KHSPH_OK);
+        assert_int_equal(q, p);
+        double def, lo, hi, v;
+        unsigned flags;
+        assert_int_equal(khsph_param_info(p, &def, &lo, &hi, &flags), KHSPH_OK);
+        assert_true(lo <= def && def <= hi);
+        assert_int_equal(khsph_get(s, p, &v), KHSPH_OK);
+        if (!(flags & KHSPH_PFLAG_DERIVABLE))
+            assert_true(v == def);
+        assert_int_equal(khsph_get_by_name(s, name, &v), KHSPH_OK);
+    }
+    /* the paper's defaults */
+    double v;
+    assert_int_equal(khsph_get_by_name(s, "alpha", &v), KHSPH_OK);
+    assert_true(v == 0.001);
+    assert_int_equal(khsph_get_by_name(s, "xsph_epsilon", &v), KHSPH_OK);
+    assert_true(v == 0.1);
+    assert_int_equal(khsph_get_by_name(s, "sound_speed_factor", &v), KHSPH_OK);
+    assert_true(v == 20.0);
+    assert_int_equal(khsph_get_by_name(s, "kernel", &v), KHSPH_OK);
+    assert_true(v == KHSPH_KERNEL_QUINTIC);
+    assert_null(khsph_param_name((khsph_param)-1));
+    assert_null(khsph_param_name(KHSPH_P_COUNT_));
+    assert_int_equal(khsph_param_info(KHSPH_P_COUNT_, NULL, NULL, NULL, NULL), KHSPH_ERR_PARAM);
+    assert_string_equal(khsph_param_choice(KHSPH_P_KERNEL, 1), "wendland2");
+    assert_string_equal(khsph_param_choice(KHSPH_P_RI_CARRIER, 3), "split");
+    assert_null(khsph_param_choice(KHSPH_P_KERNEL, 2));
+    assert_null(khsph_param_choice(KHSPH_P_ALPHA, 0));
+    khsph_destroy(s);
+}
+
+static void test_param_errors(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    double v;
+    /* every parameter: above its maximum, below its minimum, NaN, inf */
+    for (int i = 0; i < khsph_param_count(); i++) {
+        khsph_param p = (khsph_param)i;
+        double def, lo, hi, before;
+        unsigned flags;
+        khsph_param_info(p, &def, &lo, &hi, &flags);
+        if (flags & KHSPH_PFLAG_DERIVABLE)
+            continue; /* tested below */
+        khsph_get(s, p, &before);
+        assert_int_equal(khsph_set(s, p, hi + 1.0 + fabs(hi)), KHSPH_ERR_RANGE);
+        assert_msg_has(s, khsph_param_name(p));
+        assert_msg_has(s, "out of range");
+        assert_int_equal(khsph_set(s, p, lo - 1.0 - fabs(lo)), KHSPH_ERR_RANGE);
+        assert_int_equal(khsph_set(s, p, NAN), KHSPH_ERR_RANGE);
+        assert_msg_has(s, "not finite");
+        assert_int_equal(khsph_set(s, p, INFINITY), KHSPH_ERR_RANGE);
+        khsph_get(s, p, &v);
+        assert_true(v == before); /* nothing changed */
+        assert_int_equal(khsph_set(s, p, def), KHSPH_OK);
+        assert_string_equal(khsph_errmsg(s), "");
+    }
+    assert_int_equal(khsph_set(s, KHSPH_P_ALPHA, 11.0), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "alpha = 11 is out of range; allowed range [0, 10]");
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 40.5), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "must be an integer");
+    assert_int_equal(khsph_set(s, (khsph_param)99, 1.0), KHSPH_ERR_PARAM);
+    assert_int_equal(khsph_set_by_name(s, "alpah", 1.0), KHSPH_ERR_PARAM);
+    assert_msg_has(s, "unknown parameter 'alpah'");
+    assert_int_equal(khsph_get_by_name(s, "nope", &v), KHSPH_ERR_PARAM);
+    /* text */
+    assert_int_equal(khsph_set_text(s, "kernel", "wendland2"), KHSPH_OK);
+    khsph_get(s, KHSPH_P_KERNEL, &v);
+    assert_true(v == KHSPH_KERNEL_WENDLAND2);
+    assert_int_equal(khsph_set_text(s, "kernel", "cubic"), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "quintic, wendland2");
+    assert_int_equal(khsph_set_text(s, "alpha", "0.01x"), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "not a number");
+    assert_int_equal(khsph_set_text(s, "alpha", "0.02 "), KHSPH_OK);
+    khsph_get(s, KHSPH_P_ALPHA, &v);
+    assert_true(v == 0.02);
+    assert_int_equal(khsph_set_text(s, "alpha", "nan"), KHSPH_ERR_RANGE);
+    khsph_destroy(s);
+}
+
+/* THEORY.md: one unit of Ri is g1 = 4.189, 1.309, 0.635 m/s^2 or
+ * sigma1 = 106.1, 132.6, 144.7 N/m for density ratios 2, 5, 10. */
+static void test_richardson(void **state)
+{
+    (void)state;
+    const double r[3] = {2, 5, 10}, g1[3] = {4.189, 1.309, 0.635}, s1[3] = {106.1, 132.6, 144.7};
+    for (int k = 0; k < 3; k++) {
+        khsph_system *s = new_sys();
+        double v, ri;
+        assert_int_equal(khsph_set(s, KHSPH_P_DENSITY_RATIO, r[k]), KHSPH_OK);
+        /* given: richardson is derived */
+        assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.5), KHSPH_ERR_DERIVED);
+        assert_msg_has(s, "richardson is derived");
+        assert_int_equal(khsph_set(s, KHSPH_P_GRAVITY, g1[k]), KHSPH_OK);
+        khsph_get(s, KHSPH_P_RICHARDSON, &ri);
+        assert_true(fabs(ri - 1.0) < 2e-3);
+        assert_int_equal(khsph_set(s, KHSPH_P_SIGMA, s1[k]), KHSPH_OK);
+        khsph_get(s, KHSPH_P_RICHARDSON, &ri);
+        assert_true(fabs(ri - 2.0) < 4e-3);
+        /* gravity carries Ri */
+        assert_int_equal(khsph_set_text(s, "ri_carrier", "gravity"), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.5), KHSPH_OK);
+        khsph_get(s, KHSPH_P_GRAVITY, &v);
+        assert_true(fabs(v - 0.5 * g1[k]) < 1e-3);
+        khsph_get(s, KHSPH_P_SIGMA, &v);
+        assert_true(v == 0.0);
+        assert_int_equal(khsph_set(s, KHSPH_P_GRAVITY, 1.0), KHSPH_ERR_DERIVED);
+        assert_msg_has(s, "ri_carrier = given");
+        /* sigma carries Ri */
+        assert_int_equal(khsph_set_text(s, "ri_carrier", "sigma"), KHSPH_OK);
+        khsph_get(s, KHSPH_P_SIGMA, &v);
+        assert_true(fabs(v - 0.5 * s1[k]) < 0.1);
+        khsph_get(s, KHSPH_P_GRAVITY, &v);
+        assert_true(v == 0.0);
+        /* split */
+        assert_int_equal(khsph_set_text(s, "ri_carrier", "split"), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_RI_GRAVITY_FRACTION, 0.25), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.8), KHSPH_OK);
+        khsph_get(s, KHSPH_P_GRAVITY, &v);
+        assert_true(fabs(v - 0.2 * g1[k]) < 1e-3);
+        khsph_get(s, KHSPH_P_SIGMA, &v);
+        assert_true(fabs(v - 0.6 * s1[k]) < 0.1);
+        assert_int_equal(khsph_theory_richardson(1000, 1000 * r[k], 1.0, 0.2 * g1[k],
+                                                 0.6 * s1[k], TWO_PI, &ri),
+                         KHSPH_OK);
+        assert_true(fabs(ri - 0.8) < 2e-3);
+        khsph_destroy(s);
+    }
+    /* impossible combinations are refused and leave the system unchanged */
+    khsph_system *s = new_sys();
+    double v;
+    assert_int_equal(khsph_set_text(s, "ri_carrier", "gravity"), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.3), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_DENSITY_RATIO, 1.0), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "no buoyancy");
+    khsph_get(s, KHSPH_P_DENSITY_RATIO, &v);
+    assert_true(v == 2.0);
+    assert_int_equal(khsph_set(s, KHSPH_P_VELOCITY, 0.0), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "velocity = 0");
+    khsph_destroy(s);
+}
+
+static void test_stages(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    const double *d;
+    const int32_t *ip;
+    double v;
+    assert_int_equal(khsph_step(s, 1), KHSPH_ERR_STAGE);
+    assert_msg_has(s, "no particles yet");
+    assert_int_equal(khsph_advance_to(s, 1.0), KHSPH_ERR_STAGE);
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_X, &d), KHSPH_ERR_STAGE);
+    assert_null(d);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_MASS, &v), KHSPH_ERR_STAGE);
+    assert_int_equal(khsph_dt(s, &v), KHSPH_OK);
+    assert_true(v == 0.0);
+    khsph_destroy(s);
+
+    s = small_khi();
+    size_t n;
+    assert_int_equal(khsph_particle_count(s, &n), KHSPH_OK);
+    assert_int_equal(n, 256);
+    /* structural parameters are locked, physics ones are not */
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 32), KHSPH_ERR_STAGE);
+    assert_msg_has(s, "nx is structural");
+    assert_int_equal(khsph_set_text(s, "kernel", "wendland2"), KHSPH_ERR_STAGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 1.5), KHSPH_ERR_STAGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_LENGTH, 2.0), KHSPH_ERR_STAGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_ALPHA, 0.01), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_THREADS, 2), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_STAGE);
+    assert_msg_has(s, "already has particles");
+    double a[1] = {0.5};
+    int32_t ph[1] = {1};
+    assert_int_equal(khsph_set_particles(s, 1, a, a, a, a, ph, NULL), KHSPH_ERR_STAGE);
+    /* stepping arguments */
+    assert_int_equal(khsph_step(s, -1), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_advance_to(s, NAN), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_step(s, 3), KHSPH_OK);
+    assert_int_equal(khsph_time(s, &v), KHSPH_OK);
+    assert_true(v > 0.0);
+    assert_int_equal(khsph_advance_to(s, v / 2), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "not before the current time");
+    double t_end = v + 0.01;
+    assert_int_equal(khsph_advance_to(s, t_end), KHSPH_OK);
+    assert_int_equal(khsph_time(s, &v), KHSPH_OK);
+    assert_true(fabs(v - t_end) < 1e-12);
+    /* fields: types, capacity, ids */
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_PHASE, &d), KHSPH_ERR_ARG);
+    assert_msg_has(s, "khsph_field_i32");
+    assert_int_equal(khsph_field_i32(s, KHSPH_FIELD_X, &ip), KHSPH_ERR_ARG);
+    assert_int_equal(khsph_field_f64(s, (khsph_field)42, &d), KHSPH_ERR_PARAM);
+    double *buf = malloc(n * sizeof *buf);
+    assert_int_equal(khsph_copy_field(s, KHSPH_FIELD_X, buf, n - 1), KHSPH_ERR_ARG);
+    assert_msg_has(s, "destination holds 255 values");
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        assert_int_equal(khsph_copy_field(s, (khsph_field)f, buf, n), KHSPH_OK);
+        if (khsph_field_is_int((khsph_field)f)) {
+            assert_int_equal(khsph_field_i32(s, (khsph_field)f, &ip), KHSPH_OK);
+            for (size_t i = 0; i < n; i++)
+                assert_true(buf[i] == (double)ip[i]);
+        } else {
+            assert_int_equal(khsph_field_f64(s, (khsph_field)f, &d), KHSPH_OK);
+            assert_memory_equal(buf, d, n * sizeof *d);
+        }
+        khsph_field g;
+        assert_int_equal(khsph_field_lookup(khsph_field_name((khsph_field)f), &g), KHSPH_OK);
+        assert_int_equal(g, f);
+    }
+    assert_int_equal(khsph_field_i32(s, KHSPH_FIELD_ID, &ip), KHSPH_OK);
+    char *seen = calloc(n, 1);
+    for (size_t i = 0; i < n; i++) {
+        assert_true(ip[i] >= 0 && (size_t)ip[i] < n);
+        seen[ip[i]]++;
+    }
+    for (size_t i = 0; i < n; i++)
+        assert_int_equal(seen[i], 1);
+    free(seen);
+    free(buf);
+    uint64_t g0, g1;
+    khsph_generation(s, &g0);
+    assert_int_equal(khsph_step(s, 1), KHSPH_OK);
+    khsph_generation(s, &g1);
+    assert_true(g1 == g0 + 1);
+    assert_int_equal(khsph_get_diag(s, (khsph_diag)-1, &v), KHSPH_ERR_PARAM);
+    for (int k = 0; k < KHSPH_DIAG_COUNT_; k++) {
+        assert_int_equal(khsph_get_diag(s, (khsph_diag)k, &v), KHSPH_OK);
+        assert_true(isfinite(v));
+        assert_non_null(khsph_diag_name((khsph_diag)k));
+    }
+    khsph_destroy(s);
+}
+
+static void test_setup_errors(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 8), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 1.5), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "too large for the box");
+    assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 1.0), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 16), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.05), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "must be an integer");
+    assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.0), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_VELOCITY, 0.0), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "sound speed undefined");
+    assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 10.0), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    khsph_destroy(s);
+
+    /* caller-supplied particles */
+    s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 20), KHSPH_OK);
+    enum { N = 400 };
+    double x[N], y[N], v0[N] = {0};
+    int32_t ph[N];
+    for (int i = 0; i < N; i++) {
+        x[i] = (i % 20 + 0.5) / 20.0;
+        y[i] = (i / 20 + 0.5) / 20.0;
+        ph[i] = y[i] < 0.5 ? 2 : 1;
+    }
+    assert_int_equal(khsph_set_particles(s, 0, x, y, v0, v0, ph, NULL), KHSPH_ERR_RANGE);
+    ph[7] = 3;
+    assert_int_equal(khsph_set_particles(s, N, x, y, v0, v0, ph, NULL), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "particle 7 has phase 3");
+    ph[7] = 2;
+    y[9] = 1.0;
+    assert_int_equal(khsph_set_particles(s, N, x, y, v0, v0, ph, NULL), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "particle 9 at (0.475, 1) is outside the box");
+    y[9] = NAN;
+    assert_int_equal(khsph_set_particles(s, N, x, y, v0, v0, ph, NULL), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "non-finite");
+    y[9] = 0.025;
+    double mass[N];
+    for (int i = 0; i < N; i++)
+        mass[i] = 1.0;
+    mass[3] = -1.0;
+    assert_int_equal(khsph_set_particles(s, N, x, y, v0, v0, ph, mass), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "particle 3 has mass -1");
+    /* no flow, no forces: no reference speed for c */
+    assert_int_equal(khsph_set_particles(s, N, x, y, v0, v0, ph, NULL), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 5.0), KHSPH_OK);
+    assert_int_equal(khsph_set_particles(s, N, x, y, v0, v0, ph, NULL), KHSPH_OK);
+    /* mass from the positions: density equals rho0 of each phase at t = 0 */
+    double dev, m;
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_DENSITY_DEVIATION, &dev), KHSPH_OK);
+    assert_true(dev < 1e-12);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_MASS, &m), KHSPH_OK);
+    assert_true(fabs(m - (0.5 * 1000 + 0.5 * 2000)) < 0.5); /* rho V over the unit box */
+    khsph_destroy(s);
+}
+
+static void test_theory(void **state)
+{
+    (void)state;
+    /* THEORY.md: G0 = 2.962, 2.342, 1.806 for density ratios 2, 5, 10 */
+    const double r[3] = {2, 5, 10}, G0[3] = {2.962, 2.342, 1.806};
+    double G, re, im;
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(khsph_theory_growth_rate(r[k], 0.0, 0, &G), KHSPH_OK);
+        assert_true(fabs(G - G0[k]) < 1e-3);
+        /* critical Ri = coth(pi) = 1.0037 with the walls */
+        assert_int_equal(khsph_theory_growth_rate(r[k], 1.0036, 1, &G), KHSPH_OK);
+        assert_true(G > 0.0);
+        assert_int_equal(khsph_theory_growth_rate(r[k], 1.0038, 1, &G), KHSPH_OK);
+        assert_true(G == 0.0);
+        /* the general dispersion relation agrees: Ri = 0.5 by gravity, walls at H/2 */
+        double g, ri;
+        assert_int_equal(khsph_theory_richardson(1000, 1000 * r[k], 1.0, 1.0, 0.0, TWO_PI, &ri),
+                         KHSPH_OK);
+        g = 0.5 / ri;
+        assert_int_equal(khsph_theory_omega(1000, 1000 * r[k], 0.5, -0.5, g, 0.0, TWO_PI, 0.5,
+                                            0.5, &re, &im),
+                         KHSPH_OK);
+        assert_int_equal(khsph_theory_growth_rate(r[k], 0.5, 1, &G), KHSPH_OK);
+        assert_true(fabs(im - G) < 1e-9); /* H = |dU| = 1: Im(w) = G */
+        /* phase speed V = -0.167, -0.333, -0.409 m/s */
+        const double V[3] = {-0.1667, -0.3333, -0.4091};
+        assert_true(fabs(re / (TWO_PI) - V[k]) < 1e-3);
+        /* stable side: Omega* = G0 sqrt(Ri - 1), unbounded layers, Ri = 2 */
+        assert_int_equal(khsph_theory_omega(1000, 1000 * r[k], 0.5, -0.5, 2.0 / ri, 0.0,
+                                            TWO_PI, INFINITY, INFINITY, &re, &im),
+                         KHSPH_OK);
+        assert_true(im == 0.0);
+        assert_true(fabs(re - TWO_PI * V[k] - G0[k]) < 2e-3);
+    }
+    assert_int_equal(khsph_theory_growth_rate(-1, 0, 0, &G), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_theory_growth_rate(2, NAN, 0, &G), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_theory_growth_rate(2, 0, 0, NULL), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_theory_richardson(1000, 500, 1, 1, 0, 1, &G), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_theory_omega(1000, 2000, 0, 0, 0, 0, -1, 1, 1, &re, &im),
+                     KHSPH_ERR_RANGE);
+    khsph_system *s = new_sys();
+    double gi, gw;
+    assert_int_equal(khsph_linear_growth(s, &gi, &gw), KHSPH_OK);
+    assert_true(fabs(gi - 2.962) < 1e-3 && fabs(gw - 2.962) < 1e-3); /* Ri = 0 */
+    assert_int_equal(khsph_set(s, KHSPH_P_VELOCITY, 0.0), KHSPH_OK);
+    assert_int_equal(khsph_linear_growth(s, &gi, &gw), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "velocity > 0");
+    khsph_destroy(s);
+}
+
+static void test_fits(void **state)
+{
+    (void)state;
+    enum { N = 60 };
+    double t[N], a[N], b[N], G, t0, t1;
+    for (int i = 0; i < N; i++) {
+        t[i] = 0.02 * i;
+        a[i] = 0.01 * exp(2.0 * t[i]);
+        b[i] = 0.03 * cosh(1.5 * t[i]);
+    }
+    assert_int_equal(khsph_fit_growth(t, a, N, 0.01, 0.05, KHSPH_FIT_EXP, &G, &t0, &t1), KHSPH_OK);
+    assert_true(fabs(G - 2.0) < 1e-9);
+    assert_true(t0 == 0.0 && a[(int)lround(t1 / 0.02)] <= 0.05);
+    assert_int_equal(khsph_fit_growth(t, b, N, 0.03, 0.09, KHSPH_FIT_COSH, &G, NULL, NULL),
+                     KHSPH_OK);
+    assert_true(fabs(G - 1.5) < 1e-6);
+    /* the exponential fit of a cosh start is low: the reason for the cosh model */
+    assert_int_equal(khsph_fit_growth(t, b, N, 0.03, 0.09, KHSPH_FIT_EXP, &G, NULL, NULL),
+                     KHSPH_OK);
+    assert_true(G < 1.2);
+    assert_int_equal(khsph_fit_growth(t, a, 3, 0.01, 0.05, KHSPH_FIT_EXP, &G, NULL, NULL),
+                     KHSPH_ERR_NODATA);
+    assert_int_equal(khsph_fit_growth(t, a, N, 0.05, 0.01, KHSPH_FIT_EXP, &G, NULL, NULL),
+                     KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_fit_growth(t, a, N, 0.01, 0.05, (khsph_fit_model)5, &G, NULL, NULL),
+                     KHSPH_ERR_RANGE);
+    /* eq. 22 on zeta = zeta0 (1 + 3 t*): G_n = 3 at any level */
+    for (int i = 0; i < N; i++)
+        a[i] = 0.03 * (1.0 + 3.0 * t[i]);
+    double gn, ta;
+    assert_int_equal(khsph_growth_eq22(t, a, N, 0.03, 0.1, &gn, &ta), KHSPH_OK);
+    assert_true(fabs(gn - 3.0) < 1e-9);
+    assert_true(fabs(ta - (0.1 / 0.03 - 1.0) / 3.0) < 1e-9);
+    assert_int_equal(khsph_growth_eq22(t, a, N, 0.03, 10.0, &gn, &ta), KHSPH_ERR_NODATA);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_version_and_errors),
+        cmocka_unit_test(test_null_args),
+        cmocka_unit_test(test_param_table),
+        cmocka_unit_test(test_param_errors),
+        cmocka_unit_test(test_richardson),
+        cmocka_unit_test(test_stages),
+        cmocka_unit_test(test_setup_errors),
+        cmocka_unit_test(test_theory),
+        cmocka_unit_test(test_fits),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

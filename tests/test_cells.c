@@ -1,0 +1,118 @@
+/* test_cells.c -- unit: the cell list's neighbour images equal a brute-force
+ * search over every periodic and mirrored image, across the periodic seam and
+ * next to both walls. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+#define N 600
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* xorshift, deterministic */
+static double rnd(uint64_t *s)
+{
+    *s ^= *s << 13, *s ^= *s >> 7, *s ^= *s << 17;
+    return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+static void run_case(double L, double H, double support)
+{
+    static double x[N], y[N], xs[N], ys_[N], got[64 * N], want[64 * N];
+    uint64_t seed = 88172645463325252ull;
+    for (int i = 0; i < N; i++) {
+        x[i] = rnd(&seed) * L;
+        y[i] = rnd(&seed) * H;
+    }
+    /* particles hugging the walls and the periodic seam */
+    x[0] = 0.0, y[0] = 1e-6;
+    x[1] = L * (1 - 1e-9), y[1] = H * (1 - 1e-7);
+    x[2] = 1e-4, y[2] = 0.5 * support;
+    x[3] = L - 1e-4, y[3] = H - 0.5 * support;
+    khsph__cells C;
+    assert_int_equal(khsph__cells_init(&C, L, H, support, N), KHSPH_OK);
+    assert_true(C.csx >= support && C.csy >= support);
+    khsph__cells_sort(&C, x, y, N);
+    /* perm is a permutation and cells are contiguous and in order */
+    static int seen[N];
+    memset(seen, 0, sizeof seen);
+    for (int k = 0; k < N; k++) {
+        seen[C.perm[k]]++;
+        xs[k] = x[C.perm[k]];
+        ys_[k] = y[C.perm[k]];
+    }
+    for (int k = 0; k < N; k++)
+        assert_int_equal(seen[k], 1);
+    assert_int_equal(C.start[C.ncx * C.ncy], N);
+    const double s2 = support * support;
+    const double imx[3] = {-L, 0, L}, imys[3] = {1, -1, -1}, imyo[3] = {0, 0, 2 * H};
+    for (int cell = 0; cell < C.ncx * C.ncy; cell++) {
+        khsph__nref nb[9];
+        khsph__neighbour_cells(&C, L, H, cell, nb);
+        for (int i = C.start[cell]; i < C.start[cell + 1]; i++) {
+            int ng = 0, nw = 0;
+            for (int q = 0; q < 9; q++)
+                for (int j = C.start[nb[q].cell]; j < C.start[nb[q].cell + 1]; j++) {
+                    double rx = xs[i] - (xs[j] + nb[q].sx);
+                    double ry = ys_[i] - (nb[q].ys * ys_[j] + nb[q].yo);
+                    if (rx * rx + ry * ry < s2)
+                        got[ng++] = rx * rx + ry * ry + 10.0 * nb[q].mir;
+                }
+            for (int j = 0; j < N; j++)
+                for (int a = 0; a < 3; a++)
+                    for (int b = 0; b < 3; b++) {
+                        double rx = xs[i] - (xs[j] + imx[a]);
+                        double ry = ys_[i] - (imys[b] * ys_[j] + imyo[b]);
+                        if (rx * rx + ry * ry < s2)
+                            want[nw++] = rx * rx + ry * ry + 10.0 * (b > 0);
+                    }
+            assert_int_equal(ng, nw);
+            qsort(got, (size_t)ng, sizeof *got, cmp_double);
+            qsort(want, (size_t)nw, sizeof *want, cmp_double);
+            assert_memory_equal(got, want, (size_t)ng * sizeof *got);
+        }
+    }
+    khsph__cells_free(&C);
+}
+
+static void test_square_box(void **state)
+{
+    (void)state;
+    run_case(1.0, 1.0, 0.09);
+}
+
+static void test_minimal_grid(void **state)
+{
+    (void)state;
+    /* 3 columns and 2 rows: the smallest grid the library accepts */
+    run_case(0.9, 0.5, 0.25);
+}
+
+static void test_too_small(void **state)
+{
+    (void)state;
+    khsph__cells C;
+    assert_int_equal(khsph__cells_init(&C, 1.0, 1.0, 0.34, 10), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph__cells_init(&C, 1.0, 0.3, 0.2, 10), KHSPH_ERR_RANGE);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_square_box),
+        cmocka_unit_test(test_minimal_grid),
+        cmocka_unit_test(test_too_small),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,256 @@
+/* test_physics.c -- physics: conservation, a resting stratified fluid,
+ * growth of the KHI against linear theory, thread-count independence.
+ * Floating-point exceptions (invalid, divide by zero, overflow) are trapped,
+ * so a NaN or inf born anywhere in a step fails the test where it is born. */
+#define _GNU_SOURCE
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <fenv.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "khsph.h"
+
+#define OK(call) assert_int_equal((call), KHSPH_OK)
+
+static int trap_fpe(void **state)
+{
+    (void)state;
+    feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
+    return 0;
+}
+
+static khsph_system *khi(int nx, double ratio, const char *carrier, double ri)
+{
+    khsph_system *s = NULL;
+    OK(khsph_create(&s));
+    OK(khsph_set(s, KHSPH_P_NX, nx));
+    OK(khsph_set(s, KHSPH_P_DENSITY_RATIO, ratio));
+    OK(khsph_set_text(s, "ri_carrier", carrier));
+    OK(khsph_set(s, KHSPH_P_RICHARDSON, ri));
+    return s;
+}
+
+static double diag(const khsph_system *s, khsph_diag d)
+{
+    double v;
+    OK(khsph_get_diag(s, d, &v));
+    return v;
+}
+
+/* Pair forces are antisymmetric and the wall ghosts push along y only, so
+ * with sigma = 0 (CSF is a per-particle body force, not pairwise) the total
+ * x-momentum is conserved to round-off: bound 1e-12 of sum m |vx|.  Masses
+ * never change: each particle keeps its mass bit for bit. */
+static void test_conservation(void **state)
+{
+    (void)state;
+    khsph_system *s = khi(32, 2.0, "gravity", 0.3);
+    OK(khsph_setup_khi(s));
+    size_t n;
+    OK(khsph_particle_count(s, &n));
+    double *m = malloc(n * sizeof *m), *vx = malloc(n * sizeof *vx);
+    double *id = malloc(n * sizeof *id), *mass0 = malloc(n * sizeof *mass0);
+    OK(khsph_copy_field(s, KHSPH_FIELD_MASS, m, n));
+    OK(khsph_copy_field(s, KHSPH_FIELD_ID, id, n));
+    for (size_t i = 0; i < n; i++)
+        mass0[(size_t)id[i]] = m[i];
+    OK(khsph_copy_field(s, KHSPH_FIELD_VX, vx, n));
+    double scale = 0.0;
+    for (size_t i = 0; i < n; i++)
+        scale += m[i] * fabs(vx[i]);
+    double px0 = diag(s, KHSPH_DIAG_MOMENTUM_X), m0 = diag(s, KHSPH_DIAG_MASS);
+    OK(khsph_step(s, 300));
+    double px1 = diag(s, KHSPH_DIAG_MOMENTUM_X), m1 = diag(s, KHSPH_DIAG_MASS);
+    assert_true(fabs(px1 - px0) < 1e-12 * scale);
+    /* each particle keeps its mass exactly; the sum changes by round-off
+     * only, since particles are summed in a new (cell) order */
+    OK(khsph_copy_field(s, KHSPH_FIELD_MASS, m, n));
+    OK(khsph_copy_field(s, KHSPH_FIELD_ID, id, n));
+    for (size_t i = 0; i < n; i++)
+        assert_true(m[i] == mass0[(size_t)id[i]]);
+    assert_true(fabs(m1 - m0) < 1e-13 * m0);
+    /* the flow did move: the test is not vacuous */
+    double amp = diag(s, KHSPH_DIAG_AMPLITUDE);
+    assert_true(amp > 0.0);
+    free(m);
+    free(vx);
+    free(id);
+    free(mass0);
+    khsph_destroy(s);
+}
+
+/* Two layers at rest under gravity (U = 0, flat interface, g = 2 m/s^2,
+ * density ratio 2, c = 20 sqrt(g H)): hydrostatic masses and ghost pressures
+ * make it an equilibrium of the discrete scheme up to round-off and the
+ * SPH gradient error at the density jump, where the kernel sees the mean of
+ * the two hydrostatic slopes; that error launches a small adjustment and
+ * acoustic ringing.  Bounds: after t = 1 s (1.4 sqrt(H/g)) no particle moves
+ * faster than 1e-3 sqrt(g H) (measured 2.8e-4 m/s = 2e-4 sqrt(g H)), and the
+ * pressure at mid-depth of each layer is within 3% of the layer's hydrostatic
+ * increment rho g H/4 (measured 1.1%, the acoustic ringing). */
+static void test_rest(void **state)
+{
+    (void)state;
+    khsph_system *s = NULL;
+    OK(khsph_create(&s));
+    OK(khsph_set(s, KHSPH_P_NX, 32));
+    OK(khsph_set(s, KHSPH_P_VELOCITY, 0.0));
+    OK(khsph_set(s, KHSPH_P_ZETA0, 0.0));
+    OK(khsph_set(s, KHSPH_P_GRAVITY, 2.0));
+    OK(khsph_setup_khi(s));
+    OK(khsph_advance_to(s, 1.0));
+    size_t n;
+    OK(khsph_particle_count(s, &n));
+    const double *vx, *vy, *y, *p;
+    OK(khsph_field_f64(s, KHSPH_FIELD_VX, &vx));
+    OK(khsph_field_f64(s, KHSPH_FIELD_VY, &vy));
+    OK(khsph_field_f64(s, KHSPH_FIELD_Y, &y));
+    OK(khsph_field_f64(s, KHSPH_FIELD_PRESSURE, &p));
+    double vmax = 0.0, c, p0f;
+    for (size_t i = 0; i < n; i++)
+        vmax = fmax(vmax, hypot(vx[i], vy[i]));
+    printf("# rest: max |v| = %.3e m/s (bound %.3e)\n", vmax, 1e-3 * sqrt(2.0));
+    assert_true(vmax < 1e-3 * sqrt(2.0));
+    OK(khsph_get(s, KHSPH_P_BACKGROUND_PRESSURE, &p0f));
+    c = 20.0 * sqrt(2.0);
+    double p0 = p0f * 2000.0 * c * c;
+    /* hydrostatic: p = p0 + rho1 g (H/2 - y) above, p0 + rho2 g (H/2 - y) below */
+    for (size_t i = 0; i < n; i++) {
+        double rho = y[i] < 0.5 ? 2000.0 : 1000.0, ph = p0 + rho * 2.0 * (0.5 - y[i]);
+        if (fabs(y[i] - 0.25) < 0.02 || fabs(y[i] - 0.75) < 0.02)
+            assert_true(fabs(p[i] - ph) < 0.03 * rho * 2.0 * 0.25);
+    }
+    khsph_destroy(s);
+}
+
+/* Growth of the paper's case (density ratio 2, Ri = 0.01 by gravity) at
+ * nx = 40.  Theory: G_e = G0 sqrt(1 - Ri tanh(pi)) = 2.947 (THEORY.md).  The
+ * start is displacement-only, zeta = zeta0 cosh(G t*) in linear theory, so
+ * the rate is fitted as zeta = a e^{G t*} + b e^{-G t*} over zeta < 0.05 H
+ * (k zeta < 0.31, before the weakly nonlinear range).  Tolerance 20 %: at
+ * nx = 40 the kernel support 3h = 0.075 H smears the shear layer (k delta ~
+ * 0.5, which by the piecewise-linear layer estimate lowers growth by about
+ * 15-25 %); measured: -13 %.  The amplitude at t = 0 is the staircase of
+ * switched particles, within 10 % of zeta0. */
+static void test_khi_growth(void **state)
+{
+    (void)state;
+    khsph_system *s = khi(40, 2.0, "gravity", 0.01);
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_setup_khi(s));
+    enum { MAXS = 4000 };
+    static double ts[MAXS], amp[MAXS];
+    size_t k = 0;
+    double tstar = 0.0;
+    while (tstar < 0.6 && k < MAXS) {
+        OK(khsph_tstar(s, &tstar));
+        ts[k] = tstar;
+        amp[k++] = diag(s, KHSPH_DIAG_AMPLITUDE);
+        OK(khsph_step(s, 4));
+    }
+    assert_true(fabs(amp[0] / 0.03 - 1.0) < 0.10);
+    double G, ge, t0, t1;
+    OK(khsph_linear_growth(s, NULL, &ge));
+    assert_true(fabs(ge - 2.947) < 1e-3);
+    OK(khsph_fit_growth(ts, amp, k, amp[0], 0.05, KHSPH_FIT_COSH, &G, &t0, &t1));
+    printf("# KHI nx=40 r=2 Ri=0.01: fitted G = %.4f, theory %.4f, error %+.1f%% "
+           "(t* %.3f..%.3f)\n", G, ge, 100 * (G / ge - 1), t0, t1);
+    assert_true(fabs(G / ge - 1.0) < 0.20);
+    khsph_destroy(s);
+}
+
+/* Every pass on (gravity, surface tension, viscosity, XSPH): 1 and 2
+ * threads must give bitwise identical particle data. */
+static void test_threads(void **state)
+{
+    (void)state;
+    khsph_system *s[2];
+    for (int k = 0; k < 2; k++) {
+        s[k] = khi(32, 5.0, "split", 0.4);
+        OK(khsph_set(s[k], KHSPH_P_THREADS, k + 1));
+        OK(khsph_setup_khi(s[k]));
+        OK(khsph_step(s[k], 60));
+    }
+    size_t n;
+    OK(khsph_particle_count(s[0], &n));
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        if (khsph_field_is_int((khsph_field)f)) {
+            const int32_t *a, *b;
+            OK(khsph_field_i32(s[0], (khsph_field)f, &a));
+            OK(khsph_field_i32(s[1], (khsph_field)f, &b));
+            assert_memory_equal(a, b, n * sizeof *a);
+        } else {
+            const double *a, *b;
+            OK(khsph_field_f64(s[0], (khsph_field)f, &a));
+            OK(khsph_field_f64(s[1], (khsph_field)f, &b));
+            assert_memory_equal(a, b, n * sizeof *a);
+        }
+    }
+    double t0, t1;
+    OK(khsph_time(s[0], &t0));
+    OK(khsph_time(s[1], &t1));
+    assert_true(t0 == t1);
+    khsph_destroy(s[0]);
+    khsph_destroy(s[1]);
+}
+
+/* A run driven past stability fails cleanly: the error names the step, a
+ * particle and the quantity, and the state stays at the last completed step
+ * (time, step count and fields unchanged by the failed step). */
+static void test_failure_keeps_state(void **state)
+{
+    (void)state;
+    khsph_system *s = khi(24, 10.0, "gravity", 0.1);
+    OK(khsph_set(s, KHSPH_P_ALPHA, 0.0));
+    OK(khsph_set(s, KHSPH_P_DT, 0.02)); /* ~20 times the CFL limit */
+    OK(khsph_setup_khi(s));
+    int rc = KHSPH_OK;
+    int64_t steps_before = 0;
+    double t_before = 0.0;
+    size_t n;
+    OK(khsph_particle_count(s, &n));
+    double *x_before = malloc(n * sizeof *x_before), *x_after = malloc(n * sizeof *x_after);
+    for (int k = 0; k < 200 && rc == KHSPH_OK; k++) {
+        OK(khsph_step_count(s, &steps_before));
+        OK(khsph_time(s, &t_before));
+        OK(khsph_copy_field(s, KHSPH_FIELD_X, x_before, n));
+        rc = khsph_step(s, 1);
+    }
+    assert_true(rc == KHSPH_ERR_NONFINITE || rc == KHSPH_ERR_DENSITY || rc == KHSPH_ERR_ESCAPE);
+    const char *msg = khsph_errmsg(s);
+    printf("# failure: %s: %s\n", khsph_errname(rc), msg);
+    char want[64];
+    snprintf(want, sizeof want, "step %lld ", (long long)(steps_before + 1));
+    assert_non_null(strstr(msg, want));
+    assert_non_null(strstr(msg, "particle id "));
+    assert_non_null(strstr(msg, "state kept at the last completed step"));
+    int64_t steps_after;
+    double t_after;
+    OK(khsph_step_count(s, &steps_after));
+    OK(khsph_time(s, &t_after));
+    OK(khsph_copy_field(s, KHSPH_FIELD_X, x_after, n));
+    assert_true(steps_after == steps_before && t_after == t_before);
+    assert_memory_equal(x_before, x_after, n * sizeof *x_before);
+    free(x_before);
+    free(x_after);
+    khsph_destroy(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_conservation, trap_fpe),
+        cmocka_unit_test_setup(test_rest, trap_fpe),
+        cmocka_unit_test_setup(test_khi_growth, trap_fpe),
+        cmocka_unit_test_setup(test_threads, trap_fpe),
+        cmocka_unit_test(test_failure_keeps_state),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
