@@ -3,7 +3,7 @@
  *
  * It samples the first-Fourier-mode amplitude every few steps, prints the
  * history, and reports the fitted rate (zeta = a e^{G t*} + b e^{-G t*}
- * below fit_hi, default 0.07 H), the paper's eq. 22 measure and linear theory G_e. */
+ * below fit_hi, default 0.05 H), the paper's eq. 22 measure and linear theory G_e. */
 #include <khsph.h>
 
 #include <stdio.h>
@@ -36,7 +36,7 @@ int main(int argc, char **argv)
     CHECK(khsph_set_text(sys, "ri_carrier", "gravity"));
     CHECK(khsph_set(sys, KHSPH_P_RICHARDSON, ri));
     CHECK(khsph_set(sys, KHSPH_P_THREADS, 2));
-    double hi = 0.07; /* top of the fit window, in units of H */
+    double hi = 0.05; /* top of the fit window, in units of H */
     for (int a = 5; a < argc; a++) { /* extra key=value parameters */
         char key[64];
         const char *eq = strchr(argv[a], '=');

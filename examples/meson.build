@@ -1,1 +1,3 @@
-executable('khi_growth', 'khi_growth.c', dependencies : khsph_dep)
+khi_growth = executable('khi_growth', 'khi_growth.c', dependencies : khsph_dep)
+list_params = executable('list_params', 'list_params.c', dependencies : khsph_dep)
+quickstart = executable('quickstart', 'quickstart.c', dependencies : khsph_dep)

@@ -169,9 +169,10 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
  * mu_ij harmonic mean of mu = alpha h c rho / 8, eps = 1e-4 as in the paper.
  * F_sigma_i = sigma kappa_i grad C_i / psi_i (force per particle from the
  * force per volume of eq. 12).  The viscous term is compiled out when
- * alpha = 0 and the surface force when sigma = 0. */
+ * alpha = 0, the surface force when sigma = 0 (its two passes are skipped
+ * too) and the ghosts' hydrostatic term when g = 0. */
 KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int type, const int visc,
-                               const int tension)
+                               const int tension, const int grav)
 {
     const double norm = s->kern.norm, ih2 = s->kern.inv_h * s->kern.inv_h;
     const double h = s->kern.h, eps_h2 = 1e-4 * h * h;
@@ -187,7 +188,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int type,
             double f = khsph__f(type, norm, ih2, q);
             double pij = pti + pt[j];
             /* hydrostatic increment of a ghost's pressure, wall-normal only */
-            double pe = mir * rho[j] * g * (y[j] - (ys * y[j] + yo)) / (psi[j] * psi[j]);
+            double pe = grav ? mir * rho[j] * g * (y[j] - (ys * y[j] + yo)) / (psi[j] * psi[j])
+                             : 0.0;
             if (visc) {
                 double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
                 double mu8 = ahc * 2.0 * rhoi * rho[j] / (rhoi + rho[j]);
@@ -210,17 +212,27 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int type,
         });
 }
 
+/* One instance per combination of terms switched on, chosen once per pass. */
+KHSPH__INLINE void forces_grav(khsph_system *s, khsph__parts *P, const int type, const int visc,
+                               const int tension)
+{
+    if (s->g > 0.0)
+        forces_impl(s, P, type, visc, tension, 1);
+    else
+        forces_impl(s, P, type, visc, tension, 0);
+}
+
 KHSPH__INLINE void forces_kernel(khsph_system *s, khsph__parts *P, const int type)
 {
     int visc = s->param[KHSPH_P_ALPHA] > 0.0, tension = s->sigma > 0.0;
     if (visc && tension)
-        forces_impl(s, P, type, 1, 1);
+        forces_grav(s, P, type, 1, 1);
     else if (visc)
-        forces_impl(s, P, type, 1, 0);
+        forces_grav(s, P, type, 1, 0);
     else if (tension)
-        forces_impl(s, P, type, 0, 1);
+        forces_grav(s, P, type, 0, 1);
     else
-        forces_impl(s, P, type, 0, 0);
+        forces_grav(s, P, type, 0, 0);
 }
 
 void khsph__pass_forces(khsph_system *s, khsph__parts *P)

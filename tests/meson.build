@@ -15,3 +15,9 @@ foreach name, t : khsph_tests
   test(name, exe, suite : t[1], timeout : 600,
     env : ['CMOCKA_MESSAGE_OUTPUT=stdout'])
 endforeach
+
+test('readme_params', find_program('readme_params.sh'),
+  args : [list_params, meson.project_source_root() / 'README.md'], suite : 'api')
+test('readme_example', find_program('readme_example.sh'),
+  args : [quickstart, meson.project_source_root() / 'README.md',
+          meson.project_source_root() / 'examples' / 'quickstart.c'], suite : 'api')
