@@ -1,5 +1,9 @@
 cmocka_dep = dependency('cmocka')
 
+# Tests run side by side on few cores; libgomp's spin-waiting threads would
+# then starve each other.  Results do not depend on the wait policy.
+test_env = ['CMOCKA_MESSAGE_OUTPUT=stdout', 'OMP_WAIT_POLICY=PASSIVE']
+
 # name : [source, suite, links the internal library?]
 khsph_tests = {
   'kernel' : ['test_kernel.c', 'unit', true],
@@ -12,12 +16,12 @@ khsph_tests = {
 foreach name, t : khsph_tests
   exe = executable('test_' + name, t[0],
     dependencies : [cmocka_dep, m_dep, t[2] ? khsph_internal_dep : khsph_dep])
-  test(name, exe, suite : t[1], timeout : 600,
-    env : ['CMOCKA_MESSAGE_OUTPUT=stdout'])
+  test(name, exe, suite : t[1], timeout : 600, env : test_env)
 endforeach
 
 test('readme_params', find_program('readme_params.sh'),
-  args : [list_params, meson.project_source_root() / 'README.md'], suite : 'api')
+  args : [list_params, meson.project_source_root() / 'README.md'], suite : 'api', env : test_env)
 test('readme_example', find_program('readme_example.sh'),
   args : [quickstart, meson.project_source_root() / 'README.md',
-          meson.project_source_root() / 'examples' / 'quickstart.c'], suite : 'api')
+          meson.project_source_root() / 'examples' / 'quickstart.c'],
+  suite : 'api', timeout : 600, env : test_env)
