@@ -20,11 +20,16 @@ add_project_arguments(cc.get_supported_arguments([
 
 m_dep = cc.find_library('m', required : false)
 omp_dep = dependency('openmp', required : get_option('openmp'))
+hdf5_dep = dependency('hdf5', language : 'c', required : get_option('hdf5'))
+inih_dep = dependency('inih', required : get_option('tools'))
 
 inc = include_directories('include')
 
 subdir('lib')
 subdir('examples')
+if get_option('tools').allowed() and hdf5_dep.found() and inih_dep.found()
+  subdir('tools')
+endif
 if get_option('tests')
   subdir('tests')
 endif

@@ -276,6 +276,69 @@ KHSPH_API const char *khsph_diag_name(khsph_diag d);
  */
 KHSPH_API int khsph_get_diag(const khsph_system *sys, khsph_diag d, double *value);
 
+/**
+ * The two amplitudes for any particle data (another code's too): n particles
+ * at x in [0, L) with phases 1/2 and volumes (NULL: all L*H/n).  col_width is
+ * the column width of the half-height measure (<= 0: 2 sqrt(L H / n)).
+ * Either output may be NULL.
+ */
+KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase,
+                                 const double *volume, double L, double H, double col_width,
+                                 double *zeta, double *halfheight);
+
+/* ---- snapshots (HDF5) ----------------------------------------------------- */
+/*
+ * A snapshot is the particle fields of one instant with its time, step and
+ * case parameters.  On disk: one HDF5 file per snapshot, file attributes
+ * format = "khsph-snapshot", format_version = 1, n, time, tstar, step and one
+ * double attribute per parameter name; one 1-D dataset per field present
+ * (x, y, vx, vy, density, pressure, mass as float64; phase, id as int32).
+ * x, y and phase are required.  Writes are atomic: the file is written under
+ * a temporary name in the same folder, synced, then renamed over the target,
+ * so a crash never leaves a torn file in place of a good one.  Without HDF5
+ * in the build, reads and writes return KHSPH_ERR_UNSUPPORTED.
+ * Functions without a handle report their message into err (errlen bytes;
+ * err may be NULL).  In memory every field is held as double.
+ */
+typedef struct khsph_snapshot khsph_snapshot;
+
+/** A snapshot of n particles with no fields, time 0 and no parameters. */
+KHSPH_API int khsph_snapshot_new(size_t n, khsph_snapshot **out);
+/** A copy of the system's current state: all fields, time, step, parameters. */
+KHSPH_API int khsph_snapshot_from_system(const khsph_system *sys, khsph_snapshot **out);
+KHSPH_API void khsph_snapshot_free(khsph_snapshot *snap);
+KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *err,
+                                  size_t errlen);
+KHSPH_API int khsph_snapshot_write(const khsph_snapshot *snap, const char *path, char *err,
+                                   size_t errlen);
+KHSPH_API int khsph_snapshot_count(const khsph_snapshot *snap, size_t *n);
+KHSPH_API int khsph_snapshot_get_time(const khsph_snapshot *snap, double *t, double *tstar,
+                                      int64_t *step);
+KHSPH_API int khsph_snapshot_set_time(khsph_snapshot *snap, double t, double tstar,
+                                      int64_t step);
+/** Borrow a field (valid until the snapshot is freed or the field set again);
+ *  a field the snapshot lacks: KHSPH_ERR_NODATA. */
+KHSPH_API int khsph_snapshot_field(const khsph_snapshot *snap, khsph_field f,
+                                   const double **data);
+/** Copy n values in (phase must be 1 or 2, id integral; finite values only). */
+KHSPH_API int khsph_snapshot_set_field(khsph_snapshot *snap, khsph_field f, const double *data);
+/** A case parameter recorded in the snapshot; absent: KHSPH_ERR_NODATA. */
+KHSPH_API int khsph_snapshot_param(const khsph_snapshot *snap, khsph_param p, double *value);
+KHSPH_API int khsph_snapshot_set_param(khsph_snapshot *snap, khsph_param p, double value);
+/** Amplitudes of a snapshot (khsph_amplitude_of with volumes mass/density when
+ *  both fields are present; L, H from the length and height parameters,
+ *  default 1; column width 2 L / nx when nx is recorded). */
+KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *snap, double *zeta,
+                                       double *halfheight);
+/**
+ * Write an XDMF 3 file (atomically) that lets ParaView and VisIt open a series
+ * of snapshots as a temporal collection of points: h5_paths as they should
+ * appear in the XDMF (relative to its folder), times and particle counts.
+ */
+KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const *h5_paths,
+                               const double *times, const size_t *counts, char *err,
+                               size_t errlen);
+
 /* ---- linear theory and growth-rate measurement (pure functions) ---------- */
 /** Ri of eq. 21 for densities rho1 (upper) < rho2, velocity jump du, wave number k. */
 KHSPH_API int khsph_theory_richardson(double rho1, double rho2, double du, double g,

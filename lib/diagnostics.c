@@ -15,45 +15,63 @@ KHSPH_API const char *khsph_diag_name(khsph_diag d)
     return (int)d >= 0 && d < KHSPH_DIAG_COUNT_ ? diag_names[d] : NULL;
 }
 
-/* zeta = (2/L) | sum_{heavy} V_i exp(-i k x_i) |: for eta(x) = H/2 + zeta
- * sin(k x + phi), the heavy volume per unit length has this first mode. */
-static double amplitude_fourier(const khsph_system *s)
+KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase,
+                                 const double *volume, double L, double H, double col_width,
+                                 double *zeta, double *halfheight)
 {
-    const khsph__parts *A = &s->a;
-    const double k = 2.0 * KHSPH__PI / s->L;
-    double re = 0.0, im = 0.0;
-    for (size_t i = 0; i < s->n; i++) {
-        double v = A->colour[i] / A->psi[i];
-        re += v * cos(k * A->x[i]);
-        im -= v * sin(k * A->x[i]);
+    if (!x || !phase)
+        return KHSPH_ERR_NULL_ARG;
+    if (n == 0 || !(L > 0.0) || !(H > 0.0) || !isfinite(L) || !isfinite(H) || isnan(col_width))
+        return KHSPH_ERR_RANGE;
+    const double vdef = L * H / (double)n, k = 2.0 * KHSPH__PI / L;
+    /* zeta = (2/L) | sum_{heavy} V_i exp(-i k x_i) |: for eta(x) = H/2 + zeta
+     * sin(k x + phi), the heavy volume per unit length has this first mode. */
+    if (zeta) {
+        double re = 0.0, im = 0.0;
+        for (size_t i = 0; i < n; i++) {
+            double v = phase[i] == 2 ? (volume ? volume[i] : vdef) : 0.0;
+            re += v * cos(k * x[i]);
+            im -= v * sin(k * x[i]);
+        }
+        *zeta = 2.0 / L * sqrt(re * re + im * im);
     }
-    return 2.0 / s->L * sqrt(re * re + im * im);
+    /* Heavy volume per column gives the column's interface height (wall at
+     * y = 0: eta = volume / width); half the spread of the heights. */
+    if (halfheight) {
+        if (!(col_width > 0.0))
+            col_width = 2.0 * sqrt(vdef);
+        int ncol = (int)(L / col_width);
+        ncol = ncol < 1 ? 1 : ncol;
+        double *col = calloc((size_t)ncol, sizeof *col);
+        if (!col)
+            return KHSPH_ERR_NOMEM;
+        const double w = L / ncol;
+        for (size_t i = 0; i < n; i++) {
+            int c = (int)(x[i] / w);
+            c = c < 0 ? 0 : (c >= ncol ? ncol - 1 : c);
+            col[c] += phase[i] == 2 ? (volume ? volume[i] : vdef) : 0.0;
+        }
+        double lo = INFINITY, hi = -INFINITY;
+        for (int c = 0; c < ncol; c++) {
+            lo = fmin(lo, col[c] / w);
+            hi = fmax(hi, col[c] / w);
+        }
+        free(col);
+        *halfheight = 0.5 * (hi - lo);
+    }
+    return KHSPH_OK;
 }
 
-/* Heavy volume per column of width 2 dx gives the column's interface height
- * (walls at 0: eta = volume / width); half the spread of the heights. */
-static int amplitude_halfheight(const khsph_system *s, double *out)
+static int amplitudes(const khsph_system *s, double *zeta, double *hh)
 {
-    int ncol = (int)(s->L / (2.0 * s->dx));
-    ncol = ncol < 1 ? 1 : ncol;
-    double *col = calloc((size_t)ncol, sizeof *col);
-    if (!col)
-        return KHSPH_ERR_NOMEM;
-    const khsph__parts *A = &s->a;
-    const double w = s->L / ncol;
-    for (size_t i = 0; i < s->n; i++) {
-        int c = (int)(A->x[i] / w);
-        c = c < 0 ? 0 : (c >= ncol ? ncol - 1 : c);
-        col[c] += A->colour[i] / A->psi[i];
-    }
-    double lo = INFINITY, hi = -INFINITY;
-    for (int c = 0; c < ncol; c++) {
-        lo = fmin(lo, col[c] / w);
-        hi = fmax(hi, col[c] / w);
-    }
-    free(col);
-    *out = 0.5 * (hi - lo);
-    return KHSPH_OK;
+    double *vol = malloc(s->n * sizeof *vol);
+    if (!vol)
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for particle volumes");
+    for (size_t i = 0; i < s->n; i++)
+        vol[i] = 1.0 / s->a.psi[i];
+    int rc = khsph_amplitude_of(s->n, s->a.x, s->a.phase, vol, s->L, s->H, 2.0 * s->dx, zeta, hh);
+    free(vol);
+    return rc;
 }
 
 KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
@@ -68,12 +86,9 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
     double sum = 0.0;
     switch (d) {
     case KHSPH_DIAG_AMPLITUDE:
-        *value = amplitude_fourier(s);
-        return KHSPH_OK;
-    case KHSPH_DIAG_AMPLITUDE_HALFHEIGHT: {
-        int rc = amplitude_halfheight(s, value);
-        return rc ? khsph__fail(s, rc, "out of memory for column heights") : KHSPH_OK;
-    }
+        return amplitudes(s, value, NULL);
+    case KHSPH_DIAG_AMPLITUDE_HALFHEIGHT:
+        return amplitudes(s, NULL, value);
     case KHSPH_DIAG_KINETIC_ENERGY:
         for (size_t i = 0; i < s->n; i++)
             sum += 0.5 * A->m[i] * (A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i]);

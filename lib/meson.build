@@ -6,15 +6,17 @@ khsph_sources = files(
   'kernel.c',       # kernel set-up
   'params.c',       # parameter table
   'scene.c',        # KHI set-up and caller-supplied particles
+  'snapshot.c',     # snapshots: HDF5 files, XDMF sidecars
   'system.c',       # handle, errors, queries, fields
   'theory.c',       # linear theory and growth-rate fits
 )
 
-khsph_deps = [m_dep, omp_dep]
+khsph_deps = [m_dep, omp_dep, hdf5_dep]
 
 # Internal static library: the unit tests link it to reach khsph__* symbols.
 khsph_internal = static_library('khsph_internal', khsph_sources,
   include_directories : inc,
+  c_args : hdf5_dep.found() ? ['-DKHSPH_HAVE_HDF5'] : [],
   dependencies : khsph_deps,
   pic : true,
   gnu_symbol_visibility : 'hidden')

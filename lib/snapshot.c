@@ -1,0 +1,571 @@
+/* snapshot.c -- snapshots in memory and in HDF5 files, and XDMF sidecars.
+ * Layout and guarantees: see khsph.h, "snapshots". */
+#include "internal.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#ifdef KHSPH_HAVE_HDF5
+#include <hdf5.h>
+#endif
+
+struct khsph_snapshot {
+    size_t n;
+    double t, tstar;
+    int64_t step;
+    double *field[KHSPH_FIELD_COUNT_]; /* NULL when absent */
+    double param[KHSPH_P_COUNT_];
+    unsigned char has_param[KHSPH_P_COUNT_];
+};
+
+#define SNAP_FORMAT "khsph-snapshot"
+#define SNAP_VERSION 1
+
+static int say(char *err, size_t len, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+static int say(char *err, size_t len, int code, const char *fmt, ...)
+{
+    if (err && len) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, len, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+KHSPH_API int khsph_snapshot_new(size_t n, khsph_snapshot **out)
+{
+    if (!out)
+        return KHSPH_ERR_NULL_ARG;
+    *out = NULL;
+    if (n == 0 || n > (size_t)INT32_MAX)
+        return KHSPH_ERR_RANGE;
+    khsph_snapshot *s = calloc(1, sizeof *s);
+    if (!s)
+        return KHSPH_ERR_NOMEM;
+    s->n = n;
+    *out = s;
+    return KHSPH_OK;
+}
+
+KHSPH_API void khsph_snapshot_free(khsph_snapshot *s)
+{
+    if (!s)
+        return;
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++)
+        free(s->field[f]);
+    free(s);
+}
+
+KHSPH_API int khsph_snapshot_from_system(const khsph_system *sys, khsph_snapshot **out)
+{
+    if (!sys || !out)
+        return KHSPH_ERR_NULL_ARG;
+    *out = NULL;
+    if (!sys->have_particles)
+        return khsph__fail(sys, KHSPH_ERR_STAGE, "no particles yet: nothing to snapshot");
+    khsph_snapshot *s;
+    int rc = khsph_snapshot_new(sys->n, &s);
+    if (rc)
+        return khsph__fail(sys, rc, "cannot allocate a snapshot of %zu particles", sys->n);
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        s->field[f] = malloc(sys->n * sizeof(double));
+        if (!s->field[f]) {
+            khsph_snapshot_free(s);
+            return khsph__fail(sys, KHSPH_ERR_NOMEM, "out of memory for a snapshot");
+        }
+        khsph_copy_field(sys, (khsph_field)f, s->field[f], sys->n);
+    }
+    s->t = sys->t;
+    khsph_tstar(sys, &s->tstar);
+    s->step = sys->steps;
+    for (int p = 0; p < KHSPH_P_COUNT_; p++) {
+        s->param[p] = sys->param[p];
+        s->has_param[p] = 1;
+    }
+    *out = s;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_snapshot_count(const khsph_snapshot *s, size_t *n)
+{
+    if (!s || !n)
+        return KHSPH_ERR_NULL_ARG;
+    *n = s->n;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_snapshot_get_time(const khsph_snapshot *s, double *t, double *tstar,
+                                      int64_t *step)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    if (t)
+        *t = s->t;
+    if (tstar)
+        *tstar = s->tstar;
+    if (step)
+        *step = s->step;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_snapshot_set_time(khsph_snapshot *s, double t, double tstar, int64_t step)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    if (!isfinite(t) || !isfinite(tstar) || step < 0)
+        return KHSPH_ERR_RANGE;
+    s->t = t;
+    s->tstar = tstar;
+    s->step = step;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_snapshot_field(const khsph_snapshot *s, khsph_field f, const double **data)
+{
+    if (!s || !data)
+        return KHSPH_ERR_NULL_ARG;
+    *data = NULL;
+    if ((int)f < 0 || f >= KHSPH_FIELD_COUNT_)
+        return KHSPH_ERR_PARAM;
+    if (!s->field[f])
+        return KHSPH_ERR_NODATA;
+    *data = s->field[f];
+    return KHSPH_OK;
+}
+
+/* Values a field may hold; returns the first bad index or n. */
+static size_t first_bad(khsph_field f, const double *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(v[i]))
+            return i;
+        if (f == KHSPH_FIELD_PHASE && v[i] != 1.0 && v[i] != 2.0)
+            return i;
+        if (f == KHSPH_FIELD_ID && (v[i] != floor(v[i]) || fabs(v[i]) > INT32_MAX))
+            return i;
+    }
+    return n;
+}
+
+KHSPH_API int khsph_snapshot_set_field(khsph_snapshot *s, khsph_field f, const double *data)
+{
+    if (!s || !data)
+        return KHSPH_ERR_NULL_ARG;
+    if ((int)f < 0 || f >= KHSPH_FIELD_COUNT_)
+        return KHSPH_ERR_PARAM;
+    if (first_bad(f, data, s->n) != s->n)
+        return KHSPH_ERR_RANGE;
+    if (!s->field[f] && !(s->field[f] = malloc(s->n * sizeof(double))))
+        return KHSPH_ERR_NOMEM;
+    memcpy(s->field[f], data, s->n * sizeof(double));
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_snapshot_param(const khsph_snapshot *s, khsph_param p, double *value)
+{
+    if (!s || !value)
+        return KHSPH_ERR_NULL_ARG;
+    if (!khsph__param_valid(p))
+        return KHSPH_ERR_PARAM;
+    if (!s->has_param[p])
+        return KHSPH_ERR_NODATA;
+    *value = s->param[p];
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_snapshot_set_param(khsph_snapshot *s, khsph_param p, double value)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    if (!khsph__param_valid(p))
+        return KHSPH_ERR_PARAM;
+    if (isnan(value))
+        return KHSPH_ERR_RANGE;
+    s->param[p] = value;
+    s->has_param[p] = 1;
+    return KHSPH_OK;
+}
+
+static double param_or(const khsph_snapshot *s, khsph_param p, double def)
+{
+    return s->has_param[p] ? s->param[p] : def;
+}
+
+KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *s, double *zeta, double *halfheight)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    const double *x = s->field[KHSPH_FIELD_X], *ph = s->field[KHSPH_FIELD_PHASE];
+    const double *m = s->field[KHSPH_FIELD_MASS], *rho = s->field[KHSPH_FIELD_DENSITY];
+    if (!x || !ph)
+        return KHSPH_ERR_NODATA;
+    int32_t *phase = malloc(s->n * sizeof *phase);
+    double *vol = (m && rho) ? malloc(s->n * sizeof *vol) : NULL;
+    if (!phase || ((m && rho) && !vol)) {
+        free(phase);
+        free(vol);
+        return KHSPH_ERR_NOMEM;
+    }
+    for (size_t i = 0; i < s->n; i++) {
+        phase[i] = (int32_t)ph[i];
+        if (vol)
+            vol[i] = m[i] / rho[i];
+    }
+    double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
+    double w = s->has_param[KHSPH_P_NX] ? 2.0 * L / s->param[KHSPH_P_NX] : 0.0;
+    int rc = khsph_amplitude_of(s->n, x, phase, vol, L, H, w, zeta, halfheight);
+    free(phase);
+    free(vol);
+    return rc;
+}
+
+/* ---- atomic files ---- */
+
+/* A temporary name beside path, unique to this process and call. */
+static int temp_name(const char *path, char *buf, size_t len, unsigned salt)
+{
+    int k = snprintf(buf, len, "%s.tmp.%ld.%u", path, (long)getpid(), salt);
+    return k > 0 && (size_t)k < len ? KHSPH_OK : KHSPH_ERR_ARG;
+}
+
+/* fsync the file, rename it over path, fsync the folder. */
+static int commit_file(const char *tmp, const char *path, char *err, size_t errlen)
+{
+    int fd = open(tmp, O_RDONLY);
+    if (fd < 0 || fsync(fd) != 0) {
+        int e = errno;
+        if (fd >= 0)
+            close(fd);
+        unlink(tmp);
+        return say(err, errlen, KHSPH_ERR_IO, "cannot sync '%s': %s", tmp, strerror(e));
+    }
+    close(fd);
+    if (rename(tmp, path) != 0) {
+        int e = errno;
+        unlink(tmp);
+        return say(err, errlen, KHSPH_ERR_IO, "cannot rename '%s' to '%s': %s", tmp, path,
+                   strerror(e));
+    }
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *(slash == dir ? slash + 1 : slash) = '\0';
+    else
+        snprintf(dir, sizeof dir, ".");
+    int dfd = open(dir, O_RDONLY);
+    if (dfd >= 0) {
+        fsync(dfd); /* best effort: some file systems refuse directory sync */
+        close(dfd);
+    }
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const *h5, const double *times,
+                               const size_t *counts, char *err, size_t errlen)
+{
+    if (!path || (nsnap && (!h5 || !times || !counts)))
+        return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    char tmp[4200];
+    if (temp_name(path, tmp, sizeof tmp, 0))
+        return say(err, errlen, KHSPH_ERR_ARG, "path too long: '%s'", path);
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return say(err, errlen, KHSPH_ERR_IO, "cannot create '%s': %s", tmp, strerror(errno));
+    static const char *const names[] = {"vx", "vy", "density", "pressure", "mass", "phase", "id"};
+    fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+               "  <Grid Name=\"khsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+    for (size_t k = 0; k < nsnap; k++) {
+        size_t n = counts[k];
+        fprintf(f, "   <Grid Name=\"snapshot_%zu\" GridType=\"Uniform\">\n", k);
+        fprintf(f, "    <Time Value=\"%.17g\"/>\n", times[k]);
+        fprintf(f, "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" "
+                   "NodesPerElement=\"1\"/>\n    <Geometry GeometryType=\"X_Y\">\n", n);
+        for (int c = 0; c < 2; c++)
+            fprintf(f, "     <DataItem Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">%s:/%s</DataItem>\n", n, h5[k], c ? "y" : "x");
+        fprintf(f, "    </Geometry>\n");
+        for (int a = 0; a < 7; a++) {
+            int is_int = a >= 5;
+            fprintf(f, "    <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+                       "     <DataItem Dimensions=\"%zu\" NumberType=\"%s\" Precision=\"%d\" "
+                       "Format=\"HDF\">%s:/%s</DataItem>\n    </Attribute>\n",
+                    names[a], n, is_int ? "Int" : "Float", is_int ? 4 : 8, h5[k], names[a]);
+        }
+        fprintf(f, "   </Grid>\n");
+    }
+    fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
+    if (ferror(f) | fclose(f)) {
+        unlink(tmp);
+        return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s' (disk full or read-only?)", tmp);
+    }
+    return commit_file(tmp, path, err, errlen);
+}
+
+#ifdef KHSPH_HAVE_HDF5
+
+/* HDF5 prints its error stack by default; silence it for the duration of one
+ * call and restore the caller's setting afterwards. */
+typedef struct quiet_h5 {
+    H5E_auto2_t fn;
+    void *data;
+} quiet_h5;
+
+static void h5_quiet(quiet_h5 *q)
+{
+    H5Eget_auto2(H5E_DEFAULT, &q->fn, &q->data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+static void h5_restore(const quiet_h5 *q) { H5Eset_auto2(H5E_DEFAULT, q->fn, q->data); }
+
+static int attr_double(hid_t loc, const char *name, double v)
+{
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t e = a < 0 ? -1 : H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    return e < 0 ? -1 : 0;
+}
+
+static int attr_string(hid_t loc, const char *name, const char *v)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(v) + 1);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t e = a < 0 ? -1 : H5Awrite(a, t, v);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+    return e < 0 ? -1 : 0;
+}
+
+static int write_field(hid_t file, const char *name, const double *v, size_t n, int as_int)
+{
+    hsize_t dim = n;
+    hid_t sp = H5Screate_simple(1, &dim, NULL);
+    hid_t type = as_int ? H5T_STD_I32LE : H5T_IEEE_F64LE;
+    hid_t d = H5Dcreate2(file, name, type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t e = -1;
+    if (d >= 0) {
+        /* HDF5 converts double to int32 on write; ids and phases are integral */
+        e = H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+        H5Dclose(d);
+    }
+    H5Sclose(sp);
+    return e < 0 ? -1 : 0;
+}
+
+KHSPH_API int khsph_snapshot_write(const khsph_snapshot *s, const char *path, char *err,
+                                   size_t errlen)
+{
+    if (!s || !path)
+        return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    if (!s->field[KHSPH_FIELD_X] || !s->field[KHSPH_FIELD_Y] || !s->field[KHSPH_FIELD_PHASE])
+        return say(err, errlen, KHSPH_ERR_NODATA, "a snapshot needs the x, y and phase fields");
+    char tmp[4200];
+    if (temp_name(path, tmp, sizeof tmp, 1))
+        return say(err, errlen, KHSPH_ERR_ARG, "path too long: '%s'", path);
+    quiet_h5 q;
+    h5_quiet(&q);
+    hid_t file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file < 0) {
+        h5_restore(&q);
+        return say(err, errlen, KHSPH_ERR_IO,
+                   "cannot create '%s' (missing folder, read-only or full disk?)", tmp);
+    }
+    int bad = attr_string(file, "format", SNAP_FORMAT);
+    bad |= attr_double(file, "format_version", SNAP_VERSION);
+    bad |= attr_string(file, "library_version", KHSPH_VERSION_STRING);
+    bad |= attr_double(file, "n", (double)s->n);
+    bad |= attr_double(file, "time", s->t);
+    bad |= attr_double(file, "tstar", s->tstar);
+    bad |= attr_double(file, "step", (double)s->step);
+    for (int p = 0; p < KHSPH_P_COUNT_; p++)
+        if (s->has_param[p])
+            bad |= attr_double(file, khsph_param_name((khsph_param)p), s->param[p]);
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++)
+        if (s->field[f])
+            bad |= write_field(file, khsph_field_name((khsph_field)f), s->field[f], s->n,
+                               khsph_field_is_int((khsph_field)f));
+    bad |= H5Fclose(file) < 0;
+    h5_restore(&q);
+    if (bad) {
+        unlink(tmp);
+        return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s' (disk full or read-only?)",
+                   tmp);
+    }
+    return commit_file(tmp, path, err, errlen);
+}
+
+static int read_attr_double(hid_t file, const char *name, double *v)
+{
+    if (H5Aexists(file, name) <= 0)
+        return -1;
+    hid_t a = H5Aopen(file, name, H5P_DEFAULT);
+    if (a < 0)
+        return -1;
+    hid_t sp = H5Aget_space(a);
+    hid_t t = H5Aget_type(a);
+    int ok = sp >= 0 && H5Sget_simple_extent_npoints(sp) == 1 && t >= 0 &&
+             H5Tget_class(t) == H5T_FLOAT && H5Aread(a, H5T_NATIVE_DOUBLE, v) >= 0;
+    if (t >= 0)
+        H5Tclose(t);
+    if (sp >= 0)
+        H5Sclose(sp);
+    H5Aclose(a);
+    return ok ? 0 : -1;
+}
+
+static int read_attr_string(hid_t file, const char *name, char *buf, size_t len)
+{
+    if (H5Aexists(file, name) <= 0)
+        return -1;
+    hid_t a = H5Aopen(file, name, H5P_DEFAULT);
+    if (a < 0)
+        return -1;
+    hid_t t = H5Aget_type(a);
+    int ok = 0;
+    if (t >= 0 && H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t) &&
+        H5Tget_size(t) < len) {
+        memset(buf, 0, len);
+        ok = H5Aread(a, t, buf) >= 0;
+    }
+    if (t >= 0)
+        H5Tclose(t);
+    H5Aclose(a);
+    return ok ? 0 : -1;
+}
+
+static int read_snapshot(hid_t file, const char *path, khsph_snapshot **out, char *err,
+                         size_t errlen)
+{
+    char fmt[64];
+    double ver, nd, t, ts, st;
+    if (read_attr_string(file, "format", fmt, sizeof fmt) || strcmp(fmt, SNAP_FORMAT) != 0)
+        return say(err, errlen, KHSPH_ERR_FORMAT,
+                   "'%s' is an HDF5 file but not a khsph snapshot (no format = \"%s\")", path,
+                   SNAP_FORMAT);
+    if (read_attr_double(file, "format_version", &ver) || ver != SNAP_VERSION)
+        return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': unsupported snapshot format_version",
+                   path);
+    if (read_attr_double(file, "n", &nd) || !(nd >= 1 && nd <= INT32_MAX) || nd != floor(nd) ||
+        read_attr_double(file, "time", &t) || read_attr_double(file, "tstar", &ts) ||
+        read_attr_double(file, "step", &st) || !isfinite(t) || !isfinite(ts) || !(st >= 0))
+        return say(err, errlen, KHSPH_ERR_FORMAT,
+                   "'%s': missing or invalid n, time, tstar or step attribute", path);
+    khsph_snapshot *s;
+    if (khsph_snapshot_new((size_t)nd, &s))
+        return say(err, errlen, KHSPH_ERR_NOMEM, "out of memory");
+    s->t = t;
+    s->tstar = ts;
+    s->step = (int64_t)st;
+    for (int p = 0; p < KHSPH_P_COUNT_; p++)
+        if (read_attr_double(file, khsph_param_name((khsph_param)p), &s->param[p]) == 0)
+            s->has_param[p] = 1;
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        const char *name = khsph_field_name((khsph_field)f);
+        if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+            continue;
+        hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+        hid_t sp = d >= 0 ? H5Dget_space(d) : -1;
+        hid_t ty = d >= 0 ? H5Dget_type(d) : -1;
+        int ok = sp >= 0 && ty >= 0 && H5Sget_simple_extent_ndims(sp) == 1 &&
+                 (size_t)H5Sget_simple_extent_npoints(sp) == s->n &&
+                 H5Tget_class(ty) == (khsph_field_is_int((khsph_field)f) ? H5T_INTEGER : H5T_FLOAT);
+        if (ok && (s->field[f] = malloc(s->n * sizeof(double))) != NULL)
+            ok = H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, s->field[f]) >= 0;
+        else
+            ok = 0;
+        if (ty >= 0)
+            H5Tclose(ty);
+        if (sp >= 0)
+            H5Sclose(sp);
+        if (d >= 0)
+            H5Dclose(d);
+        size_t bad = ok ? first_bad((khsph_field)f, s->field[f], s->n) : 0;
+        if (!ok || bad != s->n) {
+            khsph_snapshot_free(s);
+            if (!ok)
+                return say(err, errlen, KHSPH_ERR_FORMAT,
+                           "'%s': dataset '%s' is unreadable or not a 1-D %s array of %.0f values",
+                           path, name, khsph_field_is_int((khsph_field)f) ? "integer" : "float",
+                           nd);
+            return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': dataset '%s' has an invalid value "
+                                                     "at index %zu", path, name, bad);
+        }
+    }
+    if (!s->field[KHSPH_FIELD_X] || !s->field[KHSPH_FIELD_Y] || !s->field[KHSPH_FIELD_PHASE]) {
+        khsph_snapshot_free(s);
+        return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': a snapshot needs x, y and phase", path);
+    }
+    *out = s;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *err,
+                                  size_t errlen)
+{
+    if (!path || !out)
+        return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    *out = NULL;
+    if (access(path, R_OK) != 0)
+        return say(err, errlen, KHSPH_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
+    quiet_h5 q;
+    h5_quiet(&q);
+    int rc;
+#if H5_VERSION_GE(1, 12, 0)
+    htri_t is_h5 = H5Fis_accessible(path, H5P_DEFAULT);
+#else
+    htri_t is_h5 = H5Fis_hdf5(path);
+#endif
+    if (is_h5 <= 0) {
+        rc = say(err, errlen, KHSPH_ERR_FORMAT, "'%s' is not an HDF5 file (or is truncated)",
+                 path);
+    } else {
+        hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+        if (file < 0) {
+            rc = say(err, errlen, KHSPH_ERR_FORMAT, "cannot open '%s' as HDF5 (corrupt?)", path);
+        } else {
+            rc = read_snapshot(file, path, out, err, errlen);
+            H5Fclose(file);
+        }
+    }
+    h5_restore(&q);
+    return rc;
+}
+
+#else /* no HDF5 */
+
+KHSPH_API int khsph_snapshot_write(const khsph_snapshot *s, const char *path, char *err,
+                                   size_t errlen)
+{
+    (void)s, (void)path;
+    return say(err, errlen, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5");
+}
+
+KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *err,
+                                  size_t errlen)
+{
+    (void)path;
+    if (out)
+        *out = NULL;
+    return say(err, errlen, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5");
+}
+
+#endif

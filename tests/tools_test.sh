@@ -1,0 +1,163 @@
+#!/usr/bin/env bash
+# End-to-end tests of khsph-run, khsph-amplitude and khsph-dump on a tiny case:
+# outputs are checked for content, and every bad input must give one clear
+# message and exit code 2 (never a crash, never a partial output left as good).
+# Usage: tools_test.sh TOOLS_DIR
+set -u
+T=$(cd "$1" && pwd)
+RUN=$T/khsph-run AMP=$T/khsph-amplitude DUMP=$T/khsph-dump
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+cd "$W"
+pass=0 fail=0
+ok() { pass=$((pass + 1)); echo "ok: $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL: $1"; }
+
+# expect CODE "needle in stderr" description -- command...
+expect() {
+    local code=$1 needle=$2 what=$3
+    shift 3
+    local out rc
+    out=$("$@" 2>&1 >/dev/null)
+    rc=$?
+    if [ "$rc" -eq "$code" ] && [[ "$out" == *"$needle"* ]] && [ "$(echo "$out" | grep -c .)" -ge 1 ]; then
+        ok "$what (exit $rc: $(echo "$out" | head -1))"
+    else
+        bad "$what: exit $rc (want $code), message '$out' (want '$needle')"
+    fi
+}
+
+cat > case.ini <<'EOF'
+# tiny KHI case for the tool tests
+nx = 16
+density_ratio = 2
+ri_carrier = gravity
+richardson = 0.2
+t_star_end = 0.2
+snapshot_every = 0.1
+sample_every = 2
+EOF
+
+# ---- khsph-run ----
+if "$RUN" case.ini --out run --quiet; then ok "khsph-run tiny case exits 0"; else bad "khsph-run tiny case"; fi
+grep -q '"status": "ok"' run/summary.json && ok "summary status ok" || bad "summary status"
+grep -q '"richardson": 0.2' run/summary.json && ok "summary records Ri" || bad "summary Ri"
+grep -q '"G_e_walls": 2.6' run/summary.json && ok "summary has linear theory" || bad "summary theory"
+nsnap=$(ls run/snapshots/*.h5 | wc -l)
+[ "$nsnap" -eq 3 ] && ok "3 snapshots at t* = 0, 0.1, 0.2" || bad "snapshot count $nsnap"
+grep -q 'snapshots/snap_000002.h5:/x' run/snapshots.xdmf && ok "XDMF lists the snapshots" || bad "xdmf"
+head -1 run/amplitude.csv | grep -q '^step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy' &&
+    ok "amplitude.csv header" || bad "amplitude.csv header"
+rows=$(($(wc -l < run/amplitude.csv) - 1))
+[ "$rows" -gt 5 ] && ok "amplitude.csv has $rows samples" || bad "amplitude.csv rows $rows"
+ls run/snapshots | grep -q tmp && bad "temporary files left behind" || ok "no temporary files left"
+
+# ---- the extractor reproduces the runner's amplitudes from its snapshots ----
+# The runner uses particle volumes 1/psi, the snapshot mass/density = 1/psi to
+# 1 ulp; the Fourier sum cancels to zeta ~ 0.04 out of a heavy volume ~ 0.5,
+# so round-off of ~25 * 1e-16 per term: bound 1e-10 relative.
+"$AMP" --csv run/snapshots/*.h5 > amp.csv || bad "khsph-amplitude on snapshots"
+worst=$(awk -F, 'NR == FNR { if (FNR > 1) a[$3] = $4; next }
+                 FNR > 1 { if (!($1 in a)) { print "missing"; exit }
+                           d = ($2 - a[$1]) / a[$1]; d = d < 0 ? -d : d; if (d > m) m = d }
+                 END { if (m == "") m = 0; print m }' run/amplitude.csv amp.csv)
+if [ "$worst" != "missing" ] && awk -v m="$worst" 'BEGIN { exit !(m < 1e-10) }'; then
+    ok "extractor matches logged amplitudes (max relative difference $worst)"
+else
+    bad "extractor vs logged amplitudes: $worst"
+fi
+"$AMP" --json run/snapshots/*.h5 | grep -q '"G_e_walls"' && ok "extractor --json" || bad "extractor --json"
+"$AMP" run/snapshots/*.h5 | grep -q 'linear theory' && ok "extractor table" || bad "extractor table"
+
+# ---- CSV round trip through the dumper is exact ----
+"$DUMP" csv run/snapshots/snap_000002.h5 -o a.csv &&
+    "$DUMP" convert a.csv --time 0.2 -o b.h5 && "$DUMP" csv b.h5 -o b.csv
+cmp -s a.csv b.csv && ok "snapshot -> CSV -> snapshot -> CSV is exact" || bad "CSV round trip"
+[ -f b.xdmf ] && ok "convert writes an XDMF sidecar" || bad "convert xdmf"
+"$DUMP" list run/snapshots/snap_000001.h5 | grep -q 'fields: x y vx vy density pressure mass phase id' &&
+    ok "dump list shows the fields" || bad "dump list"
+"$DUMP" csv --fields x,phase --time 0.1 run/snapshots/*.h5 | head -1 | grep -qx 'x,phase' &&
+    ok "dump csv --fields --time" || bad "dump csv fields"
+n_all=$("$DUMP" csv --fields x run/snapshots/*.h5 | wc -l)
+[ "$n_all" -eq $((3 * 256 + 1)) ] && ok "dump csv of all times: 3 x 256 rows" || bad "all times $n_all"
+"$DUMP" init case.ini -o init.csv && [ "$(($(wc -l < init.csv) - 1))" -eq 256 ] &&
+    ok "dump init writes the 16 x 16 initial condition" || bad "dump init"
+"$DUMP" init case.ini --set nx=20 -o init.h5 && "$DUMP" list init.h5 | grep -q 'particles 400' &&
+    ok "dump init --set to HDF5" || bad "dump init h5"
+
+# ---- another code's particles as CSV: amplitude of a known sine ----
+awk 'BEGIN { print "x,y,phase"; n = 64; pi = atan2(0, -1)
+             for (j = 0; j < n; j++) for (i = 0; i < n; i++) {
+                 x = (i + 0.5) / n; y = (j + 0.5) / n
+                 print x "," y "," (y < 0.5 + 0.05 * sin(2 * pi * x) ? 2 : 1) } }' > sine.csv
+z=$("$AMP" --csv --time 0 sine.csv --density-ratio 2 --richardson 0 | awk -F, 'NR == 2 { print $2 }')
+awk -v z="$z" 'BEGIN { exit !(z > 0.045 && z < 0.055) }' &&
+    ok "CSV from another code: sine of amplitude 0.05 measures $z" || bad "CSV amplitude $z"
+
+# ---- bad input: one message, exit 2 ----
+expect 2 "cannot open case file" "missing case file" "$RUN" nosuch.ini --out x1
+printf 'nx = 16\nalpah = 0.1\n' > typo.ini
+expect 2 "typo.ini:2: unknown key 'alpah' (did you mean 'alpha'?)" "key typo" "$RUN" typo.ini --out x2
+printf 'nx = 16\nalpha = 0.1\nnx = 20\n' > dup.ini
+expect 2 "dup.ini:3: duplicate key 'nx' (first set on line 1)" "duplicate key" "$RUN" dup.ini --out x3
+printf 'alpha = abc\n' > nan.ini
+expect 2 "nan.ini:1: key 'alpha': alpha = 'abc' is not a number" "malformed value" "$RUN" nan.ini --out x4
+printf 'alpha = 20\n' > range.ini
+expect 2 "range.ini:1: key 'alpha': alpha = 20 is out of range; allowed range [0, 10]" "out of range" "$RUN" range.ini --out x5
+printf '[case]\nnx = 16\n' > sect.ini
+expect 2 "sect.ini:2: key 'nx' is inside section [case]" "section" "$RUN" sect.ini --out x6
+printf 'nx = 16\nthis line has no equals sign\n' > garbage.ini
+expect 2 "garbage.ini:2: malformed line" "malformed line" "$RUN" garbage.ini --out x7
+expect 2 "--set: key 'kernel': kernel = 'cubic' is not one of: quintic, wendland2" "--set bad choice" "$RUN" case.ini --set kernel=cubic --out x8
+expect 2 "--set: expected key=value" "--set without =" "$RUN" case.ini --set nx --out x9
+expect 2 "expected one case file" "no case file" "$RUN"
+expect 2 "richardson is derived" "derived key" bash -c "printf 'richardson = 0.3\n' > der.ini; '$RUN' der.ini --out x10"
+for d in x1 x2 x3 x4 x5 x6 x7 x8 x9 x10; do [ -e "$d" ] && bad "bad input left output folder $d"; done
+ok "no output folder for rejected cases"
+
+expect 2 "cannot read 'missing.h5'" "missing snapshot" "$AMP" missing.h5
+head -c 3000 run/snapshots/snap_000001.h5 > trunc.h5
+expect 2 "trunc.h5" "truncated HDF5" "$AMP" trunc.h5
+echo "this is not hdf5" > junk.h5
+expect 2 "'junk.h5' is not an HDF5 file" "corrupt HDF5" "$DUMP" list junk.h5
+printf 'x,y,phase\n0.1,0.2,1\n0.3,0.4\n' > trunc.csv
+expect 2 "trunc.csv:3: 2 of 3 columns (truncated row?)" "truncated CSV" "$AMP" --density-ratio 2 --richardson 0 trunc.csv
+printf 'x,y,phase\n0.1,abc,1\n' > word.csv
+expect 2 "word.csv:2: column 'y': 'abc' is not a finite number" "non-numeric CSV field" "$AMP" --density-ratio 2 --richardson 0 word.csv
+printf 'x,y,phase\n0.1,0.2,3\n' > phase.csv
+expect 2 "phase must be 1 or 2" "bad phase" "$DUMP" convert phase.csv -o phase.h5
+[ -e phase.h5 ] && bad "failed convert left phase.h5" || ok "failed convert leaves no output"
+printf 'x,y,colour\n0.1,0.2,1\n' > col.csv
+expect 2 "unknown column 'colour'" "unknown CSV column" "$DUMP" convert col.csv -o col.h5
+expect 2 "density ratio and Ri are unknown" "CSV without theory inputs" "$AMP" --time 0 sine.csv
+expect 2 "unknown command 'show'" "dump unknown command" "$DUMP" show a.csv
+expect 2 "unknown field 'rho'" "dump unknown field" "$DUMP" csv --fields x,rho run/snapshots/snap_000000.h5
+expect 2 "not a number" "non-numeric option" "$AMP" --fit-hi lots run/snapshots/snap_000000.h5
+
+# ---- a run that blows up: exit 1, last good state and summary written ----
+printf 'nx = 16\ndensity_ratio = 10\nalpha = 0\ndt = 0.02\nt_star_end = 5\n' > blow.ini
+expect 1 "simulation failed" "unstable run exits 1" "$RUN" blow.ini --out blow --quiet
+grep -q '"status": "unstable"' blow/summary.json && ok "summary status unstable" || bad "unstable summary"
+grep -q 'particle id' blow/summary.json && ok "summary names the particle" || bad "unstable message"
+last=$(ls blow/snapshots/*.h5 | tail -1)
+"$DUMP" list "$last" > /dev/null && ok "last good state readable ($last)" || bad "last snapshot"
+
+# ---- Ctrl-C: clean stop with last snapshot and summary ----
+printf 'nx = 24\nt_star_end = 1000\nsnapshot_every = 1000\n' > long.ini
+"$RUN" long.ini --out long --quiet & pid=$!
+sleep 2
+kill -INT $pid
+wait $pid
+rc=$?
+[ $rc -eq 130 ] && ok "SIGINT exits 130" || bad "SIGINT exit $rc"
+grep -q '"status": "interrupted"' long/summary.json && ok "summary status interrupted" || bad "interrupted summary"
+[ "$(ls long/snapshots/*.h5 | wc -l)" -eq 2 ] && ok "first and last state snapshotted" || bad "interrupted snapshots"
+
+# ---- --help lists the options and exits 0 ----
+"$RUN" --help | grep -q -- '--set KEY=VALUE' && ok "khsph-run --help" || bad "run help"
+"$RUN" --help | grep -q 'background_pressure' && ok "khsph-run --help lists parameters" || bad "run help params"
+"$AMP" --help | grep -q -- '--fit-hi' && ok "khsph-amplitude --help" || bad "amp help"
+"$DUMP" --help | grep -q 'convert IN.csv' && ok "khsph-dump --help" || bad "dump help"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

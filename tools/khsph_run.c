@@ -1,0 +1,423 @@
+/* khsph-run -- run a KHI case from an INI case file.
+ *
+ *   khsph-run CASE.ini [--set key=value]... [--out DIR] [--progress] [--quiet]
+ *
+ * Writes DIR/amplitude.csv, DIR/snapshots/snap_NNNNNN.h5 with
+ * DIR/snapshots.xdmf, and DIR/summary.json.  Exit: 0 ok, 1 the simulation
+ * failed (the last good state is written as a snapshot), 2 bad input,
+ * 130 interrupted by SIGINT/SIGTERM (last snapshot and summary written). */
+#include "common.h"
+
+#include <getopt.h>
+#include <math.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static volatile sig_atomic_t stop_signal = 0;
+
+static void on_signal(int sig) { stop_signal = sig; }
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: khsph-run CASE.ini [options]\n"
+            "Run a Kelvin-Helmholtz case of libkhsph and write its results into a folder.\n\n"
+            "options:\n"
+            "  -s, --set KEY=VALUE  override a case key (repeatable)\n"
+            "  -o, --out DIR        output folder (default: out)\n"
+            "  -p, --progress       progress line on stderr even when it is not a terminal\n"
+            "  -q, --quiet          no progress line\n"
+            "  -h, --help           this text\n"
+            "  -V, --version        library version\n\n"
+            "Output: DIR/amplitude.csv (t, t*, both amplitudes, energies, x-momentum, density\n"
+            "deviation per sample), DIR/snapshots/snap_NNNNNN.h5 with DIR/snapshots.xdmf\n"
+            "(open in ParaView/VisIt), DIR/summary.json (parameters, theory, growth rates,\n"
+            "status, wall time).\n\n"
+            "Case keys: every library parameter (below) and the runner's own:\n");
+    run_opts_help(f);
+    fprintf(f, "\nLibrary parameters (name [units] default, range):\n");
+    for (int p = 0; p < khsph_param_count(); p++) {
+        double def, lo, hi;
+        khsph_param_info((khsph_param)p, &def, &lo, &hi, NULL);
+        fprintf(f, "  %-22s [%s] %g, [%g, %g]: %s\n", khsph_param_name((khsph_param)p),
+                khsph_param_units((khsph_param)p), def, lo, hi,
+                khsph_param_description((khsph_param)p));
+    }
+    fprintf(f, "\nExit status: 0 ok, 1 simulation failed, 2 bad input, 130 interrupted.\n");
+}
+
+typedef struct run {
+    const char *case_path, *out;
+    run_opts o;
+    khsph_system *sys;
+    FILE *csv;
+    size_t nsamp, capsamp;
+    double *ts, *amp;
+    char **snap_names;
+    double *snap_t;
+    size_t *snap_n;
+    size_t nsnap;
+    double wall;
+    const char *status;
+    char message[1200];
+    int64_t steps0;
+} run;
+
+static int sample(run *r)
+{
+    double t, ts, v[6];
+    int64_t step;
+    khsph_time(r->sys, &t);
+    khsph_tstar(r->sys, &ts);
+    khsph_step_count(r->sys, &step);
+    const khsph_diag d[6] = {KHSPH_DIAG_AMPLITUDE, KHSPH_DIAG_AMPLITUDE_HALFHEIGHT,
+                             KHSPH_DIAG_KINETIC_ENERGY, KHSPH_DIAG_POTENTIAL_ENERGY,
+                             KHSPH_DIAG_MOMENTUM_X, KHSPH_DIAG_DENSITY_DEVIATION};
+    for (int k = 0; k < 6; k++)
+        if (khsph_get_diag(r->sys, d[k], &v[k]) != KHSPH_OK)
+            return -1;
+    fprintf(r->csv, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", (long long)step, t,
+            ts, v[0], v[1], v[2], v[3], v[4], v[5]);
+    if (fflush(r->csv) != 0 || ferror(r->csv))
+        return -1;
+    if (r->nsamp == r->capsamp) {
+        r->capsamp = r->capsamp ? 2 * r->capsamp : 1024;
+        double *a = realloc(r->ts, r->capsamp * sizeof *a), *b;
+        if (!a)
+            return -1;
+        r->ts = a;
+        if (!(b = realloc(r->amp, r->capsamp * sizeof *b)))
+            return -1;
+        r->amp = b;
+    }
+    r->ts[r->nsamp] = ts;
+    r->amp[r->nsamp++] = v[0];
+    return 0;
+}
+
+static int snapshot(run *r, char *err, size_t errlen)
+{
+    char rel[64], path[4200], xdmf[4200];
+    snprintf(rel, sizeof rel, "snapshots/snap_%06zu.h5", r->nsnap);
+    snprintf(path, sizeof path, "%s/%s", r->out, rel);
+    khsph_snapshot *s;
+    int rc = khsph_snapshot_from_system(r->sys, &s);
+    if (rc != KHSPH_OK) {
+        snprintf(err, errlen, "snapshot: %s", khsph_errmsg(r->sys));
+        return -1;
+    }
+    rc = khsph_snapshot_write(s, path, err, errlen);
+    double ts;
+    size_t n;
+    khsph_snapshot_get_time(s, NULL, &ts, NULL);
+    khsph_snapshot_count(s, &n);
+    khsph_snapshot_free(s);
+    if (rc != KHSPH_OK)
+        return -1;
+    char **names = realloc(r->snap_names, (r->nsnap + 1) * sizeof *names);
+    double *tt = names ? realloc(r->snap_t, (r->nsnap + 1) * sizeof *tt) : NULL;
+    size_t *nn = tt ? realloc(r->snap_n, (r->nsnap + 1) * sizeof *nn) : NULL;
+    if (names)
+        r->snap_names = names;
+    if (tt)
+        r->snap_t = tt;
+    if (!nn) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    r->snap_n = nn;
+    r->snap_names[r->nsnap] = strdup(rel);
+    r->snap_t[r->nsnap] = ts;
+    r->snap_n[r->nsnap++] = n;
+    snprintf(xdmf, sizeof xdmf, "%s/snapshots.xdmf", r->out);
+    return khsph_xdmf_write(xdmf, r->nsnap, (const char *const *)r->snap_names, r->snap_t,
+                            r->snap_n, err, errlen) == KHSPH_OK ? 0 : -1;
+}
+
+static void json_key(FILE *f, const char *k) { fprintf(f, "  \"%s\": ", k); }
+
+static int write_summary(FILE *f, const void *ctx)
+{
+    const run *r = ctx;
+    double v, t, ts, gi = NAN, gw = NAN, zeta0 = r->nsamp ? r->amp[0] : NAN;
+    int64_t steps;
+    size_t n;
+    khsph_time(r->sys, &t);
+    khsph_tstar(r->sys, &ts);
+    khsph_step_count(r->sys, &steps);
+    khsph_particle_count(r->sys, &n);
+    khsph_linear_growth(r->sys, &gi, &gw);
+    double H;
+    khsph_get(r->sys, KHSPH_P_HEIGHT, &H);
+    fprintf(f, "{\n");
+    json_key(f, "case");
+    json_string(f, r->case_path);
+    fprintf(f, ",\n");
+    json_key(f, "status");
+    json_string(f, r->status);
+    fprintf(f, ",\n");
+    json_key(f, "message");
+    json_string(f, r->message);
+    fprintf(f, ",\n  \"library_version\": \"%s\",\n", khsph_version_string());
+    fprintf(f, "  \"parameters\": {");
+    for (int p = 0; p < khsph_param_count(); p++) {
+        khsph_get(r->sys, (khsph_param)p, &v);
+        fprintf(f, "%s\n    \"%s\": ", p ? "," : "", khsph_param_name((khsph_param)p));
+        json_number(f, v);
+    }
+    fprintf(f, "\n  },\n  \"runner\": {\"t_star_end\": %.17g, \"snapshot_every\": %.17g, "
+               "\"stop_amplitude\": %.17g, \"sample_every\": %.17g, \"fit_hi\": %.17g, "
+               "\"eq22_level\": %.17g},\n",
+            r->o.t_star_end, r->o.snapshot_every, r->o.stop_amplitude, r->o.sample_every,
+            r->o.fit_hi, r->o.eq22_level);
+    khsph_get(r->sys, KHSPH_P_RICHARDSON, &v);
+    json_key(f, "richardson");
+    json_number(f, v);
+    fprintf(f, ",\n  \"theory\": {\"G_e\": ");
+    json_number(f, gi);
+    fprintf(f, ", \"G_e_walls\": ");
+    json_number(f, gw);
+    fprintf(f, ", \"note\": \"G = Im(omega) H / |U1-U2|; G_e for unbounded layers (eq. 20), "
+               "G_e_walls with walls at H/2\"},\n");
+    /* growth rates */
+    double g22 = NAN, t22 = NAN, gc = NAN, ge = NAN, c0 = NAN, c1 = NAN;
+    int ok22 = r->nsamp > 1 && khsph_growth_eq22(r->ts, r->amp, r->nsamp, zeta0,
+                                                 r->o.eq22_level * H, &g22, &t22) == KHSPH_OK;
+    int okc = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, zeta0, r->o.fit_hi * H,
+                                               KHSPH_FIT_COSH, &gc, &c0, &c1) == KHSPH_OK;
+    int oke = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, zeta0, r->o.fit_hi * H,
+                                               KHSPH_FIT_EXP, &ge, NULL, NULL) == KHSPH_OK;
+    fprintf(f, "  \"growth\": {\n    \"zeta0\": ");
+    json_number(f, zeta0);
+    fprintf(f, ",\n    \"eq22\": ");
+    if (ok22) {
+        fprintf(f, "{\"G_n\": %.17g, \"tstar\": %.17g, \"level\": %.17g}", g22, t22,
+                r->o.eq22_level * H);
+    } else {
+        fprintf(f, "null");
+    }
+    fprintf(f, ",\n    \"fit_cosh\": ");
+    if (okc)
+        fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"amp_from\": "
+                   "%.17g, \"amp_to\": %.17g, \"model\": \"a exp(G t*) + b exp(-G t*)\"}",
+                gc, c0, c1, zeta0, r->o.fit_hi * H);
+    else
+        fprintf(f, "null");
+    fprintf(f, ",\n    \"fit_exp\": ");
+    if (oke)
+        fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"model\": "
+                   "\"a exp(G t*)\"}", ge, c0, c1);
+    else
+        fprintf(f, "null");
+    fprintf(f, "\n  },\n");
+    fprintf(f, "  \"steps\": %lld,\n  \"time\": %.17g,\n  \"tstar\": %.17g,\n  \"particles\": %zu,\n",
+            (long long)steps, t, ts, n);
+    fprintf(f, "  \"wall_seconds\": %.6g,\n  \"particle_steps_per_second\": ", r->wall);
+    json_number(f, r->wall > 0 ? (double)(steps - r->steps0) * (double)n / r->wall : NAN);
+    fprintf(f, ",\n  \"snapshots\": [");
+    for (size_t k = 0; k < r->nsnap; k++)
+        fprintf(f, "%s\"%s\"", k ? ", " : "", r->snap_names[k]);
+    fprintf(f, "]\n}\n");
+    return ferror(f) ? -1 : 0;
+}
+
+static void progress(const run *r, double t0, int64_t steps0)
+{
+    double ts, el = now() - t0;
+    int64_t st;
+    khsph_tstar(r->sys, &ts);
+    khsph_step_count(r->sys, &st);
+    double frac = r->o.t_star_end > 0 ? ts / r->o.t_star_end : 1.0;
+    double rate = el > 0 ? (double)(st - steps0) / el : 0.0;
+    double left = frac > 0 ? el * (1.0 - frac) / frac : 0.0;
+    fprintf(stderr, "\rt* %.3f / %.3f (%5.1f%%)  %.0f steps/s  %d:%02d left   ", ts,
+            r->o.t_star_end, 100.0 * frac, rate, (int)(left / 60), (int)fmod(left, 60.0));
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"set", required_argument, NULL, 's'}, {"out", required_argument, NULL, 'o'},
+        {"progress", no_argument, NULL, 'p'},  {"quiet", no_argument, NULL, 'q'},
+        {"help", no_argument, NULL, 'h'},      {"version", no_argument, NULL, 'V'},
+        {NULL, 0, NULL, 0}};
+    char **sets = calloc((size_t)argc, sizeof *sets);
+    int nsets = 0, show = isatty(2), c;
+    run r = {.out = "out", .status = "ok"};
+    while ((c = getopt_long(argc, argv, "s:o:pqhV", longopts, NULL)) != -1) {
+        switch (c) {
+        case 's': sets[nsets++] = optarg; break;
+        case 'o': r.out = optarg; break;
+        case 'p': show = 1; break;
+        case 'q': show = -1; break;
+        case 'h': usage(stdout); free(sets); return 0;
+        case 'V': printf("khsph-run (libkhsph %s)\n", khsph_version_string()); free(sets); return 0;
+        default:
+            fprintf(stderr, "khsph-run: try 'khsph-run --help'\n");
+            free(sets);
+            return EXIT_BAD_INPUT;
+        }
+    }
+    if (optind != argc - 1) {
+        fprintf(stderr, "khsph-run: expected one case file (try --help)\n");
+        free(sets);
+        return EXIT_BAD_INPUT;
+    }
+    show = show > 0;
+    r.case_path = argv[optind];
+    char err[1024];
+    run_opts_defaults(&r.o);
+    if (khsph_create(&r.sys) != KHSPH_OK) {
+        fprintf(stderr, "khsph-run: out of memory\n");
+        return EXIT_BAD_INPUT;
+    }
+    int rc = case_load(r.case_path, r.sys, &r.o, sets, nsets, err, sizeof err);
+    free(sets);
+    if (rc) {
+        fprintf(stderr, "khsph-run: %s\n", err);
+        khsph_destroy(r.sys);
+        return rc;
+    }
+    if (khsph_setup_khi(r.sys) != KHSPH_OK) {
+        fprintf(stderr, "khsph-run: %s: %s\n", r.case_path, khsph_errmsg(r.sys));
+        khsph_destroy(r.sys);
+        return EXIT_BAD_INPUT;
+    }
+    char snapdir[4200], csvpath[4200], sumpath[4200];
+    snprintf(snapdir, sizeof snapdir, "%s/snapshots", r.out);
+    snprintf(csvpath, sizeof csvpath, "%s/amplitude.csv", r.out);
+    snprintf(sumpath, sizeof sumpath, "%s/summary.json", r.out);
+    if (ensure_dir(r.out, err, sizeof err) || ensure_dir(snapdir, err, sizeof err) ||
+        !(r.csv = fopen(csvpath, "w"))) {
+        fprintf(stderr, "khsph-run: %s\n", r.csv || *err ? err : "cannot create amplitude.csv");
+        khsph_destroy(r.sys);
+        return EXIT_BAD_INPUT;
+    }
+    fprintf(r.csv, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
+                   "potential_energy,momentum_x,density_deviation\n");
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+
+    double U, H;
+    khsph_get(r.sys, KHSPH_P_VELOCITY, &U);
+    khsph_get(r.sys, KHSPH_P_HEIGHT, &H);
+    const double t_of_tstar = U > 0 ? H / (2.0 * U) : NAN; /* t = t* H / |U1-U2| */
+    if (!(t_of_tstar > 0)) {
+        fprintf(stderr, "khsph-run: %s: velocity must be > 0 to run to a t*\n", r.case_path);
+        khsph_destroy(r.sys);
+        fclose(r.csv);
+        return EXIT_BAD_INPUT;
+    }
+    double t0 = now();
+    int exit_code = 0, io_failed = 0;
+    khsph_step_count(r.sys, &r.steps0);
+    if (sample(&r) || snapshot(&r, err, sizeof err)) {
+        fprintf(stderr, "khsph-run: output: %s\n", *err ? err : "cannot write amplitude.csv");
+        io_failed = 1;
+    }
+    double next_snap = r.o.snapshot_every > 0 ? r.o.snapshot_every : INFINITY;
+    double last_print = 0.0;
+    int snap_taken = 1;
+    while (!io_failed) {
+        double ts, t;
+        khsph_tstar(r.sys, &ts);
+        if (ts >= r.o.t_star_end * (1 - 1e-12))
+            break;
+        if (stop_signal) {
+            r.status = "interrupted";
+            snprintf(r.message, sizeof r.message, "stopped by signal %d at t* = %.6g",
+                     (int)stop_signal, ts);
+            exit_code = EXIT_INTERRUPTED;
+            break;
+        }
+        /* advance up to sample_every steps, landing exactly on the next event */
+        double target = fmin(next_snap, r.o.t_star_end) * t_of_tstar;
+        int srv = KHSPH_OK;
+        for (int k = 0; k < (int)r.o.sample_every && srv == KHSPH_OK; k++) {
+            double dt;
+            khsph_time(r.sys, &t);
+            khsph_dt(r.sys, &dt);
+            if (t + dt >= target * (1 - 1e-12)) {
+                srv = khsph_advance_to(r.sys, target);
+                break;
+            }
+            srv = khsph_step(r.sys, 1);
+        }
+        if (srv != KHSPH_OK) {
+            r.status = "unstable";
+            snprintf(r.message, sizeof r.message, "%s: %s", khsph_errname(srv),
+                     khsph_errmsg(r.sys));
+            exit_code = EXIT_SIM_FAILED;
+            snap_taken = 0;
+            break;
+        }
+        if (sample(&r)) {
+            fprintf(stderr, "khsph-run: cannot write %s\n", csvpath);
+            io_failed = 1;
+            break;
+        }
+        snap_taken = 0;
+        khsph_tstar(r.sys, &ts);
+        if (ts >= next_snap * (1 - 1e-12)) {
+            if (snapshot(&r, err, sizeof err)) {
+                fprintf(stderr, "khsph-run: output: %s\n", err);
+                io_failed = 1;
+                break;
+            }
+            snap_taken = 1;
+            next_snap += r.o.snapshot_every;
+        }
+        if (r.o.stop_amplitude > 0 && r.amp[r.nsamp - 1] > r.o.stop_amplitude * H) {
+            snprintf(r.message, sizeof r.message, "amplitude %.4g reached stop_amplitude = %g H",
+                     r.amp[r.nsamp - 1], r.o.stop_amplitude);
+            break;
+        }
+        if (show && now() - last_print > 0.5) {
+            progress(&r, t0, r.steps0);
+            last_print = now();
+        }
+    }
+    if (show)
+        fprintf(stderr, "\n");
+    /* the last (good) state always ends up in a snapshot */
+    if (!io_failed && !snap_taken && snapshot(&r, err, sizeof err)) {
+        fprintf(stderr, "khsph-run: output: %s\n", err);
+        io_failed = 1;
+    }
+    r.wall = now() - t0;
+    if (io_failed) {
+        r.status = "output_failed";
+        snprintf(r.message, sizeof r.message, "%s", err);
+    }
+    if (fclose(r.csv) != 0 && !io_failed) {
+        fprintf(stderr, "khsph-run: cannot write %s\n", csvpath);
+        io_failed = 1;
+    }
+    if (write_atomic(sumpath, write_summary, &r, err, sizeof err) != 0) {
+        fprintf(stderr, "khsph-run: %s\n", err);
+        io_failed = 1;
+    }
+    if (exit_code == EXIT_SIM_FAILED)
+        fprintf(stderr, "khsph-run: simulation failed: %s\n", r.message);
+    else if (exit_code == 0 && !io_failed && show)
+        fprintf(stderr, "khsph-run: done, results in %s\n", r.out);
+    for (size_t k = 0; k < r.nsnap; k++)
+        free(r.snap_names[k]);
+    free(r.snap_names);
+    free(r.snap_t);
+    free(r.snap_n);
+    free(r.ts);
+    free(r.amp);
+    khsph_destroy(r.sys);
+    return io_failed ? EXIT_BAD_INPUT : exit_code;
+}
