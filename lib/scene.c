@@ -84,11 +84,30 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
                            "height / (length / nx) = %.9g must be an integer >= 4 for the KHI "
                            "lattice (length %g, height %g, nx %d)",
                            ny_real, L, H, nx);
+    const double zeta = P[KHSPH_P_ZETA0] * H, k = 2.0 * KHSPH__PI / L;
+    /* Switching phases on the lattice must leave a perturbation: some column
+     * needs a different number of heavy particles than another. */
+    if (zeta > 0.0) {
+        int lo = ny, hi = 0;
+        for (int i = 0; i < nx; i++) {
+            double eta = 0.5 * H + zeta * sin(k * (i + 0.5) * dx);
+            int heavy = 0;
+            for (int j = 0; j < ny; j++)
+                heavy += (j + 0.5) * dx < eta;
+            lo = heavy < lo ? heavy : lo;
+            hi = heavy > hi ? heavy : hi;
+        }
+        if (lo == hi) {
+            return khsph__fail(s, KHSPH_ERR_RANGE,
+                               "zeta0 = %g gives a flat interface on this lattice: the amplitude "
+                               "%.4g m does not reach across a particle row (dx = %.4g m); "
+                               "increase nx or zeta0", P[KHSPH_P_ZETA0], zeta, dx);
+        }
+    }
     const double U = P[KHSPH_P_VELOCITY];
     rc = prepare(s, (size_t)nx * (size_t)ny, fabs(U));
     if (rc)
         return rc;
-    const double zeta = P[KHSPH_P_ZETA0] * H, k = 2.0 * KHSPH__PI / L;
     const double g = s->g, c2 = s->c * s->c;
     khsph__parts *A = &s->a;
     for (int j = 0; j < ny; j++)

@@ -27,7 +27,8 @@ test('readme_example', find_program('readme_example.sh'),
   suite : 'api', timeout : 600, env : test_env)
 
 if get_option('tools').allowed() and hdf5_dep.found() and inih_dep.found()
-  test('tools', find_program('tools_test.sh'), args : [meson.project_build_root() / 'tools'],
+  test('tools', find_program('tools_test.sh'), args : [meson.project_build_root() / 'tools',
+            meson.project_source_root() / 'examples' / 'cases'],
     depends : [khsph_run, khsph_amplitude, khsph_dump],
     suite : 'tools', timeout : 600, env : test_env)
 endif

@@ -13,6 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <unistd.h>
+
 #include "khsph.h"
 
 #define TWO_PI 6.283185307179586
@@ -35,7 +37,7 @@ static void assert_msg_has(const khsph_system *s, const char *needle)
 static khsph_system *small_khi(void)
 {
     khsph_system *s = new_sys();
-    assert_int_equal(khsph_set(s, KHSPH_P_NX, 16), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 20), KHSPH_OK);
     assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
     return s;
 }
@@ -281,7 +283,7 @@ static void test_stages(void **state)
     s = small_khi();
     size_t n;
     assert_int_equal(khsph_particle_count(s, &n), KHSPH_OK);
-    assert_int_equal(n, 256);
+    assert_int_equal(n, 400);
     /* structural parameters are locked, physics ones are not */
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 32), KHSPH_ERR_STAGE);
     assert_msg_has(s, "nx is structural");
@@ -314,7 +316,7 @@ static void test_stages(void **state)
     assert_int_equal(khsph_field_f64(s, (khsph_field)42, &d), KHSPH_ERR_PARAM);
     double *buf = malloc(n * sizeof *buf);
     assert_int_equal(khsph_copy_field(s, KHSPH_FIELD_X, buf, n - 1), KHSPH_ERR_ARG);
-    assert_msg_has(s, "destination holds 255 values");
+    assert_msg_has(s, "destination holds 399 values");
     for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
         assert_int_equal(khsph_copy_field(s, (khsph_field)f, buf, n), KHSPH_OK);
         if (khsph_field_is_int((khsph_field)f)) {
@@ -358,11 +360,17 @@ static void test_setup_errors(void **state)
     (void)state;
     khsph_system *s = new_sys();
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 8), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_ZETA0, 0.1), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 1.5), KHSPH_OK);
     assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
     assert_msg_has(s, "too large for the box");
+    assert_int_equal(khsph_set(s, KHSPH_P_ZETA0, 0.03), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 1.0), KHSPH_OK);
+    /* 0.03 H does not reach across a row at nx = 16: refused, not run flat */
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 16), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "zeta0 = 0.03 gives a flat interface");
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 20), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.05), KHSPH_OK);
     assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
     assert_msg_has(s, "must be an integer");
@@ -502,6 +510,110 @@ static void test_fits(void **state)
     assert_int_equal(khsph_growth_eq22(t, a, N, 0.03, 10.0, &gn, &ta), KHSPH_ERR_NODATA);
 }
 
+/* Snapshots: a system's state survives a write and a read bit for bit; every
+ * error path returns its code and says what was wrong. */
+static void test_snapshots(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/khsph_api_XXXXXX", path[256], err[512];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/s.h5", dir);
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(khsph_step(s, 2), KHSPH_OK);
+    khsph_snapshot *a = NULL, *b = NULL;
+    assert_int_equal(khsph_snapshot_from_system(s, &a), KHSPH_OK);
+    int have_h5 = khsph_has_feature("hdf5");
+    int rc = khsph_snapshot_write(a, path, err, sizeof err);
+    if (!have_h5) {
+        assert_int_equal(rc, KHSPH_ERR_UNSUPPORTED);
+        khsph_snapshot_free(a);
+        khsph_destroy(s);
+        return;
+    }
+    assert_int_equal(rc, KHSPH_OK);
+    assert_int_equal(khsph_snapshot_read(path, &b, err, sizeof err), KHSPH_OK);
+    size_t n, nb;
+    khsph_particle_count(s, &n);
+    khsph_snapshot_count(b, &nb);
+    assert_int_equal(n, nb);
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        const double *da, *db;
+        assert_int_equal(khsph_snapshot_field(a, (khsph_field)f, &da), KHSPH_OK);
+        assert_int_equal(khsph_snapshot_field(b, (khsph_field)f, &db), KHSPH_OK);
+        assert_memory_equal(da, db, n * sizeof *da);
+    }
+    double t, ts, v1, v2;
+    int64_t step;
+    khsph_snapshot_get_time(b, &t, &ts, &step);
+    assert_int_equal(step, 2);
+    khsph_time(s, &v1);
+    assert_true(t == v1);
+    for (int p = 0; p < KHSPH_P_COUNT_; p++) {
+        assert_int_equal(khsph_snapshot_param(b, (khsph_param)p, &v1), KHSPH_OK);
+        khsph_get(s, (khsph_param)p, &v2);
+        assert_true(v1 == v2);
+    }
+    /* the amplitude of the snapshot is the system's (volumes m/rho vs 1/psi) */
+    khsph_get_diag(s, KHSPH_DIAG_AMPLITUDE, &v1);
+    assert_int_equal(khsph_snapshot_amplitude(b, &v2, NULL), KHSPH_OK);
+    assert_true(fabs(v2 / v1 - 1.0) < 1e-10);
+    khsph_snapshot_free(b);
+    /* errors */
+    snprintf(path, sizeof path, "%s/missing", dir);
+    assert_int_equal(khsph_snapshot_read(path, &b, err, sizeof err), KHSPH_ERR_IO);
+    assert_null(b);
+    assert_non_null(strstr(err, "cannot read"));
+    snprintf(path, sizeof path, "%s/junk.h5", dir);
+    FILE *f = fopen(path, "w");
+    fputs("not an hdf5 file at all", f);
+    fclose(f);
+    assert_int_equal(khsph_snapshot_read(path, &b, err, sizeof err), KHSPH_ERR_FORMAT);
+    assert_non_null(strstr(err, "is not an HDF5 file"));
+    snprintf(path, sizeof path, "%s/no/such/folder/s.h5", dir);
+    assert_int_equal(khsph_snapshot_write(a, path, err, sizeof err), KHSPH_ERR_IO);
+    assert_non_null(strstr(err, "cannot create"));
+    assert_int_equal(khsph_snapshot_write(NULL, path, NULL, 0), KHSPH_ERR_NULL_ARG);
+    khsph_snapshot *c;
+    assert_int_equal(khsph_snapshot_new(0, &c), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_snapshot_new(3, &c), KHSPH_OK);
+    const double bad_phase[3] = {1, 2, 3}, xs[3] = {0.1, 0.2, 0.3}, nanv[3] = {0, NAN, 0};
+    const double *d;
+    assert_int_equal(khsph_snapshot_set_field(c, KHSPH_FIELD_PHASE, bad_phase), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_snapshot_set_field(c, KHSPH_FIELD_Y, nanv), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_snapshot_set_field(c, KHSPH_FIELD_X, xs), KHSPH_OK);
+    assert_int_equal(khsph_snapshot_field(c, KHSPH_FIELD_Y, &d), KHSPH_ERR_NODATA);
+    assert_int_equal(khsph_snapshot_field(c, (khsph_field)99, &d), KHSPH_ERR_PARAM);
+    snprintf(path, sizeof path, "%s/c.h5", dir);
+    assert_int_equal(khsph_snapshot_write(c, path, err, sizeof err), KHSPH_ERR_NODATA);
+    assert_non_null(strstr(err, "x, y and phase"));
+    assert_int_equal(khsph_snapshot_param(c, KHSPH_P_NX, &v1), KHSPH_ERR_NODATA);
+    assert_int_equal(khsph_snapshot_set_param(c, KHSPH_P_NX, NAN), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_snapshot_set_time(c, 0, INFINITY, 0), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_snapshot_amplitude(c, &v1, NULL), KHSPH_ERR_NODATA);
+    khsph_snapshot_free(c);
+    khsph_snapshot_free(NULL);
+    /* XDMF: a folder that does not exist */
+    const char *names[1] = {"s.h5"};
+    double times[1] = {0};
+    size_t counts[1] = {n};
+    assert_int_equal(khsph_xdmf_write(path, 1, names, times, counts, err, sizeof err), KHSPH_OK);
+    snprintf(path, sizeof path, "%s/no/x.xdmf", dir);
+    assert_int_equal(khsph_xdmf_write(path, 1, names, times, counts, err, sizeof err),
+                     KHSPH_ERR_IO);
+    /* amplitude of arbitrary data */
+    const int32_t ph[3] = {2, 2, 1};
+    assert_int_equal(khsph_amplitude_of(3, xs, ph, NULL, 0.0, 1.0, 0, &v1, NULL), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_amplitude_of(3, NULL, ph, NULL, 1.0, 1.0, 0, &v1, NULL),
+                     KHSPH_ERR_NULL_ARG);
+    khsph_snapshot_free(a);
+    khsph_destroy(s);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -514,6 +626,7 @@ int main(void)
         cmocka_unit_test(test_setup_errors),
         cmocka_unit_test(test_theory),
         cmocka_unit_test(test_fits),
+        cmocka_unit_test(test_snapshots),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -2,9 +2,10 @@
 # End-to-end tests of khsph-run, khsph-amplitude and khsph-dump on a tiny case:
 # outputs are checked for content, and every bad input must give one clear
 # message and exit code 2 (never a crash, never a partial output left as good).
-# Usage: tools_test.sh TOOLS_DIR
+# Usage: tools_test.sh TOOLS_DIR EXAMPLE_CASES_DIR
 set -u
 T=$(cd "$1" && pwd)
+CASES=$(cd "$2" && pwd)
 RUN=$T/khsph-run AMP=$T/khsph-amplitude DUMP=$T/khsph-dump
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
@@ -29,7 +30,7 @@ expect() {
 
 cat > case.ini <<'EOF'
 # tiny KHI case for the tool tests
-nx = 16
+nx = 20
 density_ratio = 2
 ri_carrier = gravity
 richardson = 0.2
@@ -79,10 +80,10 @@ cmp -s a.csv b.csv && ok "snapshot -> CSV -> snapshot -> CSV is exact" || bad "C
 "$DUMP" csv --fields x,phase --time 0.1 run/snapshots/*.h5 | head -1 | grep -qx 'x,phase' &&
     ok "dump csv --fields --time" || bad "dump csv fields"
 n_all=$("$DUMP" csv --fields x run/snapshots/*.h5 | wc -l)
-[ "$n_all" -eq $((3 * 256 + 1)) ] && ok "dump csv of all times: 3 x 256 rows" || bad "all times $n_all"
-"$DUMP" init case.ini -o init.csv && [ "$(($(wc -l < init.csv) - 1))" -eq 256 ] &&
-    ok "dump init writes the 16 x 16 initial condition" || bad "dump init"
-"$DUMP" init case.ini --set nx=20 -o init.h5 && "$DUMP" list init.h5 | grep -q 'particles 400' &&
+[ "$n_all" -eq $((3 * 400 + 1)) ] && ok "dump csv of all times: 3 x 400 rows" || bad "all times $n_all"
+"$DUMP" init case.ini -o init.csv && [ "$(($(wc -l < init.csv) - 1))" -eq 400 ] &&
+    ok "dump init writes the 20 x 20 initial condition" || bad "dump init"
+"$DUMP" init case.ini --set nx=24 -o init.h5 && "$DUMP" list init.h5 | grep -q 'particles 576' &&
     ok "dump init --set to HDF5" || bad "dump init h5"
 
 # ---- another code's particles as CSV: amplitude of a known sine ----
@@ -96,9 +97,9 @@ awk -v z="$z" 'BEGIN { exit !(z > 0.045 && z < 0.055) }' &&
 
 # ---- bad input: one message, exit 2 ----
 expect 2 "cannot open case file" "missing case file" "$RUN" nosuch.ini --out x1
-printf 'nx = 16\nalpah = 0.1\n' > typo.ini
+printf 'nx = 20\nalpah = 0.1\n' > typo.ini
 expect 2 "typo.ini:2: unknown key 'alpah' (did you mean 'alpha'?)" "key typo" "$RUN" typo.ini --out x2
-printf 'nx = 16\nalpha = 0.1\nnx = 20\n' > dup.ini
+printf 'nx = 20\nalpha = 0.1\nnx = 20\n' > dup.ini
 expect 2 "dup.ini:3: duplicate key 'nx' (first set on line 1)" "duplicate key" "$RUN" dup.ini --out x3
 printf 'alpha = abc\n' > nan.ini
 expect 2 "nan.ini:1: key 'alpha': alpha = 'abc' is not a number" "malformed value" "$RUN" nan.ini --out x4
@@ -106,7 +107,7 @@ printf 'alpha = 20\n' > range.ini
 expect 2 "range.ini:1: key 'alpha': alpha = 20 is out of range; allowed range [0, 10]" "out of range" "$RUN" range.ini --out x5
 printf '[case]\nnx = 16\n' > sect.ini
 expect 2 "sect.ini:2: key 'nx' is inside section [case]" "section" "$RUN" sect.ini --out x6
-printf 'nx = 16\nthis line has no equals sign\n' > garbage.ini
+printf 'nx = 20\nthis line has no equals sign\n' > garbage.ini
 expect 2 "garbage.ini:2: malformed line" "malformed line" "$RUN" garbage.ini --out x7
 expect 2 "--set: key 'kernel': kernel = 'cubic' is not one of: quintic, wendland2" "--set bad choice" "$RUN" case.ini --set kernel=cubic --out x8
 expect 2 "--set: expected key=value" "--set without =" "$RUN" case.ini --set nx --out x9
@@ -135,7 +136,7 @@ expect 2 "unknown field 'rho'" "dump unknown field" "$DUMP" csv --fields x,rho r
 expect 2 "not a number" "non-numeric option" "$AMP" --fit-hi lots run/snapshots/snap_000000.h5
 
 # ---- a run that blows up: exit 1, last good state and summary written ----
-printf 'nx = 16\ndensity_ratio = 10\nalpha = 0\ndt = 0.02\nt_star_end = 5\n' > blow.ini
+printf 'nx = 20\ndensity_ratio = 10\nalpha = 0\ndt = 0.02\nt_star_end = 5\n' > blow.ini
 expect 1 "simulation failed" "unstable run exits 1" "$RUN" blow.ini --out blow --quiet
 grep -q '"status": "unstable"' blow/summary.json && ok "summary status unstable" || bad "unstable summary"
 grep -q 'particle id' blow/summary.json && ok "summary names the particle" || bad "unstable message"
@@ -152,6 +153,12 @@ rc=$?
 [ $rc -eq 130 ] && ok "SIGINT exits 130" || bad "SIGINT exit $rc"
 grep -q '"status": "interrupted"' long/summary.json && ok "summary status interrupted" || bad "interrupted summary"
 [ "$(ls long/snapshots/*.h5 | wc -l)" -eq 2 ] && ok "first and last state snapshotted" || bad "interrupted snapshots"
+
+# ---- every example case file is valid ----
+for f in "$CASES"/*.ini; do
+    "$DUMP" init "$f" --set nx=20 -o "case_$(basename "$f" .ini).csv" &&
+        ok "example case $(basename "$f") loads" || bad "example case $f"
+done
 
 # ---- --help lists the options and exits 0 ----
 "$RUN" --help | grep -q -- '--set KEY=VALUE' && ok "khsph-run --help" || bad "run help"

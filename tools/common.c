@@ -497,6 +497,20 @@ int write_atomic(const char *path, int (*fill)(FILE *f, const void *ctx), const 
 
 int ensure_dir(const char *path, char *err, size_t errlen)
 {
+    /* create the parents first, as mkdir -p */
+    char parent[4096];
+    snprintf(parent, sizeof parent, "%s", path);
+    char *slash = strrchr(parent, '/');
+    while (slash && slash > parent && slash[1] == '\0') { /* trailing slashes */
+        *slash = '\0';
+        slash = strrchr(parent, '/');
+    }
+    if (slash && slash > parent) {
+        *slash = '\0';
+        struct stat ps;
+        if (stat(parent, &ps) != 0 && ensure_dir(parent, err, errlen) != 0)
+            return -1;
+    }
     struct stat st;
     if (stat(path, &st) == 0) {
         if (S_ISDIR(st.st_mode))

@@ -66,7 +66,7 @@ void json_string(FILE *f, const char *s);
 /* Parse a whole string as a finite double; 0 on success. */
 int parse_double(const char *s, double *v);
 
-/* mkdir -p for one level (exists is fine); 0 on success, message in err. */
+/* mkdir -p (an existing folder is fine); 0 on success, message in err. */
 int ensure_dir(const char *path, char *err, size_t errlen);
 
 #endif
