@@ -371,7 +371,7 @@ static void test_setup_errors(void **state)
     assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
     assert_msg_has(s, "zeta0 = 0.03 gives a flat interface");
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 20), KHSPH_OK);
-    assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.05), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.03), KHSPH_OK); /* 20.6 rows */
     assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_RANGE);
     assert_msg_has(s, "must be an integer");
     assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.0), KHSPH_OK);
