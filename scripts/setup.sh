@@ -2,7 +2,8 @@
 # needs on a fresh Debian machine and configures the Meson build.
 #   system packages (apt-get, through sudo when not root): a C compiler,
 #     pkg-config, cmocka, HDF5 and inih development files;
-#   Python tools (pip, into the local virtual environment .venv): meson, ninja.
+#   Python packages (pip, into the local virtual environment .venv): meson,
+#   ninja, and what the caller asks for (test.sh: numpy, pytest, matplotlib).
 # Variables: KHSPH_BUILD (build folder, default build), KHSPH_VENV (.venv).
 set -euo pipefail
 
@@ -34,9 +35,16 @@ khsph_install_python() {
     if [ ! -x "$KHSPH_VENV/bin/meson" ] || [ ! -x "$KHSPH_VENV/bin/ninja" ]; then
         echo "setup: creating $KHSPH_VENV with meson and ninja" >&2
         python3 -m venv "$KHSPH_VENV"
-        "$KHSPH_VENV/bin/pip" install -q --disable-pip-version-check "meson>=1.1" ninja "$@"
-    elif [ $# -gt 0 ]; then
-        "$KHSPH_VENV/bin/pip" install -q --disable-pip-version-check "$@"
+        "$KHSPH_VENV/bin/pip" install -q --disable-pip-version-check "meson>=1.1" ninja
+    fi
+    # extra packages (e.g. numpy pytest matplotlib), installed when missing
+    local p missing=()
+    for p in "$@"; do
+        "$KHSPH_VENV/bin/python" -c "import $p" >/dev/null 2>&1 || missing+=("$p")
+    done
+    if [ ${#missing[@]} -gt 0 ]; then
+        echo "setup: installing ${missing[*]} into $KHSPH_VENV" >&2
+        "$KHSPH_VENV/bin/pip" install -q --disable-pip-version-check "${missing[@]}"
     fi
     export PATH="$KHSPH_VENV/bin:$PATH"
 }

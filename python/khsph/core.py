@@ -1,0 +1,448 @@
+"""System, Snapshot and helpers over the C library."""
+
+import ctypes
+import math
+
+import numpy as np
+
+from . import _lib
+from ._lib import Error
+
+FIELDS = tuple(_lib.field_name(f).decode() for f in range(9))
+DIAGNOSTICS = tuple(_lib.diag_name(k).decode() for k in range(8))
+
+
+class StaleFieldError(RuntimeError):
+    """A borrowed field view was used after the system stepped, was set up
+    again or was closed: its memory now holds other data."""
+
+
+def _param_index(name):
+    idx = ctypes.c_int()
+    try:
+        _lib.param_lookup(name.encode(), ctypes.byref(idx))
+    except Error as e:
+        raise Error(e.code, e.name, e.text, f"unknown parameter '{name}'") from None
+    return idx.value
+
+
+def _field_index(name):
+    idx = ctypes.c_int()
+    try:
+        _lib.field_lookup(name.encode(), ctypes.byref(idx))
+    except Error as e:
+        raise Error(e.code, e.name, e.text,
+                    f"unknown field '{name}' (fields: {', '.join(FIELDS)})") from None
+    return idx.value
+
+
+def parameters():
+    """Every library parameter: {name: dict(default, min, max, units, flags,
+    choices, description)}."""
+    out = {}
+    for p in range(_lib.param_count()):
+        dv, lo, hi, fl = ctypes.c_double(), ctypes.c_double(), ctypes.c_double(), ctypes.c_uint()
+        _lib.param_info(p, ctypes.byref(dv), ctypes.byref(lo), ctypes.byref(hi), ctypes.byref(fl))
+        choices = []
+        while _lib.param_choice(p, len(choices)):
+            choices.append(_lib.param_choice(p, len(choices)).decode())
+        out[_lib.param_name(p).decode()] = dict(
+            default=dv.value, min=lo.value, max=hi.value, units=_lib.param_units(p).decode(),
+            structural=bool(fl.value & 1), integer=bool(fl.value & 2),
+            derivable=bool(fl.value & 8), choices=choices or None,
+            description=_lib.param_description(p).decode())
+    return out
+
+
+_CHOICES = {name: info["choices"] for name, info in parameters().items() if info["choices"]}
+
+
+class _Owner:
+    """Owns the C handle; destroyed when the last System or field view that
+    refers to it is gone, so a view never reads freed memory."""
+
+    def __init__(self):
+        self.ptr = _lib._SystemP()
+        _lib.create(ctypes.byref(self.ptr))
+        self.closed = False
+
+    def __del__(self):
+        if getattr(self, "ptr", None):
+            _lib.destroy(self.ptr)
+            self.ptr = None
+
+
+class FieldView(np.ndarray):
+    """A read-only numpy view of a library field (no copy).
+
+    Valid until the system steps, is set up again or is closed; after that any
+    use (indexing, slicing, arithmetic, numpy functions, printing, iteration,
+    copy) raises StaleFieldError.  Use ``.copy()`` before stepping, or
+    System.field(copy=True).  ``np.asarray(view)`` and ``view.view(np.ndarray)``
+    give a plain ndarray that numpy hands out without any hook, so it escapes
+    the check: it stays memory-safe (its base keeps the C handle alive, even
+    after close) but shows whatever the library writes there after a step."""
+
+    def __array_finalize__(self, obj):
+        self._khsph = getattr(obj, "_khsph", None)
+
+    def _check(self):
+        src = getattr(self, "_khsph", None)
+        if src is not None:
+            system, gen = src
+            if system._owner.closed or system.generation != gen:
+                raise StaleFieldError(
+                    "this field view expired when the system stepped, was set up or closed; "
+                    "take a new view, or copy() before stepping")
+
+    def _plain(self):
+        self._check()
+        return self.view(np.ndarray)
+
+    def __getitem__(self, key):
+        r = self._plain()[key]
+        if isinstance(r, np.ndarray):  # a slice shares the memory: stays checked
+            r = r.view(FieldView)
+            r._khsph = self._khsph
+        return r
+
+    def __array__(self, dtype=None, copy=None):
+        a = self._plain()
+        return a if dtype is None else a.astype(dtype)
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        inputs = tuple(x._plain() if isinstance(x, FieldView) else x for x in inputs)
+        return getattr(ufunc, method)(*inputs, **kwargs)
+
+    def __array_function__(self, func, types, args, kwargs):
+        def plain(x):
+            if isinstance(x, FieldView):
+                return x._plain()
+            if isinstance(x, (list, tuple)):
+                return type(x)(plain(y) for y in x)
+            return x
+        return func(*plain(args), **{k: plain(v) for k, v in kwargs.items()})
+
+    def __repr__(self):
+        return "FieldView(" + repr(self._plain()) + ")"
+
+    def __str__(self):
+        return str(self._plain())
+
+    def __iter__(self):
+        return iter(self._plain())
+
+    def __len__(self):
+        self._check()
+        return super().__len__()
+
+    def tolist(self):
+        return self._plain().tolist()
+
+    def copy(self, order="C"):
+        return self._plain().copy(order=order)
+
+    def __reduce__(self):
+        return self._plain().__reduce__()
+
+
+class System:
+    """A particle system (khsph_system).  ``System(nx=80, density_ratio=5,
+    ri_carrier="gravity", richardson=0.3)`` sets parameters by their library
+    names; ``ri_carrier`` is applied first.  Use as a context manager or call
+    close()."""
+
+    def __init__(self, **params):
+        self._owner = _Owner()
+        items = sorted(params.items(), key=lambda kv: kv[0] != "ri_carrier")
+        for name, value in items:
+            self.set(name, value)
+
+    # -- lifetime --
+    def close(self):
+        """Release the system.  The C handle is destroyed once no field view
+        refers to it any more; views of a closed system raise StaleFieldError."""
+        self._owner.closed = True
+        self._owner = _CLOSED
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    @property
+    def _h(self):
+        if self._owner.closed:
+            raise Error(-5, "KHSPH_ERR_STAGE", "call not allowed at this stage of the system",
+                        "the system is closed")
+        return self._owner.ptr
+
+    # -- parameters --
+    def set(self, name, value):
+        """Set a parameter by name; a string value is a choice name or number text."""
+        if isinstance(value, str):
+            _lib.set_text(self._h, name.encode(), value.encode())
+        else:
+            _lib.set_by_name(self._h, name.encode(), float(value))
+
+    def get(self, name):
+        """A parameter's value; choice parameters give the choice name."""
+        v = ctypes.c_double()
+        _lib.get_param(self._h, _param_index(name), ctypes.byref(v))
+        if name in _CHOICES:
+            return _CHOICES[name][int(v.value)]
+        return v.value
+
+    @property
+    def params(self):
+        """All parameters as a dict {name: value}."""
+        return {name: self.get(name) for name in parameters()}
+
+    # -- set-up and stepping --
+    def setup_khi(self):
+        """Lay out the paper's KHI case from the parameters."""
+        _lib.setup_khi(self._h)
+        return self
+
+    def set_particles(self, x, y, vx, vy, phase, mass=None):
+        """Supply particles (copied in); phase 1 (light) or 2 (heavy)."""
+        arrs = [np.ascontiguousarray(a, dtype=np.float64) for a in (x, y, vx, vy)]
+        ph = np.ascontiguousarray(phase, dtype=np.int32)
+        n = ph.size
+        if any(a.shape != (n,) for a in arrs):
+            raise ValueError("x, y, vx, vy and phase must be 1-D arrays of one length")
+        m = None
+        if mass is not None:
+            m = np.ascontiguousarray(mass, dtype=np.float64)
+            if m.shape != (n,):
+                raise ValueError("mass must be a 1-D array of the particle count")
+        _lib.set_particles(self._h, n, *arrs, ph,
+                           m.ctypes.data_as(ctypes.c_void_p) if m is not None else None)
+        return self
+
+    def step(self, n=1):
+        """Advance n steps (stops at the first failure; state of the last good step)."""
+        _lib.step(self._h, int(n))
+
+    def advance(self, t=None, t_star=None):
+        """Advance to time t [s] or to dimensionless time t_star (one of them)."""
+        if (t is None) == (t_star is None):
+            raise TypeError("give exactly one of t and t_star")
+        if t is None:
+            U, H = self.get("velocity"), self.get("height")
+            if not U > 0:
+                raise ValueError("t_star needs velocity > 0")
+            t = t_star * H / (2 * U)
+        _lib.advance_to(self._h, float(t))
+
+    # -- queries --
+    def _double(self, fn):
+        v = ctypes.c_double()
+        fn(self._h, ctypes.byref(v))
+        return v.value
+
+    time = property(lambda self: self._double(_lib.time), doc="time t [s]")
+    t_star = property(lambda self: self._double(_lib.tstar), doc="t* = t |U1-U2| / H")
+    dt = property(lambda self: self._double(_lib.dt), doc="the next time step [s]")
+
+    @property
+    def step_count(self):
+        v = ctypes.c_int64()
+        _lib.step_count(self._h, ctypes.byref(v))
+        return v.value
+
+    @property
+    def particle_count(self):
+        v = ctypes.c_size_t()
+        _lib.particle_count(self._h, ctypes.byref(v))
+        return v.value
+
+    @property
+    def generation(self):
+        v = ctypes.c_uint64()
+        _lib.generation(self._h, ctypes.byref(v))
+        return v.value
+
+    def field(self, name, copy=False):
+        """A field (x, y, vx, vy, density, pressure, mass, phase, id) in the
+        library's cell order.  copy=False: a read-only FieldView sharing the
+        library's memory, valid until the next step; copy=True: a new array."""
+        f = _field_index(name)
+        n = self.particle_count
+        if copy:
+            out = np.empty(n, dtype=np.float64)
+            _lib.copy_field(self._h, f, out, n)
+            return out.astype(np.int32) if _lib.field_is_int(f) else out
+        is_int = _lib.field_is_int(f)
+        p = _lib.c_int32_p() if is_int else _lib.c_double_p()
+        (_lib.field_i32 if is_int else _lib.field_f64)(self._h, f, ctypes.byref(p))
+        ctype = ctypes.c_int32 if is_int else ctypes.c_double
+        buf = (ctype * n).from_address(ctypes.addressof(p.contents))
+        buf._owner = self._owner  # every view's base chain keeps the C memory alive
+        view = np.ctypeslib.as_array(buf).view(FieldView)
+        view.flags.writeable = False
+        view._khsph = (self, self.generation)
+        return view
+
+    def diag(self, name):
+        """A diagnostic: amplitude, amplitude_halfheight, kinetic_energy,
+        potential_energy, momentum_x, momentum_y, density_deviation, mass."""
+        if name not in DIAGNOSTICS:
+            raise Error(-3, "KHSPH_ERR_PARAM", "unknown parameter, field or diagnostic",
+                        f"unknown diagnostic '{name}' (diagnostics: {', '.join(DIAGNOSTICS)})")
+        v = ctypes.c_double()
+        _lib.get_diag(self._h, DIAGNOSTICS.index(name), ctypes.byref(v))
+        return v.value
+
+    def diagnostics(self):
+        return {name: self.diag(name) for name in DIAGNOSTICS}
+
+    def linear_growth(self, walls=True):
+        """Linear theory G_e for this system (with walls at H/2, or unbounded)."""
+        gi, gw = ctypes.c_double(), ctypes.c_double()
+        _lib.linear_growth(self._h, ctypes.byref(gi), ctypes.byref(gw))
+        return gw.value if walls else gi.value
+
+    def snapshot(self):
+        """A Snapshot (copy) of the current state."""
+        p = _lib._SnapshotP()
+        _lib.snapshot_from_system(self._h, ctypes.byref(p))
+        return Snapshot(p)
+
+
+class _Closed:
+    """The owner of a closed System."""
+
+    closed = True
+    ptr = None
+
+
+_CLOSED = _Closed()
+
+
+class Snapshot:
+    """A snapshot: fields, time and parameters of one instant; read and
+    written as HDF5 by the library (atomic writes)."""
+
+    def __init__(self, ptr):
+        self._p = ptr
+
+    def __del__(self):
+        if getattr(self, "_p", None):
+            _lib.snapshot_free(self._p)
+            self._p = None
+
+    @classmethod
+    def read(cls, path):
+        p = _lib._SnapshotP()
+        err = ctypes.create_string_buffer(_lib.ERRBUF)
+        _lib.snapshot_read(str(path).encode(), ctypes.byref(p), err, _lib.ERRBUF)
+        return cls(p)
+
+    @classmethod
+    def from_arrays(cls, t_star=0.0, t=None, params=None, **fields):
+        """A snapshot built from arrays (x, y and phase required)."""
+        n = len(fields["x"])
+        p = _lib._SnapshotP()
+        _lib.snapshot_new(n, ctypes.byref(p))
+        s = cls(p)
+        for name, values in fields.items():
+            _lib.snapshot_set_field(p, _field_index(name),
+                                    np.ascontiguousarray(values, dtype=np.float64))
+        _lib.snapshot_set_time(p, float(t if t is not None else t_star), float(t_star), 0)
+        for name, v in (params or {}).items():
+            _lib.snapshot_set_param(p, _param_index(name), float(v))
+        return s
+
+    def write(self, path):
+        err = ctypes.create_string_buffer(_lib.ERRBUF)
+        _lib.snapshot_write(self._p, str(path).encode(), err, _lib.ERRBUF)
+
+    def __len__(self):
+        v = ctypes.c_size_t()
+        _lib.snapshot_count(self._p, ctypes.byref(v))
+        return v.value
+
+    def _times(self):
+        t, ts, st = ctypes.c_double(), ctypes.c_double(), ctypes.c_int64()
+        _lib.snapshot_get_time(self._p, ctypes.byref(t), ctypes.byref(ts), ctypes.byref(st))
+        return t.value, ts.value, st.value
+
+    time = property(lambda self: self._times()[0])
+    t_star = property(lambda self: self._times()[1])
+    step = property(lambda self: self._times()[2])
+
+    @property
+    def fields(self):
+        """Names of the fields present."""
+        out = []
+        for name in FIELDS:
+            try:
+                self.field(name)
+                out.append(name)
+            except Error:
+                pass
+        return out
+
+    def field(self, name):
+        """A copy of a field (phase and id as int32)."""
+        f = _field_index(name)
+        p = _lib.c_double_p()
+        _lib.snapshot_field(self._p, f, ctypes.byref(p))
+        a = np.ctypeslib.as_array(p, shape=(len(self),)).copy()
+        return a.astype(np.int32) if _lib.field_is_int(f) else a
+
+    @property
+    def params(self):
+        out = {}
+        for name in parameters():
+            v = ctypes.c_double()
+            try:
+                _lib.snapshot_param(self._p, _param_index(name), ctypes.byref(v))
+                out[name] = v.value
+            except Error:
+                pass
+        return out
+
+    def amplitude(self):
+        """(zeta, halfheight) of the interface."""
+        z, h = ctypes.c_double(), ctypes.c_double()
+        _lib.snapshot_amplitude(self._p, ctypes.byref(z), ctypes.byref(h))
+        return z.value, h.value
+
+
+# ---- theory and measurement ----
+def growth_rate(density_ratio, richardson, walls=True):
+    """Linear theory G = Im(w) H / |U1-U2| for L = H (eq. 20; walls at H/2)."""
+    g = ctypes.c_double()
+    _lib.theory_growth_rate(float(density_ratio), float(richardson), int(bool(walls)),
+                            ctypes.byref(g))
+    return g.value
+
+
+def richardson(rho1, rho2, du, g, sigma, k=2 * math.pi):
+    """Ri of eq. 21."""
+    r = ctypes.c_double()
+    _lib.theory_richardson(rho1, rho2, du, g, sigma, k, ctypes.byref(r))
+    return r.value
+
+
+def fit_growth(t_star, amplitude, lo, hi, model="cosh"):
+    """Fitted growth rate over amplitudes in [lo, hi]: model 'cosh'
+    (a e^{Gt} + b e^{-Gt}) or 'exp'.  Returns (G, t_from, t_to)."""
+    t = np.ascontiguousarray(t_star, dtype=np.float64)
+    a = np.ascontiguousarray(amplitude, dtype=np.float64)
+    g, t0, t1 = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
+    _lib.fit_growth(t, a, t.size, lo, hi, {"exp": 0, "cosh": 1}[model], ctypes.byref(g),
+                    ctypes.byref(t0), ctypes.byref(t1))
+    return g.value, t0.value, t1.value
+
+
+def growth_eq22(t_star, amplitude, zeta0, level):
+    """The paper's eq. 22 secant at the given amplitude level: (G_n, t*)."""
+    t = np.ascontiguousarray(t_star, dtype=np.float64)
+    a = np.ascontiguousarray(amplitude, dtype=np.float64)
+    g, ta = ctypes.c_double(), ctypes.c_double()
+    _lib.growth_eq22(t, a, t.size, zeta0, level, ctypes.byref(g), ctypes.byref(ta))
+    return g.value, ta.value

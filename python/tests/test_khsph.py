@@ -1,0 +1,244 @@
+"""pytest suite of the Python package (run by ./scripts/test.sh)."""
+import ctypes
+import math
+
+import numpy as np
+import pytest
+
+import khsph
+from khsph import _lib
+
+
+def small(**kw):
+    p = dict(nx=20, density_ratio=2)
+    p.update(kw)
+    return khsph.System(**p).setup_khi()
+
+
+def test_version_and_library():
+    assert khsph.__version__.count(".") == 2
+    assert _lib.version_number() // 10000 == _lib.SUPPORTED_MAJOR
+    assert khsph.library_path
+
+
+def test_fields_match_the_c_api():
+    """A view is the C library's array itself, and equals the copy-out path."""
+    with small() as s:
+        s.step(3)
+        n = s.particle_count
+        for name in khsph.FIELDS:
+            view, copy = s.field(name), s.field(name, copy=True)
+            assert len(view) == n and copy.shape == (n,)
+            assert np.array_equal(np.asarray(view), copy)
+            assert not view.flags.writeable
+        # the view shares memory with the library (no copy)
+        p = _lib.c_double_p()
+        _lib.field_f64(s._h, khsph.FIELDS.index("x"), ctypes.byref(p))
+        assert np.asarray(s.field("x")).ctypes.data == ctypes.addressof(p.contents)
+        ids = s.field("id", copy=True)
+        assert sorted(ids.tolist()) == list(range(n))
+        assert s.field("phase", copy=True).dtype == np.int32
+        # a snapshot holds the same values
+        snap = s.snapshot()
+        for name in khsph.FIELDS:
+            assert np.array_equal(snap.field(name), s.field(name, copy=True))
+
+
+def test_errors_map_to_exceptions():
+    with pytest.raises(khsph.Error) as e:
+        khsph.System(alpha=20.0)
+    assert e.value.code == -4 and e.value.name == "KHSPH_ERR_RANGE"
+    assert e.value.text == "value out of range or not finite"
+    assert e.value.message == "alpha = 20 is out of range; allowed range [0, 10]"
+    with pytest.raises(khsph.Error) as e:
+        khsph.System(alpha=float("nan"))
+    assert "not finite" in e.value.message
+    with pytest.raises(khsph.Error) as e:
+        khsph.System(kernel="cubic")
+    assert e.value.code == -4 and "quintic, wendland2" in e.value.message
+    with pytest.raises(khsph.Error) as e:
+        khsph.System(alpah=0.1)
+    assert e.value.code == -3 and "alpah" in e.value.message
+    with pytest.raises(khsph.Error) as e:
+        khsph.System(richardson=0.3)  # derived while ri_carrier = given
+    assert e.value.name == "KHSPH_ERR_DERIVED"
+    s = khsph.System(nx=20)
+    with pytest.raises(khsph.Error) as e:
+        s.step(1)
+    assert e.value.name == "KHSPH_ERR_STAGE" and "no particles yet" in e.value.message
+    s.setup_khi()
+    with pytest.raises(khsph.Error) as e:
+        s.set("nx", 40)
+    assert e.value.name == "KHSPH_ERR_STAGE" and "nx is structural" in e.value.message
+    with pytest.raises(khsph.Error) as e:
+        s.field("rho")
+    assert "unknown field 'rho'" in e.value.message
+    with pytest.raises(khsph.Error) as e:
+        s.diag("energy")
+    assert "unknown diagnostic" in e.value.message
+    with pytest.raises(TypeError):
+        s.advance()
+    s.close()
+    with pytest.raises(khsph.Error) as e:
+        s.step(1)
+    assert "closed" in e.value.message
+
+
+def test_parameter_round_trip():
+    table = khsph.parameters()
+    assert {"nx", "density_ratio", "velocity", "zeta0", "richardson", "gravity", "sigma",
+            "alpha", "xsph_epsilon", "sound_speed_factor", "background_pressure", "kernel",
+            "h_over_dx", "cfl", "threads"} <= set(table)
+    assert table["kernel"]["choices"] == ["quintic", "wendland2"]
+    assert table["alpha"]["default"] == 0.001 and table["alpha"]["max"] == 10
+    s = khsph.System(ri_carrier="split", richardson=0.6, ri_gravity_fraction=0.5,
+                     kernel="wendland2", alpha=0.0123, nx=48, threads=2)
+    p = s.params
+    assert p["kernel"] == "wendland2" and p["ri_carrier"] == "split"
+    assert p["alpha"] == 0.0123 and p["nx"] == 48 and p["threads"] == 2
+    assert p["richardson"] == 0.6
+    # Ri = g/g1 + sigma/sigma1 (THEORY.md: g1 = 4.189, sigma1 = 106.1 for ratio 2)
+    assert math.isclose(p["gravity"] / 4.189 + p["sigma"] / 106.1, 0.6, rel_tol=2e-3)
+    for name, info in table.items():
+        if not info["derivable"] and name not in ("kernel", "ri_carrier"):
+            t = khsph.System()
+            t.set(name, info["default"])
+            assert t.get(name) == info["default"]
+
+
+def test_view_after_step_is_not_read_silently():
+    s = small()
+    x = s.field("x")
+    part = x[5:10]
+    s.step(1)
+    for use in (lambda: x[0], lambda: x.sum(), lambda: np.mean(x), lambda: x + 1,
+                lambda: part[0], lambda: str(x), lambda: list(x), lambda: repr(x),
+                lambda: x.tolist(), lambda: x.copy()):
+        with pytest.raises(khsph.StaleFieldError):
+            use()
+    fresh = s.field("x")
+    assert np.isfinite(fresh.sum())
+    s.close()
+    with pytest.raises(khsph.StaleFieldError):
+        fresh[0]
+
+
+def test_view_outlives_close_without_freed_memory():
+    """The C memory stays alive while a view refers to it (checked through
+    the buffer the view owns), even after close() and the System is gone."""
+    s = small()
+    x = s.field("x")
+    plain = np.asarray(x)  # a plain ndarray escapes the stale check (documented) ...
+    s.close()
+    del s, x
+    import gc
+    gc.collect()
+    base = plain
+    while isinstance(base, (np.ndarray, memoryview)):
+        base = base.base if isinstance(base, np.ndarray) else base.obj
+    # ... but its base chain still owns the C handle: the memory is not freed
+    assert base._owner.ptr
+    assert np.isfinite(plain.sum())
+
+
+def test_growth_rate_matches_theory():
+    """Same case and tolerance as the C physics test: density ratio 2,
+    Ri = 0.01 by gravity, nx = 40, cosh fit below 0.05 H, within 20 % of
+    G_e = 2.947 (THEORY.md)."""
+    with khsph.System(nx=40, density_ratio=2, ri_carrier="gravity", richardson=0.01,
+                      threads=2) as s:
+        s.setup_khi()
+        ts, amp = [], []
+        while s.t_star < 0.6:
+            ts.append(s.t_star)
+            amp.append(s.diag("amplitude"))
+            s.step(4)
+        ge = s.linear_growth()
+        assert math.isclose(ge, 2.947, abs_tol=1e-3)
+        g, t0, t1 = khsph.fit_growth(ts, amp, amp[0], 0.05)
+        assert abs(g / ge - 1) < 0.20, (g, ge)
+        assert math.isclose(khsph.growth_rate(2, 0.01), ge, rel_tol=1e-12)
+
+
+def test_theory_helpers():
+    assert math.isclose(khsph.growth_rate(2, 0, walls=False), 2.962, abs_tol=1e-3)
+    assert khsph.growth_rate(10, 1.0038) == 0.0
+    assert math.isclose(khsph.richardson(1000, 2000, 1.0, 4.189, 0.0), 1.0, rel_tol=1e-3)
+    t = np.linspace(0, 1, 50)
+    g, _, _ = khsph.fit_growth(t, 0.01 * np.exp(2 * t), 0.01, 0.05, model="exp")
+    assert math.isclose(g, 2.0, rel_tol=1e-9)
+    gn, ta = khsph.growth_eq22(t, 0.03 * (1 + 3 * t), 0.03, 0.1)
+    assert math.isclose(gn, 3.0, rel_tol=1e-9)
+    with pytest.raises(khsph.Error) as e:
+        khsph.growth_eq22(t, 0.03 * (1 + 3 * t), 0.03, 10.0)
+    assert e.value.name == "KHSPH_ERR_NODATA"
+
+
+def test_snapshot_files(tmp_path):
+    with small() as s:
+        s.step(2)
+        path = tmp_path / "s.h5"
+        s.snapshot().write(path)
+        snap = khsph.Snapshot.read(path)
+        assert len(snap) == s.particle_count and snap.step == 2
+        assert math.isclose(snap.time, s.time, rel_tol=0, abs_tol=0)
+        assert snap.params["nx"] == 20
+        assert np.array_equal(snap.field("y"), s.field("y", copy=True))
+        assert math.isclose(snap.amplitude()[0], s.diag("amplitude"), rel_tol=1e-10)
+    with pytest.raises(khsph.Error) as e:
+        khsph.Snapshot.read(tmp_path / "missing.h5")
+    assert e.value.name == "KHSPH_ERR_IO" and "cannot read" in e.value.message
+    (tmp_path / "junk.h5").write_text("not hdf5")
+    with pytest.raises(khsph.Error) as e:
+        khsph.Snapshot.read(tmp_path / "junk.h5")
+    assert e.value.name == "KHSPH_ERR_FORMAT"
+    built = khsph.Snapshot.from_arrays(t_star=0.5, x=[0.1, 0.2], y=[0.3, 0.7], phase=[2, 1])
+    built.write(tmp_path / "b.h5")
+    again = khsph.Snapshot.read(tmp_path / "b.h5")
+    assert again.fields == ["x", "y", "phase"] and again.t_star == 0.5
+
+
+def test_set_particles_scene():
+    n = 20
+    x, y = np.meshgrid((np.arange(n) + 0.5) / n, (np.arange(n) + 0.5) / n)
+    x, y = x.ravel(), y.ravel()
+    phase = np.where(y < 0.5, 2, 1)
+    with khsph.System(nx=n, sound_speed=10.0) as s:
+        s.set_particles(x, y, np.zeros_like(x), np.zeros_like(x), phase)
+        assert s.particle_count == n * n
+        assert s.diag("density_deviation") < 1e-12
+        with pytest.raises(khsph.Error):
+            s.set_particles(x, y, x, y, phase)  # already has particles
+    with pytest.raises(ValueError):
+        khsph.System(nx=n).set_particles(x, y[:-1], x, x, phase)
+
+
+def test_plots_render(tmp_path):
+    pytest.importorskip("matplotlib")
+    from khsph.plot import plot_amplitude, plot_snapshot
+    with small() as s:
+        s.step(5)
+        plot_snapshot(s, tmp_path / "snap.png")
+        plot_snapshot(s.snapshot(), tmp_path / "snap2.png", vectors=False)
+    t = np.linspace(0, 0.5, 20)
+    plot_amplitude(t, 0.03 * np.cosh(2.9 * t), growth=2.947, path=tmp_path / "amp.png")
+    for name in ("snap.png", "snap2.png", "amp.png"):
+        data = (tmp_path / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+
+
+def test_example_script(tmp_path):
+    """examples/kh_python.py runs, reports against theory and saves both plots."""
+    pytest.importorskip("matplotlib")
+    import os
+    import pathlib
+    import subprocess
+    import sys
+    root = pathlib.Path(__file__).resolve().parents[2]
+    env = dict(os.environ, PYTHONPATH=str(root / "python"))
+    r = subprocess.run([sys.executable, str(root / "examples" / "kh_python.py"), "40",
+                        str(tmp_path)], env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "linear theory G_e = 2.9471" in r.stdout
+    assert (tmp_path / "snapshot.png").stat().st_size > 5000
+    assert (tmp_path / "amplitude.png").stat().st_size > 5000
