@@ -27,6 +27,7 @@ inc = include_directories('include')
 
 subdir('lib')
 subdir('examples')
+subdir('bench')
 if get_option('tools').allowed() and hdf5_dep.found() and inih_dep.found()
   subdir('tools')
 endif

@@ -140,7 +140,8 @@ typedef enum khsph_param {
     KHSPH_P_MAX_DENSITY_DEVIATION = 22, /* failure bound on |rho/rho0 - 1|        */
     KHSPH_P_NORMAL_THRESHOLD = 23,   /* |grad C| h below which normals are unused */
     KHSPH_P_DT_MIN_RATIO = 24,       /* failure when dt < ratio * first dt        */
-    KHSPH_P_COUNT_ = 25              /* number of parameters (not a parameter)    */
+    KHSPH_P_PROFILE = 25,            /* 1: time each pass (khsph_get_timer)       */
+    KHSPH_P_COUNT_ = 26              /* number of parameters (not a parameter)    */
 } khsph_param;
 
 typedef enum khsph_kernel {
@@ -263,7 +264,9 @@ typedef enum khsph_diag {
     KHSPH_DIAG_MOMENTUM_Y = 5,           /* sum m vy [kg/s]                       */
     KHSPH_DIAG_DENSITY_DEVIATION = 6,    /* max |rho/rho0(phase) - 1|             */
     KHSPH_DIAG_MASS = 7,                 /* sum m [kg/m]                          */
-    KHSPH_DIAG_COUNT_ = 8
+    KHSPH_DIAG_PAIRS = 8,                /* neighbour pairs within the support at
+                                            the last evaluation (self included)   */
+    KHSPH_DIAG_COUNT_ = 9
 } khsph_diag;
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d);
@@ -338,6 +341,24 @@ KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *snap, double *zeta,
 KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const *h5_paths,
                                const double *times, const size_t *counts, char *err,
                                size_t errlen);
+
+/* ---- profiling ------------------------------------------------------------ */
+/* Seconds spent per pass since set-up, accumulated only while the profile
+ * parameter is 1 (off: one branch per pass, no clock reads). */
+typedef enum khsph_timer {
+    KHSPH_TIMER_CELLS = 0,     /* predictor, cell sort and reordering   */
+    KHSPH_TIMER_DENSITY = 1,   /* number density (and neighbour search) */
+    KHSPH_TIMER_COLOUR = 2,    /* colour gradient and normals           */
+    KHSPH_TIMER_CURVATURE = 3, /* curvature                             */
+    KHSPH_TIMER_FORCES = 4,    /* equation of state and momentum        */
+    KHSPH_TIMER_XSPH = 5,      /* XSPH velocity                         */
+    KHSPH_TIMER_INTEGRATE = 6, /* velocity and position updates         */
+    KHSPH_TIMER_CHECKS = 7,    /* failure checks and time step          */
+    KHSPH_TIMER_COUNT_ = 8
+} khsph_timer;
+
+KHSPH_API const char *khsph_timer_name(khsph_timer t);
+KHSPH_API int khsph_get_timer(const khsph_system *sys, khsph_timer t, double *seconds);
 
 /* ---- linear theory and growth-rate measurement (pure functions) ---------- */
 /** Ri of eq. 21 for densities rho1 (upper) < rho2, velocity jump du, wave number k. */

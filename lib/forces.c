@@ -83,7 +83,16 @@ KHSPH__INLINE void density_impl(khsph_system *s, khsph__parts *P, const int type
 {
     const double norm = s->kern.norm;
     double *psi = P->psi;
-    KHSPH__PAIRS(s, P, double sum = 0.0, sum += khsph__w(type, norm, q), psi[i] = sum);
+    int32_t *nnb = s->nnb;
+    KHSPH__PAIRS(s, P, double sum = 0.0; int32_t cnt = 0,
+                 {
+                     sum += khsph__w(type, norm, q);
+                     cnt++;
+                 },
+                 {
+                     psi[i] = sum;
+                     nnb[i] = cnt;
+                 });
 }
 
 void khsph__pass_density(khsph_system *s, khsph__parts *P)

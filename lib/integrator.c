@@ -86,12 +86,14 @@ static void predict_and_sort(khsph_system *s, double half)
 /* Step 3-4 on b. */
 static void compute_accelerations(khsph_system *s, khsph__parts *B)
 {
-    khsph__eos(s, B);
     if (s->sigma > 0.0) {
-        khsph__pass_colour(s, B);
-        khsph__pass_curvature(s, B);
+        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__eos(s, B));
+        KHSPH__TIMED(s, KHSPH_TIMER_COLOUR, khsph__pass_colour(s, B));
+        KHSPH__TIMED(s, KHSPH_TIMER_CURVATURE, khsph__pass_curvature(s, B));
+        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__pass_forces(s, B));
+    } else {
+        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__eos(s, B); khsph__pass_forces(s, B));
     }
-    khsph__pass_forces(s, B);
 }
 
 void khsph__evaluate(khsph_system *s, int set_mass)
@@ -142,39 +144,55 @@ static int check_state(khsph_system *s, int64_t step)
     return KHSPH_OK;
 }
 
-static int one_step(khsph_system *s, double dt)
+static void update_velocities(khsph__parts *B, int n, int nth, double dt)
 {
-    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    const double L = s->L;
     (void)nth;
-    predict_and_sort(s, 0.5 * dt);
-    khsph__parts *B = &s->b;
-    khsph__pass_density(s, B);
-    compute_accelerations(s, B);
 #pragma omp parallel for schedule(static) num_threads(nth)
     for (int i = 0; i < n; i++) {
         B->vx[i] += dt * B->ax[i];
         B->vy[i] += dt * B->ay[i];
     }
-    const double *ux = B->vx, *uy = B->vy;
-    if (s->param[KHSPH_P_XSPH_EPSILON] > 0.0) {
-        khsph__pass_xsph(s, B);
-        ux = s->vxs;
-        uy = s->vys;
-    }
+}
+
+static void update_positions(khsph__parts *B, const double *ux, const double *uy, int n, int nth,
+                             double dt, double L)
+{
+    (void)nth;
 #pragma omp parallel for schedule(static) num_threads(nth)
     for (int i = 0; i < n; i++) {
         double x = B->x[i] + 0.5 * dt * ux[i];
         B->x[i] = x < 0.0 ? x + L : (x >= L ? x - L : x);
         B->y[i] += 0.5 * dt * uy[i];
     }
-    return check_state(s, s->steps + 1);
+}
+
+static int one_step(khsph_system *s, double dt)
+{
+    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
+    const double L = s->L;
+    (void)nth;
+    KHSPH__TIMED(s, KHSPH_TIMER_CELLS, predict_and_sort(s, 0.5 * dt));
+    khsph__parts *B = &s->b;
+    KHSPH__TIMED(s, KHSPH_TIMER_DENSITY, khsph__pass_density(s, B));
+    compute_accelerations(s, B);
+    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, update_velocities(B, n, nth, dt));
+    const double *ux = B->vx, *uy = B->vy;
+    if (s->param[KHSPH_P_XSPH_EPSILON] > 0.0) {
+        KHSPH__TIMED(s, KHSPH_TIMER_XSPH, khsph__pass_xsph(s, B));
+        ux = s->vxs;
+        uy = s->vys;
+    }
+    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, update_positions(B, ux, uy, n, nth, dt, L));
+    int rc;
+    KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1));
+    return rc;
 }
 
 int khsph__advance(khsph_system *s, int64_t nsteps, double t_end)
 {
     for (int64_t k = 0; nsteps < 0 || k < nsteps; k++) {
-        double dt = khsph__compute_dt(s);
+        double dt;
+        KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, dt = khsph__compute_dt(s));
         if (t_end >= 0.0) {
             double left = t_end - s->t;
             if (left <= 1e-12 * (s->t > 1.0 ? s->t : 1.0))

@@ -93,6 +93,9 @@ struct khsph_system {
     double L, H, dx, rho1, rho2, c, p0, g, sigma, vref;
     double dt_first;      /* first time step (for collapse detection) */
 
+    int32_t *nnb;         /* neighbours of each particle at the last density pass */
+    double timer[KHSPH_TIMER_COUNT_];
+
     double t;
     int64_t steps;
     double dt_last;
@@ -128,6 +131,20 @@ void khsph__pass_forces(khsph_system *s, khsph__parts *P);
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P);
 /* Equation of state and surface-tension acceleration (per particle). */
 void khsph__eos(khsph_system *s, khsph__parts *P);
+
+/* profiling (system.c): run STMT, adding its wall time to timer K when the
+ * profile parameter is on. */
+double khsph__now(void);
+#define KHSPH__TIMED(s, k, STMT)                                \
+    do {                                                        \
+        if ((s)->param[KHSPH_P_PROFILE] > 0.0) {                \
+            double t0_ = khsph__now();                          \
+            STMT;                                               \
+            (s)->timer[k] += khsph__now() - t0_;                \
+        } else {                                                \
+            STMT;                                               \
+        }                                                       \
+    } while (0)
 
 /* integrator (integrator.c) */
 double khsph__compute_dt(const khsph_system *s);

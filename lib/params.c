@@ -81,6 +81,8 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_DT_MIN_RATIO] = {"dt_min_ratio", "1",
                               "failure when the time step falls below this times the first one",
                               1e-3, 0, 1, 0, NULL},
+    [KHSPH_P_PROFILE] = {"profile", "1", "1: accumulate seconds per pass (khsph_get_timer)", 0,
+                         0, 1, I, NULL},
 };
 
 #undef S

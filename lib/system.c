@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* ---- version and build ---- */
 KHSPH_API unsigned khsph_version_number(void) { return KHSPH_VERSION_NUMBER; }
@@ -24,6 +25,31 @@ KHSPH_API int khsph_has_feature(const char *name)
         return 1;
 #endif
     return 0;
+}
+
+double khsph__now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static const char *const timer_names[KHSPH_TIMER_COUNT_] = {
+    "cells", "density", "colour", "curvature", "forces", "xsph", "integrate", "checks"};
+
+KHSPH_API const char *khsph_timer_name(khsph_timer t)
+{
+    return (int)t >= 0 && t < KHSPH_TIMER_COUNT_ ? timer_names[t] : NULL;
+}
+
+KHSPH_API int khsph_get_timer(const khsph_system *s, khsph_timer t, double *seconds)
+{
+    if (!s || !seconds)
+        return KHSPH_ERR_NULL_ARG;
+    if ((int)t < 0 || t >= KHSPH_TIMER_COUNT_)
+        return khsph__fail(s, KHSPH_ERR_PARAM, "unknown timer %d", (int)t);
+    *seconds = s->timer[t];
+    return KHSPH_OK;
 }
 
 /* ---- errors ---- */
@@ -108,6 +134,8 @@ static void free_state(khsph_system *s)
         free(*d[k]);
         *d[k] = NULL;
     }
+    free(s->nnb);
+    s->nnb = NULL;
     khsph__cells_free(&s->cells);
     s->n = 0;
     s->have_particles = 0;
@@ -123,6 +151,8 @@ int khsph__alloc_particles(khsph_system *s, size_t n)
     for (size_t k = 0; rc == KHSPH_OK && k < sizeof d / sizeof d[0]; k++)
         if (!(*d[k] = calloc(n, sizeof(double))))
             rc = KHSPH_ERR_NOMEM;
+    if (rc == KHSPH_OK && !(s->nnb = calloc(n, sizeof *s->nnb)))
+        rc = KHSPH_ERR_NOMEM;
     if (rc != KHSPH_OK) {
         free_state(s);
         return khsph__fail(s, rc, "cannot allocate %zu particles", n);

@@ -159,6 +159,8 @@ field_i32 = _decl("khsph_field_i32", i, _SystemP, i, ctypes.POINTER(c_int32_p), 
 copy_field = _decl("khsph_copy_field", i, _SystemP, i, f64_in, sz, errcheck=H)
 
 diag_name = _decl("khsph_diag_name", cp, i)
+timer_name = _decl("khsph_timer_name", cp, i)
+get_timer = _decl("khsph_get_timer", i, _SystemP, i, dp, errcheck=H)
 get_diag = _decl("khsph_get_diag", i, _SystemP, i, dp, errcheck=H)
 amplitude_of = _decl("khsph_amplitude_of", i, sz, f64_in, i32_in, vp, d, d, d, dp, dp,
                      errcheck=P)

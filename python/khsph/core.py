@@ -8,8 +8,17 @@ import numpy as np
 from . import _lib
 from ._lib import Error
 
-FIELDS = tuple(_lib.field_name(f).decode() for f in range(9))
-DIAGNOSTICS = tuple(_lib.diag_name(k).decode() for k in range(8))
+def _names(fn):
+    out, k = [], 0
+    while fn(k):
+        out.append(fn(k).decode())
+        k += 1
+    return tuple(out)
+
+
+FIELDS = _names(_lib.field_name)
+DIAGNOSTICS = _names(_lib.diag_name)
+TIMERS = _names(_lib.timer_name)
 
 
 class StaleFieldError(RuntimeError):
@@ -297,6 +306,15 @@ class System:
 
     def diagnostics(self):
         return {name: self.diag(name) for name in DIAGNOSTICS}
+
+    def timers(self):
+        """Seconds per pass accumulated while the profile parameter is 1."""
+        out = {}
+        for k, name in enumerate(TIMERS):
+            v = ctypes.c_double()
+            _lib.get_timer(self._h, k, ctypes.byref(v))
+            out[name] = v.value
+        return out
 
     def linear_growth(self, walls=True):
         """Linear theory G_e for this system (with walls at H/2, or unbounded)."""

@@ -1,0 +1,1 @@
+khsph_bench = executable('khsph_bench', 'khsph_bench.c', dependencies : khsph_dep)
