@@ -5,11 +5,13 @@
  *   forces      pressure + artificial viscosity + gravity + CSF (eq. 8-12)
  *   xsph        v*_i = v_i + eps sum_j (v_j - v_i) W_ij / psibar (eq. 19)
  *
- * Every pass is a gather over particles i (each writes only its own values,
- * so the result does not depend on the thread count), walks the 3x3 cells
- * around i's cell, and is compiled once per kernel: the kernel type is a
- * compile-time constant in each instance, so no switch or function pointer
- * runs per particle pair.
+ * Every pass is a gather over particles i: each writes only its own values,
+ * so the result does not depend on the thread count.  The density pass walks
+ * the 3x3 cells around i's cell, is compiled once per kernel (the kernel type
+ * is a compile-time constant in each instance, so no switch or function
+ * pointer runs per particle pair) and records the neighbour list with W and
+ * F; the other passes read the list.  The force pass is compiled once per
+ * combination of active terms.
  *
  * Walls: free-slip walls at y = 0 and y = H are mirrored ghost particles.  For
  * a particle in the bottom (top) row of cells, the row below (above) is the
@@ -25,42 +27,35 @@
 
 #include <math.h>
 
-/* The pair-loop skeleton.  INIT runs once per particle i; PAIR once per
- * neighbour image j within the support, with rx, ry (r_i - r_j'), r2, q = r/h,
- * ys (y sign), mir (ghost flag) and j in scope; FINISH once per i. */
-#define KHSPH__PAIRS(s, P, INIT, PAIR, FINISH)                                              \
-    do {                                                                                    \
-        const khsph__cells *C_ = &(s)->cells;                                               \
-        const int ncell_ = C_->ncx * C_->ncy;                                               \
-        const double L_ = (s)->L, H_ = (s)->H, sup2_ = (s)->kern.support * (s)->kern.support; \
-        const double ih_ = (s)->kern.inv_h;                                                 \
-        const int nth_ = (int)(s)->param[KHSPH_P_THREADS];                                  \
-        (void)nth_;                                                                         \
-        _Pragma("omp parallel for schedule(static) num_threads(nth_)")                      \
-        for (int cell_ = 0; cell_ < ncell_; cell_++) {                                      \
-            khsph__nref nb_[9];                                                                    \
-            khsph__neighbour_cells(C_, L_, H_, cell_, nb_);                                        \
-            for (int i = C_->start[cell_]; i < C_->start[cell_ + 1]; i++) {                 \
-                const double xi = (P)->x[i], yi = (P)->y[i];                                \
-                INIT;                                                                       \
-                for (int k_ = 0; k_ < 9; k_++) {                                            \
-                    const double sx = nb_[k_].sx, ys = nb_[k_].ys, yo = nb_[k_].yo;          \
-                    const double mir = nb_[k_].mir;                                         \
-                    (void)mir;                                                              \
-                    const int j1_ = C_->start[nb_[k_].cell + 1];                            \
-                    for (int j = C_->start[nb_[k_].cell]; j < j1_; j++) {                   \
-                        const double rx = xi - ((P)->x[j] + sx);                            \
-                        const double ry = yi - (ys * (P)->y[j] + yo);                       \
-                        const double r2 = rx * rx + ry * ry;                                \
-                        if (r2 >= sup2_)                                                    \
-                            continue;                                                       \
-                        const double q = sqrt(r2) * ih_;                                    \
-                        PAIR;                                                               \
-                    }                                                                       \
-                }                                                                           \
-                FINISH;                                                                     \
-            }                                                                               \
-        }                                                                                   \
+/* The neighbour list.  The density pass walks the 3 x 3 cells around each
+ * particle once per step and records, for every neighbour image within the
+ * support, j (bitwise-negated for a wall mirror image), r_i - r_j', W and
+ * F = (dW/dr)/r; the later passes of the step read that list instead of
+ * searching again.  Particle i's entries are [i*cap, i*cap + nnb[i]). */
+#define KHSPH__LIST(s, INIT, PAIR, FINISH)                                          \
+    do {                                                                            \
+        const int n_ = (int)(s)->n, cap_ = (s)->nbcap;                              \
+        const int nth_ = (int)(s)->param[KHSPH_P_THREADS];                          \
+        const int32_t *nbj_ = (s)->nbj, *nnb_ = (s)->nnb;                           \
+        const double *nbrx_ = (s)->nbrx, *nbry_ = (s)->nbry;                        \
+        const double *nbw_ = (s)->nbw, *nbf_ = (s)->nbf;                            \
+        (void)nth_;                                                                 \
+        _Pragma("omp parallel for schedule(static) num_threads(nth_)")              \
+        for (int i = 0; i < n_; i++) {                                              \
+            const size_t o_ = (size_t)i * (size_t)cap_;                             \
+            const int c_ = nnb_[i];                                                 \
+            INIT;                                                                   \
+            for (int k_ = 0; k_ < c_; k_++) {                                       \
+                const int jj_ = nbj_[o_ + k_];                                      \
+                const int j = jj_ < 0 ? ~jj_ : jj_;                                 \
+                const double ys = jj_ < 0 ? -1.0 : 1.0, mir = jj_ < 0 ? 1.0 : 0.0;  \
+                const double rx = nbrx_[o_ + k_], ry = nbry_[o_ + k_];              \
+                const double w = nbw_[o_ + k_], f = nbf_[o_ + k_];                  \
+                (void)ys, (void)mir, (void)w, (void)f, (void)rx, (void)ry;          \
+                PAIR;                                                               \
+            }                                                                       \
+            FINISH;                                                                 \
+        }                                                                           \
     } while (0)
 
 #if defined(__GNUC__)
@@ -69,35 +64,73 @@
 #define KHSPH__INLINE static inline
 #endif
 
-/* Instantiate FN(s, P, type) once per kernel type. */
-#define KHSPH__DISPATCH(FN, s, P)                      \
-    do {                                               \
-        if ((s)->kern.type == KHSPH_KERNEL_QUINTIC)    \
-            FN((s), (P), KHSPH_KERNEL_QUINTIC);        \
-        else                                           \
-            FN((s), (P), KHSPH_KERNEL_WENDLAND2);      \
-    } while (0)
-
-/* ---- density ---- */
-KHSPH__INLINE void density_impl(khsph_system *s, khsph__parts *P, const int type)
+/* ---- density and the neighbour list ----
+ * Compiled once per kernel type.  Returns the largest neighbour count; the
+ * list holds only the first cap entries of a particle, so the caller grows
+ * the list and runs the pass again when that count exceeds cap. */
+KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
 {
-    const double norm = s->kern.norm;
-    double *psi = P->psi;
-    int32_t *nnb = s->nnb;
-    KHSPH__PAIRS(s, P, double sum = 0.0; int32_t cnt = 0,
-                 {
-                     sum += khsph__w(type, norm, q);
-                     cnt++;
-                 },
-                 {
-                     psi[i] = sum;
-                     nnb[i] = cnt;
-                 });
+    const khsph__cells *C = &s->cells;
+    const int ncell = C->ncx * C->ncy, cap = s->nbcap;
+    const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
+    const double ih = s->kern.inv_h, ih2 = ih * ih, norm = s->kern.norm;
+    const int nth = (int)s->param[KHSPH_P_THREADS];
+    const double *x = P->x, *y = P->y;
+    double *psi = P->psi, *nbrx = s->nbrx, *nbry = s->nbry, *nbw = s->nbw, *nbf = s->nbf;
+    int32_t *nnb = s->nnb, *nbj = s->nbj;
+    int most = 0;
+    (void)nth;
+#pragma omp parallel for schedule(static) num_threads(nth) reduction(max : most)
+    for (int cell = 0; cell < ncell; cell++) {
+        khsph__nref nb[9];
+        khsph__neighbour_cells(C, L, H, cell, nb);
+        for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
+            const double xi = x[i], yi = y[i];
+            const size_t o = (size_t)i * (size_t)cap;
+            double sum = 0.0;
+            int cnt = 0;
+            for (int k = 0; k < 9; k++) {
+                const double sx = nb[k].sx, ys = nb[k].ys, yo = nb[k].yo;
+                const int mirror = nb[k].mir > 0.0;
+                const int j1 = C->start[nb[k].cell + 1];
+                for (int j = C->start[nb[k].cell]; j < j1; j++) {
+                    const double rx = xi - (x[j] + sx), ry = yi - (ys * y[j] + yo);
+                    const double r2 = rx * rx + ry * ry;
+                    if (r2 >= sup2)
+                        continue;
+                    const double q = sqrt(r2) * ih, wv = khsph__w(type, norm, q);
+                    sum += wv;
+                    if (cnt < cap) {
+                        nbj[o + cnt] = mirror ? ~j : j;
+                        nbrx[o + cnt] = rx;
+                        nbry[o + cnt] = ry;
+                        nbw[o + cnt] = wv;
+                        nbf[o + cnt] = khsph__f(type, norm, ih2, q);
+                    }
+                    cnt++;
+                }
+            }
+            psi[i] = sum;
+            nnb[i] = cnt;
+            most = cnt > most ? cnt : most;
+        }
+    }
+    return most;
 }
 
-void khsph__pass_density(khsph_system *s, khsph__parts *P)
+int khsph__pass_density(khsph_system *s, khsph__parts *P)
 {
-    KHSPH__DISPATCH(density_impl, s, P);
+    for (;;) {
+        int most = s->kern.type == KHSPH_KERNEL_QUINTIC
+                       ? density_impl(s, P, KHSPH_KERNEL_QUINTIC)
+                       : density_impl(s, P, KHSPH_KERNEL_WENDLAND2);
+        if (most <= s->nbcap)
+            return KHSPH_OK;
+        /* particles clumped beyond the list's room: grow it and search again */
+        int rc = khsph__grow_neighbours(s, most + most / 4 + 8);
+        if (rc != KHSPH_OK)
+            return rc;
+    }
 }
 
 void khsph__eos(khsph_system *s, khsph__parts *P)
@@ -116,18 +149,17 @@ void khsph__eos(khsph_system *s, khsph__parts *P)
 }
 
 /* ---- colour gradient and normals ---- */
-KHSPH__INLINE void colour_impl(khsph_system *s, khsph__parts *P, const int type)
+void khsph__pass_colour(khsph_system *s, khsph__parts *P)
 {
-    const double norm = s->kern.norm, ih2 = s->kern.inv_h * s->kern.inv_h;
     const double thr = s->param[KHSPH_P_NORMAL_THRESHOLD] * s->kern.inv_h;
     const double *psi = P->psi, *col = P->colour;
     double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
-    KHSPH__PAIRS(
-        s, P, double sx_ = 0.0; double sy_ = 0.0; const double ci = col[i]; const double pi = psi[i],
+    KHSPH__LIST(
+        s, double sx_ = 0.0; double sy_ = 0.0; const double ci = col[i]; const double pi = psi[i],
         {
-            double w = (col[j] - ci) * 2.0 / (pi + psi[j]) * khsph__f(type, norm, ih2, q);
-            sx_ += w * rx;
-            sy_ += w * ry;
+            double c = (col[j] - ci) * 2.0 / (pi + psi[j]) * f;
+            sx_ += c * rx;
+            sy_ += c * ry;
         },
         {
             gx[i] = sx_;
@@ -140,36 +172,25 @@ KHSPH__INLINE void colour_impl(khsph_system *s, khsph__parts *P, const int type)
         });
 }
 
-void khsph__pass_colour(khsph_system *s, khsph__parts *P)
-{
-    KHSPH__DISPATCH(colour_impl, s, P);
-}
-
 /* ---- curvature ----
  * kappa_i = -div n at i from neighbours with reliable normals, renormalised by
  * the kernel sum over those neighbours (Morris 2000), so that the partial
  * support near the edge of the interface band does not bias the estimate.
  * Particles with unreliable normals get kappa = 0 and no surface force. */
-KHSPH__INLINE void curvature_impl(khsph_system *s, khsph__parts *P, const int type)
+void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
 {
-    const double norm = s->kern.norm, ih2 = s->kern.inv_h * s->kern.inv_h;
     const double *psi = P->psi, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
     double *kappa = s->kappa;
-    KHSPH__PAIRS(
-        s, P, double num = 0.0; double den = 0.0; const double nxi = nxn[i];
+    KHSPH__LIST(
+        s, double num = 0.0; double den = 0.0; const double nxi = nxn[i];
         const double nyi = nyn[i]; const double pi = psi[i],
         {
             double vj = nrel[j] * 2.0 / (pi + psi[j]);
             double dot = (nxi - nxn[j]) * rx + (nyi - ys * nyn[j]) * ry;
-            num += vj * dot * khsph__f(type, norm, ih2, q);
-            den += vj * khsph__w(type, norm, q);
+            num += vj * dot * f;
+            den += vj * w;
         },
         kappa[i] = (nrel[i] > 0.0 && den > 0.0) ? num / den : 0.0);
-}
-
-void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
-{
-    KHSPH__DISPATCH(curvature_impl, s, P);
 }
 
 /* ---- momentum (eq. 9) ----
@@ -180,29 +201,28 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
  * force per volume of eq. 12).  The viscous term is compiled out when
  * alpha = 0, the surface force when sigma = 0 (its two passes are skipped
  * too) and the ghosts' hydrostatic term when g = 0. */
-KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int type, const int visc,
+KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
                                const int tension, const int grav)
 {
-    const double norm = s->kern.norm, ih2 = s->kern.inv_h * s->kern.inv_h;
     const double h = s->kern.h, eps_h2 = 1e-4 * h * h;
     const double ahc = s->param[KHSPH_P_ALPHA] * h * s->c; /* 8 mu / rho */
     const double g = s->g, sigma = s->sigma;
     const double *psi = P->psi, *rho = P->rho, *vx = P->vx, *vy = P->vy, *pt = s->pterm;
     const double *y = P->y, *m = P->m, *kappa = s->kappa, *gx = s->gx, *gy = s->gy;
     double *ax = P->ax, *ay = P->ay;
-    KHSPH__PAIRS(
-        s, P, double fx = 0.0; double fy = 0.0; const double pti = pt[i]; const double vxi = vx[i];
-        const double vyi = vy[i]; const double rhoi = rho[i]; const double psii = psi[i],
+    KHSPH__LIST(
+        s, double fx = 0.0; double fy = 0.0; const double pti = pt[i]; const double vxi = vx[i];
+        const double vyi = vy[i]; const double rhoi = rho[i]; const double psii = psi[i];
+        const double yi = y[i],
         {
-            double f = khsph__f(type, norm, ih2, q);
             double pij = pti + pt[j];
-            /* hydrostatic increment of a ghost's pressure, wall-normal only */
-            double pe = grav ? mir * rho[j] * g * (y[j] - (ys * y[j] + yo)) / (psi[j] * psi[j])
-                             : 0.0;
+            /* hydrostatic increment of a ghost's pressure, rho g (y_j - y_j'),
+             * with y_j' = y_i - ry; wall-normal only */
+            double pe = grav ? mir * rho[j] * g * (y[j] - (yi - ry)) / (psi[j] * psi[j]) : 0.0;
             if (visc) {
                 double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
                 double mu8 = ahc * 2.0 * rhoi * rho[j] / (rhoi + rho[j]);
-                pij -= mu8 * vdotr / (psii * psi[j] * (r2 + eps_h2));
+                pij -= mu8 * vdotr / (psii * psi[j] * (rx * rx + ry * ry + eps_h2));
             }
             fx -= pij * f * rx;
             fy -= (pij + pe) * f * ry;
@@ -222,54 +242,44 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int type,
 }
 
 /* One instance per combination of terms switched on, chosen once per pass. */
-KHSPH__INLINE void forces_grav(khsph_system *s, khsph__parts *P, const int type, const int visc,
+KHSPH__INLINE void forces_grav(khsph_system *s, khsph__parts *P, const int visc,
                                const int tension)
 {
     if (s->g > 0.0)
-        forces_impl(s, P, type, visc, tension, 1);
+        forces_impl(s, P, visc, tension, 1);
     else
-        forces_impl(s, P, type, visc, tension, 0);
-}
-
-KHSPH__INLINE void forces_kernel(khsph_system *s, khsph__parts *P, const int type)
-{
-    int visc = s->param[KHSPH_P_ALPHA] > 0.0, tension = s->sigma > 0.0;
-    if (visc && tension)
-        forces_grav(s, P, type, 1, 1);
-    else if (visc)
-        forces_grav(s, P, type, 1, 0);
-    else if (tension)
-        forces_grav(s, P, type, 0, 1);
-    else
-        forces_grav(s, P, type, 0, 0);
+        forces_impl(s, P, visc, tension, 0);
 }
 
 void khsph__pass_forces(khsph_system *s, khsph__parts *P)
 {
-    KHSPH__DISPATCH(forces_kernel, s, P);
+    int visc = s->param[KHSPH_P_ALPHA] > 0.0, tension = s->sigma > 0.0;
+    if (visc && tension)
+        forces_grav(s, P, 1, 1);
+    else if (visc)
+        forces_grav(s, P, 1, 0);
+    else if (tension)
+        forces_grav(s, P, 0, 1);
+    else
+        forces_grav(s, P, 0, 0);
 }
 
 /* ---- XSPH ---- */
-KHSPH__INLINE void xsph_impl(khsph_system *s, khsph__parts *P, const int type)
+void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
 {
-    const double norm = s->kern.norm, eps = s->param[KHSPH_P_XSPH_EPSILON];
+    const double eps = s->param[KHSPH_P_XSPH_EPSILON];
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
-    KHSPH__PAIRS(
-        s, P, double sx_ = 0.0; double sy_ = 0.0; const double vxi = vx[i]; const double vyi = vy[i];
+    KHSPH__LIST(
+        s, double sx_ = 0.0; double sy_ = 0.0; const double vxi = vx[i]; const double vyi = vy[i];
         const double pi = psi[i],
         {
-            double w = khsph__w(type, norm, q) * 2.0 / (pi + psi[j]);
-            sx_ += w * (vx[j] - vxi);
-            sy_ += w * (ys * vy[j] - vyi);
+            double c = w * 2.0 / (pi + psi[j]);
+            sx_ += c * (vx[j] - vxi);
+            sy_ += c * (ys * vy[j] - vyi);
         },
         {
             vxs[i] = vxi + eps * sx_;
             vys[i] = vyi + eps * sy_;
         });
-}
-
-void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
-{
-    KHSPH__DISPATCH(xsph_impl, s, P);
 }

@@ -96,16 +96,19 @@ static void compute_accelerations(khsph_system *s, khsph__parts *B)
     }
 }
 
-void khsph__evaluate(khsph_system *s, int set_mass)
+int khsph__evaluate(khsph_system *s, int set_mass)
 {
     predict_and_sort(s, 0.0);
     khsph__parts *B = &s->b;
-    khsph__pass_density(s, B);
+    int rc = khsph__pass_density(s, B);
+    if (rc != KHSPH_OK)
+        return rc;
     if (set_mass)
         for (size_t i = 0; i < s->n; i++)
             B->m[i] = B->rho[i] / B->psi[i];
     compute_accelerations(s, B);
     swap_parts(s);
+    return KHSPH_OK;
 }
 
 static const char *const qty_names[] = {"x", "y", "vx", "vy", "density", "pressure", "ax", "ay"};
@@ -173,7 +176,10 @@ static int one_step(khsph_system *s, double dt)
     (void)nth;
     KHSPH__TIMED(s, KHSPH_TIMER_CELLS, predict_and_sort(s, 0.5 * dt));
     khsph__parts *B = &s->b;
-    KHSPH__TIMED(s, KHSPH_TIMER_DENSITY, khsph__pass_density(s, B));
+    int rc;
+    KHSPH__TIMED(s, KHSPH_TIMER_DENSITY, rc = khsph__pass_density(s, B));
+    if (rc != KHSPH_OK)
+        return rc;
     compute_accelerations(s, B);
     KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, update_velocities(B, n, nth, dt));
     const double *ux = B->vx, *uy = B->vy;
@@ -183,7 +189,6 @@ static int one_step(khsph_system *s, double dt)
         uy = s->vys;
     }
     KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, update_positions(B, ux, uy, n, nth, dt, L));
-    int rc;
     KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1));
     return rc;
 }

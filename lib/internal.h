@@ -94,6 +94,10 @@ struct khsph_system {
     double dt_first;      /* first time step (for collapse detection) */
 
     int32_t *nnb;         /* neighbours of each particle at the last density pass */
+    /* neighbour list (forces.c): nbcap slots per particle */
+    int nbcap;
+    int32_t *nbj;         /* j, or ~j for a wall mirror image */
+    double *nbrx, *nbry, *nbw, *nbf; /* r_i - r_j', W, (dW/dr)/r */
     double timer[KHSPH_TIMER_COUNT_];
 
     double t;
@@ -122,9 +126,14 @@ int khsph__param_valid(khsph_param p);
 
 /* memory (system.c) */
 int khsph__alloc_particles(khsph_system *s, size_t n);
+void khsph__free_state(khsph_system *s);
 
-/* forces (forces.c): every pass reads buffer `b` sorted by cells. */
-void khsph__pass_density(khsph_system *s, khsph__parts *P);
+/* forces (forces.c): every pass reads buffer `b` sorted by cells.  The
+ * density pass builds the neighbour list the others read; it fails only
+ * when the list cannot grow (KHSPH_ERR_NOMEM). */
+int khsph__pass_density(khsph_system *s, khsph__parts *P);
+/* (system.c) make room for cap neighbours per particle */
+int khsph__grow_neighbours(khsph_system *s, int cap);
 void khsph__pass_colour(khsph_system *s, khsph__parts *P);
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P);
 void khsph__pass_forces(khsph_system *s, khsph__parts *P);
@@ -152,7 +161,7 @@ double khsph__compute_dt(const khsph_system *s);
  * (sorts it by cell first).  Used at set-up.  With set_mass, the mass of each
  * particle becomes (its rho field on entry) / psi, so that its density equals
  * that target at the given positions. */
-void khsph__evaluate(khsph_system *s, int set_mass);
+int khsph__evaluate(khsph_system *s, int set_mass);
 int khsph__advance(khsph_system *s, int64_t nsteps, double t_end);
 
 

@@ -48,14 +48,17 @@ static int prepare(khsph_system *s, size_t n, double vref)
     return rc;
 }
 
-static void finish(khsph_system *s, int set_mass)
+static int finish(khsph_system *s, int set_mass)
 {
     s->have_particles = 1;
     s->t = 0.0;
     s->steps = 0;
     s->dt_first = 0.0;
     s->generation++;
-    khsph__evaluate(s, set_mass);
+    int rc = khsph__evaluate(s, set_mass);
+    if (rc != KHSPH_OK)
+        khsph__free_state(s); /* back to no particles; the message says why */
+    return rc;
 }
 
 static int fresh(khsph_system *s)
@@ -128,8 +131,7 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
             A->id[q] = (int32_t)q;
             A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / c2; /* target density */
         }
-    finish(s, 1);
-    return KHSPH_OK;
+    return finish(s, 1);
 }
 
 KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, const double *y,
@@ -178,6 +180,5 @@ KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, co
         A->rho[i] = phase[i] == 2 ? s->rho2 : s->rho1;
         A->m[i] = mass ? mass[i] : 0.0;
     }
-    finish(s, mass == NULL);
-    return KHSPH_OK;
+    return finish(s, mass == NULL);
 }

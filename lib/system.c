@@ -124,7 +124,7 @@ static int alloc_parts(khsph__parts *P, size_t n)
     return KHSPH_OK;
 }
 
-static void free_state(khsph_system *s)
+void khsph__free_state(khsph_system *s)
 {
     free_parts(&s->a);
     free_parts(&s->b);
@@ -136,6 +136,14 @@ static void free_state(khsph_system *s)
     }
     free(s->nnb);
     s->nnb = NULL;
+    free(s->nbj);
+    free(s->nbrx);
+    free(s->nbry);
+    free(s->nbw);
+    free(s->nbf);
+    s->nbj = NULL;
+    s->nbrx = s->nbry = s->nbw = s->nbf = NULL;
+    s->nbcap = 0;
     khsph__cells_free(&s->cells);
     s->n = 0;
     s->have_particles = 0;
@@ -153,11 +161,34 @@ int khsph__alloc_particles(khsph_system *s, size_t n)
             rc = KHSPH_ERR_NOMEM;
     if (rc == KHSPH_OK && !(s->nnb = calloc(n, sizeof *s->nnb)))
         rc = KHSPH_ERR_NOMEM;
+    s->n = n;
+    if (rc == KHSPH_OK) {
+        /* room for 1.5 times the neighbours of a uniform lattice; grown on demand */
+        double r = s->kern.support / s->dx;
+        rc = khsph__grow_neighbours(s, (int)ceil(1.5 * KHSPH__PI * r * r) + 8);
+    }
     if (rc != KHSPH_OK) {
-        free_state(s);
+        khsph__free_state(s);
         return khsph__fail(s, rc, "cannot allocate %zu particles", n);
     }
-    s->n = n;
+    return KHSPH_OK;
+}
+
+int khsph__grow_neighbours(khsph_system *s, int cap)
+{
+    size_t slots = (size_t)cap * s->n;
+    int32_t *j = malloc(slots * sizeof *j);
+    double *a = malloc(slots * sizeof *a), *b = malloc(slots * sizeof *b);
+    double *c = malloc(slots * sizeof *c), *d = malloc(slots * sizeof *d);
+    if (!j || !a || !b || !c || !d) {
+        free(j), free(a), free(b), free(c), free(d);
+        return khsph__fail(s, KHSPH_ERR_NOMEM,
+                           "cannot allocate a neighbour list of %d per particle (%zu particles)",
+                           cap, s->n);
+    }
+    free(s->nbj), free(s->nbrx), free(s->nbry), free(s->nbw), free(s->nbf);
+    s->nbj = j, s->nbrx = a, s->nbry = b, s->nbw = c, s->nbf = d;
+    s->nbcap = cap;
     return KHSPH_OK;
 }
 
@@ -184,7 +215,7 @@ KHSPH_API void khsph_destroy(khsph_system *s)
 {
     if (!s)
         return;
-    free_state(s);
+    khsph__free_state(s);
     free(s->msg);
     free(s);
 }

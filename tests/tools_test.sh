@@ -144,7 +144,7 @@ last=$(ls blow/snapshots/*.h5 | tail -1)
 "$DUMP" list "$last" > /dev/null && ok "last good state readable ($last)" || bad "last snapshot"
 
 # ---- Ctrl-C: clean stop with last snapshot and summary ----
-printf 'nx = 24\nt_star_end = 1000\nsnapshot_every = 1000\n' > long.ini
+printf 'nx = 40\nt_star_end = 1000\nsnapshot_every = 1000\n' > long.ini
 "$RUN" long.ini --out long --quiet & pid=$!
 sleep 2
 kill -INT $pid
