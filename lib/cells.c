@@ -67,21 +67,34 @@ void khsph__neighbour_cells(const khsph__cells *c, double L, double H, int cell,
     const int ncx = c->ncx, ncy = c->ncy, cx = cell % ncx, cy = cell / ncx;
     int k = 0;
     for (int oy = -1; oy <= 1; oy++) {
-        int row = cy + oy;
+        int row = cy + oy, my = 0;
         double ys = 1.0, yo = 0.0, mir = 0.0;
         if (row < 0) { /* below the bottom wall: mirror image of row 0 */
-            row = 0, ys = -1.0, mir = 1.0;
+            row = 0, ys = -1.0, mir = 1.0, my = 1;
         } else if (row >= ncy) { /* above the top wall: mirror of the top row */
-            row = ncy - 1, ys = -1.0, yo = 2.0 * H, mir = 1.0;
+            row = ncy - 1, ys = -1.0, yo = 2.0 * H, mir = 1.0, my = 2;
         }
         for (int ox = -1; ox <= 1; ox++) {
-            int col = cx + ox;
+            int col = cx + ox, mx = 0;
             double sx = 0.0;
             if (col < 0)
-                col += ncx, sx = -L;
+                col += ncx, sx = -L, mx = 1;
             else if (col >= ncx)
-                col -= ncx, sx = L;
-            nb[k++] = (khsph__nref){row * ncx + col, sx, ys, yo, mir};
+                col -= ncx, sx = L, mx = 2;
+            nb[k++] = (khsph__nref){row * ncx + col, sx, ys, yo, mir, mx + 3 * my};
         }
     }
+}
+
+void khsph__images_init(khsph__images *im, double L, double H)
+{
+    const double sx[3] = {0.0, -L, L}, ys[3] = {1.0, -1.0, -1.0}, yo[3] = {0.0, 0.0, 2.0 * H};
+    for (int my = 0; my < 3; my++)
+        for (int mx = 0; mx < 3; mx++) {
+            int c = mx + 3 * my;
+            im->sx[c] = sx[mx];
+            im->ys[c] = ys[my];
+            im->yo[c] = yo[my];
+            im->mir[c] = my ? 1.0 : 0.0;
+        }
 }

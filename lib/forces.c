@@ -29,27 +29,32 @@
 
 /* The neighbour list.  The density pass walks the 3 x 3 cells around each
  * particle once per step and records, for every neighbour image within the
- * support, j (bitwise-negated for a wall mirror image), r_i - r_j', W and
- * F = (dW/dr)/r; the later passes of the step read that list instead of
- * searching again.  Particle i's entries are [i*cap, i*cap + nnb[i]). */
-#define KHSPH__LIST(s, INIT, PAIR, FINISH)                                          \
+ * support, j << 4 | image code, W and F = (dW/dr)/r (20 bytes a pair); the
+ * later passes of the step read that list instead of searching again, and
+ * recompute r_i - r_j' from the cell-sorted positions with the same
+ * arithmetic as the search, so bit for bit the same vector.  Particle i's
+ * entries are [i*cap, i*cap + nnb[i]). */
+#define KHSPH__LIST(s, P, INIT, PAIR, FINISH)                                       \
     do {                                                                            \
         const int n_ = (int)(s)->n, cap_ = (s)->nbcap;                              \
         const int nth_ = (int)(s)->param[KHSPH_P_THREADS];                          \
         const int32_t *nbj_ = (s)->nbj, *nnb_ = (s)->nnb;                           \
-        const double *nbrx_ = (s)->nbrx, *nbry_ = (s)->nbry;                        \
         const double *nbw_ = (s)->nbw, *nbf_ = (s)->nbf;                            \
+        const double *px_ = (P)->x, *py_ = (P)->y;                                  \
+        const khsph__images *im_ = &(s)->img;                                       \
         (void)nth_;                                                                 \
         _Pragma("omp parallel for schedule(static) num_threads(nth_)")              \
         for (int i = 0; i < n_; i++) {                                              \
             const size_t o_ = (size_t)i * (size_t)cap_;                             \
             const int c_ = nnb_[i];                                                 \
+            const double xi_ = px_[i], yi_ = py_[i];                                \
             INIT;                                                                   \
             for (int k_ = 0; k_ < c_; k_++) {                                       \
-                const int jj_ = nbj_[o_ + k_];                                      \
-                const int j = jj_ < 0 ? ~jj_ : jj_;                                 \
-                const double ys = jj_ < 0 ? -1.0 : 1.0, mir = jj_ < 0 ? 1.0 : 0.0;  \
-                const double rx = nbrx_[o_ + k_], ry = nbry_[o_ + k_];              \
+                const int32_t e_ = nbj_[o_ + k_];                                   \
+                const int j = e_ >> 4, code_ = e_ & 15;                             \
+                const double ys = im_->ys[code_], mir = im_->mir[code_];            \
+                const double rx = xi_ - (px_[j] + im_->sx[code_]);                  \
+                const double ry = yi_ - (ys * py_[j] + im_->yo[code_]);             \
                 const double w = nbw_[o_ + k_], f = nbf_[o_ + k_];                  \
                 (void)ys, (void)mir, (void)w, (void)f, (void)rx, (void)ry;          \
                 PAIR;                                                               \
@@ -76,7 +81,7 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
     const double ih = s->kern.inv_h, ih2 = ih * ih, norm = s->kern.norm;
     const int nth = (int)s->param[KHSPH_P_THREADS];
     const double *x = P->x, *y = P->y;
-    double *psi = P->psi, *nbrx = s->nbrx, *nbry = s->nbry, *nbw = s->nbw, *nbf = s->nbf;
+    double *psi = P->psi, *nbw = s->nbw, *nbf = s->nbf;
     int32_t *nnb = s->nnb, *nbj = s->nbj;
     int most = 0;
     (void)nth;
@@ -91,7 +96,7 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
             int cnt = 0;
             for (int k = 0; k < 9; k++) {
                 const double sx = nb[k].sx, ys = nb[k].ys, yo = nb[k].yo;
-                const int mirror = nb[k].mir > 0.0;
+                const int32_t code = nb[k].code;
                 const int j1 = C->start[nb[k].cell + 1];
                 for (int j = C->start[nb[k].cell]; j < j1; j++) {
                     const double rx = xi - (x[j] + sx), ry = yi - (ys * y[j] + yo);
@@ -101,9 +106,7 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
                     const double q = sqrt(r2) * ih, wv = khsph__w(type, norm, q);
                     sum += wv;
                     if (cnt < cap) {
-                        nbj[o + cnt] = mirror ? ~j : j;
-                        nbrx[o + cnt] = rx;
-                        nbry[o + cnt] = ry;
+                        nbj[o + cnt] = (int32_t)j << 4 | code;
                         nbw[o + cnt] = wv;
                         nbf[o + cnt] = khsph__f(type, norm, ih2, q);
                     }
@@ -155,7 +158,7 @@ void khsph__pass_colour(khsph_system *s, khsph__parts *P)
     const double *psi = P->psi, *col = P->colour;
     double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
     KHSPH__LIST(
-        s, double sx_ = 0.0; double sy_ = 0.0; const double ci = col[i]; const double pi = psi[i],
+        s, P, double sx_ = 0.0; double sy_ = 0.0; const double ci = col[i]; const double pi = psi[i],
         {
             double c = (col[j] - ci) * 2.0 / (pi + psi[j]) * f;
             sx_ += c * rx;
@@ -182,7 +185,7 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
     const double *psi = P->psi, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
     double *kappa = s->kappa;
     KHSPH__LIST(
-        s, double num = 0.0; double den = 0.0; const double nxi = nxn[i];
+        s, P, double num = 0.0; double den = 0.0; const double nxi = nxn[i];
         const double nyi = nyn[i]; const double pi = psi[i],
         {
             double vj = nrel[j] * 2.0 / (pi + psi[j]);
@@ -211,7 +214,7 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
     const double *y = P->y, *m = P->m, *kappa = s->kappa, *gx = s->gx, *gy = s->gy;
     double *ax = P->ax, *ay = P->ay;
     KHSPH__LIST(
-        s, double fx = 0.0; double fy = 0.0; const double pti = pt[i]; const double vxi = vx[i];
+        s, P, double fx = 0.0; double fy = 0.0; const double pti = pt[i]; const double vxi = vx[i];
         const double vyi = vy[i]; const double rhoi = rho[i]; const double psii = psi[i];
         const double yi = y[i],
         {
@@ -221,8 +224,9 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
             double pe = grav ? mir * rho[j] * g * (y[j] - (yi - ry)) / (psi[j] * psi[j]) : 0.0;
             if (visc) {
                 double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
-                double mu8 = ahc * 2.0 * rhoi * rho[j] / (rhoi + rho[j]);
-                pij -= mu8 * vdotr / (psii * psi[j] * (rx * rx + ry * ry + eps_h2));
+                /* 8 mu_ij v.r / (psi_i psi_j (r^2 + eps h^2)), one division */
+                pij -= ahc * 2.0 * rhoi * rho[j] * vdotr /
+                       ((rhoi + rho[j]) * psii * psi[j] * (rx * rx + ry * ry + eps_h2));
             }
             fx -= pij * f * rx;
             fy -= (pij + pe) * f * ry;
@@ -271,7 +275,7 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
     KHSPH__LIST(
-        s, double sx_ = 0.0; double sy_ = 0.0; const double vxi = vx[i]; const double vyi = vy[i];
+        s, P, double sx_ = 0.0; double sy_ = 0.0; const double vxi = vx[i]; const double vyi = vy[i];
         const double pi = psi[i],
         {
             double c = w * 2.0 / (pi + psi[j]);

@@ -57,7 +57,14 @@ typedef struct khsph__nref {
     double ys;  /* y sign: +1, or -1 for a mirror */
     double yo;  /* y offset: 0, or 2H for the top mirror */
     double mir; /* 1 for a mirrored (wall ghost) image, else 0 */
+    int code;   /* the image as 0..8: x shift (0, -L, +L) + 3 * mirror (none, bottom, top) */
 } khsph__nref;
+
+/* Image of a neighbour by its code (khsph__nref.code): x' = x + sx, y' = ys y + yo. */
+typedef struct khsph__images {
+    double sx[9], ys[9], yo[9], mir[9];
+} khsph__images;
+void khsph__images_init(khsph__images *im, double L, double H);
 
 void khsph__neighbour_cells(const khsph__cells *c, double L, double H, int cell,
                             khsph__nref nb[9]);
@@ -96,8 +103,9 @@ struct khsph_system {
     int32_t *nnb;         /* neighbours of each particle at the last density pass */
     /* neighbour list (forces.c): nbcap slots per particle */
     int nbcap;
-    int32_t *nbj;         /* j, or ~j for a wall mirror image */
-    double *nbrx, *nbry, *nbw, *nbf; /* r_i - r_j', W, (dW/dr)/r */
+    int32_t *nbj;         /* j << 4 | image code */
+    double *nbw, *nbf;    /* W, (dW/dr)/r */
+    khsph__images img;
     double timer[KHSPH_TIMER_COUNT_];
 
     double t;

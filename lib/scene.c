@@ -12,6 +12,10 @@
 static int prepare(khsph_system *s, size_t n, double vref)
 {
     const double *P = s->param;
+    /* the neighbour list packs j with a 4-bit image code into an int32 */
+    if (n > ((size_t)1 << 27) - 1)
+        return khsph__fail(s, KHSPH_ERR_RANGE, "%zu particles: at most %d are supported", n,
+                           (1 << 27) - 1);
     s->L = P[KHSPH_P_LENGTH];
     s->H = P[KHSPH_P_HEIGHT];
     s->dx = s->L / P[KHSPH_P_NX];
@@ -35,6 +39,7 @@ static int prepare(khsph_system *s, size_t n, double vref)
                            "sound speed undefined: no flow speed, gravity or surface tension to "
                            "scale it; set sound_speed");
     s->vref = vref;
+    khsph__images_init(&s->img, s->L, s->H);
     s->p0 = P[KHSPH_P_BACKGROUND_PRESSURE] * fmax(s->rho1, s->rho2) * s->c * s->c;
     rc = khsph__cells_init(&s->cells, s->L, s->H, s->kern.support, n);
     if (rc)
@@ -144,9 +149,10 @@ KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, co
     int rc = fresh(s);
     if (rc)
         return rc;
-    if (n == 0 || n > (size_t)INT32_MAX)
+    /* the neighbour list packs j with a 4-bit image code into an int32 */
+    if (n == 0 || n > ((size_t)1 << 27) - 1)
         return khsph__fail(s, KHSPH_ERR_RANGE, "particle count %zu must be in [1, %d]", n,
-                           INT32_MAX);
+                           (1 << 27) - 1);
     const double L = s->param[KHSPH_P_LENGTH], H = s->param[KHSPH_P_HEIGHT];
     double vmax = 0.0;
     for (size_t i = 0; i < n; i++) {

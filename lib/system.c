@@ -137,12 +137,10 @@ void khsph__free_state(khsph_system *s)
     free(s->nnb);
     s->nnb = NULL;
     free(s->nbj);
-    free(s->nbrx);
-    free(s->nbry);
     free(s->nbw);
     free(s->nbf);
     s->nbj = NULL;
-    s->nbrx = s->nbry = s->nbw = s->nbf = NULL;
+    s->nbw = s->nbf = NULL;
     s->nbcap = 0;
     khsph__cells_free(&s->cells);
     s->n = 0;
@@ -178,16 +176,15 @@ int khsph__grow_neighbours(khsph_system *s, int cap)
 {
     size_t slots = (size_t)cap * s->n;
     int32_t *j = malloc(slots * sizeof *j);
-    double *a = malloc(slots * sizeof *a), *b = malloc(slots * sizeof *b);
     double *c = malloc(slots * sizeof *c), *d = malloc(slots * sizeof *d);
-    if (!j || !a || !b || !c || !d) {
-        free(j), free(a), free(b), free(c), free(d);
+    if (!j || !c || !d) {
+        free(j), free(c), free(d);
         return khsph__fail(s, KHSPH_ERR_NOMEM,
                            "cannot allocate a neighbour list of %d per particle (%zu particles)",
                            cap, s->n);
     }
-    free(s->nbj), free(s->nbrx), free(s->nbry), free(s->nbw), free(s->nbf);
-    s->nbj = j, s->nbrx = a, s->nbry = b, s->nbw = c, s->nbf = d;
+    free(s->nbj), free(s->nbw), free(s->nbf);
+    s->nbj = j, s->nbw = c, s->nbf = d;
     s->nbcap = cap;
     return KHSPH_OK;
 }
