@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Benchmark of libkhsph on the KHI case: prints figures and writes a CSV.
+
+    python3 bench/run_bench.py [--repeats 3] [--out docs/performance.csv] [--quick]
+
+For nx = 80, 150, 300; all physics ("all": gravity and surface tension carry
+Ri = 0.3 half each, viscosity, XSPH) and "bare" (no gravity, no surface
+tension); 1 and 2 threads.  Each configuration runs `repeats` times
+(build/bench/khsph_bench); the medians are reported: particle-steps/s,
+neighbour pairs/s, seconds per step, peak memory and bytes per particle, and
+the seconds per pass of a profiled run.  Speed is never a test: this prints.
+"""
+import argparse
+import csv
+import os
+import statistics
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BENCH = os.path.join(ROOT, "build", "bench", "khsph_bench")
+PASSES = ["cells", "density", "colour", "curvature", "forces", "xsph", "integrate", "checks"]
+COLS = ["nx", "threads", "physics", "particles", "steps", "seconds", "particle_steps_per_s",
+        "pairs_per_s", "s_per_step", "peak_rss_mb", "bytes_per_particle"] + \
+       [f"t_{p}" for p in PASSES]
+STEPS = {40: 400, 80: 200, 150: 60, 300: 15}
+
+
+def run(nx, threads, physics, steps):
+    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
+    out = subprocess.run([BENCH, str(nx), str(threads), physics, str(steps)], env=env,
+                         capture_output=True, text=True, check=True).stdout.strip()
+    vals = out.split(",")
+    row = dict(zip(COLS, vals))
+    for k in COLS:
+        if k != "physics":
+            row[k] = float(row[k])
+    return row
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "performance.csv"))
+    ap.add_argument("--quick", action="store_true", help="nx = 40 and 80 only, 1 repeat")
+    a = ap.parse_args()
+    if not os.path.exists(BENCH):
+        sys.exit(f"{BENCH} not found: build first (./scripts/test.sh or meson compile -C build)")
+    sizes = [40, 80] if a.quick else [80, 150, 300]
+    reps = 1 if a.quick else a.repeats
+    rows = []
+    print(f"{'nx':>4} {'thr':>3} {'physics':>7} {'Mpart-steps/s':>13} {'Mpairs/s':>9} "
+          f"{'ms/step':>8} {'MB':>6} {'B/part':>7}   per-pass seconds (median of {reps})")
+    for nx in sizes:
+        for physics in ("all", "bare"):
+            for threads in (1, 2):
+                runs = [run(nx, threads, physics, STEPS[nx]) for _ in range(reps)]
+                med = {k: (statistics.median(r[k] for r in runs) if k != "physics" else physics)
+                       for k in COLS}
+                rows.append(med)
+                passes = " ".join(f"{p}={med['t_' + p]:.3f}" for p in PASSES if med["t_" + p] > 0)
+                print(f"{nx:>4} {threads:>3} {physics:>7} {med['particle_steps_per_s'] / 1e6:>13.3f} "
+                      f"{med['pairs_per_s'] / 1e6:>9.1f} {1e3 * med['s_per_step']:>8.2f} "
+                      f"{med['peak_rss_mb']:>6.1f} {med['bytes_per_particle']:>7.0f}   {passes}")
+    os.makedirs(os.path.dirname(a.out), exist_ok=True)
+    with open(a.out, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLS)
+        w.writeheader()
+        w.writerows(rows)
+    print(f"\nwritten: {a.out}")
+    for nx in sizes:
+        one = next(r for r in rows if r["nx"] == nx and r["physics"] == "all" and r["threads"] == 1)
+        two = next(r for r in rows if r["nx"] == nx and r["physics"] == "all" and r["threads"] == 2)
+        bare = next(r for r in rows if r["nx"] == nx and r["physics"] == "bare" and r["threads"] == 1)
+        print(f"nx = {nx}: 2-thread efficiency {two['particle_steps_per_s'] / (2 * one['particle_steps_per_s']):.1%}; "
+              f"bare/all speed {bare['particle_steps_per_s'] / one['particle_steps_per_s']:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
