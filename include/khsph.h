@@ -360,6 +360,21 @@ typedef enum khsph_timer {
 KHSPH_API const char *khsph_timer_name(khsph_timer t);
 KHSPH_API int khsph_get_timer(const khsph_system *sys, khsph_timer t, double *seconds);
 
+/* ---- checkpoints ----------------------------------------------------------- */
+/**
+ * Write the complete state of a system (HDF5, atomically like snapshots):
+ * every particle array the next step reads, time, step count, all parameters
+ * and the sound speed in use.  A system restarted from it continues bit for
+ * bit as the uninterrupted run would (same build, same thread-independent
+ * arithmetic).  The file is also a valid snapshot (format "khsph-snapshot"
+ * plus checkpoint datasets), so the tools read it.
+ */
+KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
+                                     size_t errlen);
+/** Restore a checkpoint into a system without particles (KHSPH_ERR_STAGE
+ *  otherwise): parameters, particles, time and step count. */
+KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size_t errlen);
+
 /* ---- linear theory and growth-rate measurement (pure functions) ---------- */
 /** Ri of eq. 21 for densities rho1 (upper) < rho2, velocity jump du, wave number k. */
 KHSPH_API int khsph_theory_richardson(double rho1, double rho2, double du, double g,

@@ -163,6 +163,9 @@ double khsph__now(void);
         }                                                       \
     } while (0)
 
+/* scene (scene.c): constants, cell grid and arrays for n particles */
+int khsph__prepare(khsph_system *s, size_t n, double vref);
+
 /* integrator (integrator.c) */
 double khsph__compute_dt(const khsph_system *s);
 /* Evaluate density, pressure and accelerations of the committed state a

@@ -9,7 +9,7 @@
 
 /* Constants fixed at set-up, the cell grid and the arrays for n particles.
  * vref is the reference speed for the sound speed (see README). */
-static int prepare(khsph_system *s, size_t n, double vref)
+int khsph__prepare(khsph_system *s, size_t n, double vref)
 {
     const double *P = s->param;
     /* the neighbour list packs j with a 4-bit image code into an int32 */
@@ -113,7 +113,7 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
         }
     }
     const double U = P[KHSPH_P_VELOCITY];
-    rc = prepare(s, (size_t)nx * (size_t)ny, fabs(U));
+    rc = khsph__prepare(s, (size_t)nx * (size_t)ny, fabs(U));
     if (rc)
         return rc;
     const double g = s->g, c2 = s->c * s->c;
@@ -171,7 +171,7 @@ KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, co
                                mass[i]);
         vmax = fmax(vmax, sqrt(vx[i] * vx[i] + vy[i] * vy[i]));
     }
-    rc = prepare(s, n, vmax);
+    rc = khsph__prepare(s, n, vmax);
     if (rc)
         return rc;
     khsph__parts *A = &s->a;

@@ -371,11 +371,26 @@ static int write_field(hid_t file, const char *name, const double *v, size_t n, 
     return e < 0 ? -1 : 0;
 }
 
+/* Extra datasets and attributes of a checkpoint. */
+typedef struct ckpt_extra {
+    const double *ax, *ay, *psi;
+    double c, dt_first;
+} ckpt_extra;
+
+static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extra *ex, char *err,
+                      size_t errlen);
+
 KHSPH_API int khsph_snapshot_write(const khsph_snapshot *s, const char *path, char *err,
                                    size_t errlen)
 {
     if (!s || !path)
         return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    return write_file(s, path, NULL, err, errlen);
+}
+
+static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extra *ex, char *err,
+                      size_t errlen)
+{
     if (!s->field[KHSPH_FIELD_X] || !s->field[KHSPH_FIELD_Y] || !s->field[KHSPH_FIELD_PHASE])
         return say(err, errlen, KHSPH_ERR_NODATA, "a snapshot needs the x, y and phase fields");
     char tmp[4200];
@@ -403,6 +418,14 @@ KHSPH_API int khsph_snapshot_write(const khsph_snapshot *s, const char *path, ch
         if (s->field[f])
             bad |= write_field(file, khsph_field_name((khsph_field)f), s->field[f], s->n,
                                khsph_field_is_int((khsph_field)f));
+    if (ex) {
+        bad |= attr_double(file, "checkpoint", 1.0);
+        bad |= attr_double(file, "sound_speed_used", ex->c);
+        bad |= attr_double(file, "dt_first", ex->dt_first);
+        bad |= write_field(file, "ckpt_ax", ex->ax, s->n, 0);
+        bad |= write_field(file, "ckpt_ay", ex->ay, s->n, 0);
+        bad |= write_field(file, "ckpt_psi", ex->psi, s->n, 0);
+    }
     bad |= H5Fclose(file) < 0;
     h5_restore(&q);
     if (bad) {
@@ -550,7 +573,143 @@ KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *
     return rc;
 }
 
+KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
+                                     size_t errlen)
+{
+    if (!sys || !path)
+        return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    khsph_snapshot *s;
+    int rc = khsph_snapshot_from_system(sys, &s);
+    if (rc != KHSPH_OK)
+        return say(err, errlen, rc, "%s", khsph_errmsg(sys));
+    ckpt_extra ex = {sys->a.ax, sys->a.ay, sys->a.psi, sys->c, sys->dt_first};
+    rc = write_file(s, path, &ex, err, errlen);
+    khsph_snapshot_free(s);
+    return rc;
+}
+
+/* Read a 1-D float dataset of n values into dst. */
+static int read_f64(hid_t file, const char *name, double *dst, size_t n)
+{
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+        return -1;
+    hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    if (d < 0)
+        return -1;
+    hid_t sp = H5Dget_space(d);
+    int ok = sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1 &&
+             (size_t)H5Sget_simple_extent_npoints(sp) == n &&
+             H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, dst) >= 0;
+    if (sp >= 0)
+        H5Sclose(sp);
+    H5Dclose(d);
+    for (size_t i = 0; ok && i < n; i++)
+        ok = isfinite(dst[i]);
+    return ok ? 0 : -1;
+}
+
+static int restore(khsph_system *sys, hid_t file, const char *path, char *err, size_t errlen)
+{
+    khsph_snapshot *s = NULL;
+    int rc = read_snapshot(file, path, &s, err, errlen);
+    if (rc)
+        return rc;
+    double flag, c, dt_first;
+    const double *f[KHSPH_FIELD_COUNT_];
+    int complete = read_attr_double(file, "checkpoint", &flag) == 0 &&
+                   read_attr_double(file, "sound_speed_used", &c) == 0 &&
+                   read_attr_double(file, "dt_first", &dt_first) == 0 && c > 0.0;
+    for (int k = 0; complete && k < KHSPH_FIELD_COUNT_; k++)
+        complete = khsph_snapshot_field(s, (khsph_field)k, &f[k]) == KHSPH_OK;
+    for (int p = 0; complete && p < KHSPH_P_COUNT_; p++)
+        complete = s->has_param[p];
+    if (!complete) {
+        khsph_snapshot_free(s);
+        return say(err, errlen, KHSPH_ERR_FORMAT,
+                   "'%s' is a snapshot, not a checkpoint (no checkpoint state)", path);
+    }
+    /* parameters exactly as they were (they were valid when written) */
+    for (int p = 0; p < KHSPH_P_COUNT_; p++) {
+        double lo, hi;
+        khsph_param_info((khsph_param)p, NULL, &lo, &hi, NULL);
+        if (!(s->param[p] >= lo && s->param[p] <= hi) && p != KHSPH_P_RICHARDSON) {
+            khsph_snapshot_free(s);
+            return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': parameter %s = %g is out of range",
+                       path, khsph_param_name((khsph_param)p), s->param[p]);
+        }
+        sys->param[p] = s->param[p];
+    }
+    size_t n = s->n;
+    rc = khsph__prepare(sys, n, 1.0);
+    if (rc) {
+        khsph_snapshot_free(s);
+        return say(err, errlen, rc, "%s", khsph_errmsg(sys));
+    }
+    khsph__parts *A = &sys->a;
+    if (read_f64(file, "ckpt_ax", A->ax, n) || read_f64(file, "ckpt_ay", A->ay, n) ||
+        read_f64(file, "ckpt_psi", A->psi, n)) {
+        khsph_snapshot_free(s);
+        khsph__free_state(sys);
+        return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': checkpoint datasets are missing or "
+                                                 "invalid", path);
+    }
+    sys->c = c;
+    sys->p0 = sys->param[KHSPH_P_BACKGROUND_PRESSURE] * fmax(sys->rho1, sys->rho2) * c * c;
+    for (size_t i = 0; i < n; i++) {
+        A->x[i] = f[KHSPH_FIELD_X][i];
+        A->y[i] = f[KHSPH_FIELD_Y][i];
+        A->vx[i] = f[KHSPH_FIELD_VX][i];
+        A->vy[i] = f[KHSPH_FIELD_VY][i];
+        A->rho[i] = f[KHSPH_FIELD_DENSITY][i];
+        A->p[i] = f[KHSPH_FIELD_PRESSURE][i];
+        A->m[i] = f[KHSPH_FIELD_MASS][i];
+        A->phase[i] = (int32_t)f[KHSPH_FIELD_PHASE][i];
+        A->colour[i] = A->phase[i] == 2 ? 1.0 : 0.0;
+        A->id[i] = (int32_t)f[KHSPH_FIELD_ID][i];
+    }
+    sys->have_particles = 1;
+    sys->t = s->t;
+    sys->steps = s->step;
+    sys->dt_first = dt_first;
+    sys->generation++;
+    khsph_snapshot_free(s);
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size_t errlen)
+{
+    if (!sys || !path)
+        return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    if (sys->have_particles)
+        return say(err, errlen, KHSPH_ERR_STAGE,
+                   "the system already has particles; restart into a new system");
+    if (access(path, R_OK) != 0)
+        return say(err, errlen, KHSPH_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
+    quiet_h5 q;
+    h5_quiet(&q);
+    hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    int rc = file < 0 ? say(err, errlen, KHSPH_ERR_FORMAT, "cannot open '%s' as HDF5", path)
+                      : restore(sys, file, path, err, errlen);
+    if (file >= 0)
+        H5Fclose(file);
+    h5_restore(&q);
+    return rc;
+}
+
 #else /* no HDF5 */
+
+KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
+                                     size_t errlen)
+{
+    (void)sys, (void)path;
+    return say(err, errlen, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5");
+}
+
+KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size_t errlen)
+{
+    (void)sys, (void)path;
+    return say(err, errlen, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5");
+}
 
 KHSPH_API int khsph_snapshot_write(const khsph_snapshot *s, const char *path, char *err,
                                    size_t errlen)

@@ -243,6 +243,64 @@ static void test_failure_keeps_state(void **state)
     khsph_destroy(s);
 }
 
+/* A checkpoint written mid-run and restored into a new system continues bit
+ * for bit as the uninterrupted run: every field, the time and the step count
+ * after 30 more steps (all terms on: gravity, surface tension, viscosity,
+ * XSPH; the restarted run on another thread count). */
+static void test_restart_bitwise(void **state)
+{
+    (void)state;
+    if (!khsph_has_feature("hdf5"))
+        skip();
+    char dir[] = "/tmp/khsph_ckpt_XXXXXX", path[128], err[512];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/c.h5", dir);
+    khsph_system *a = khi(24, 5.0, "split", 0.4), *b = NULL;
+    OK(khsph_set(a, KHSPH_P_THREADS, 2));
+    OK(khsph_setup_khi(a));
+    OK(khsph_step(a, 40));
+    assert_int_equal(khsph_checkpoint_write(a, path, err, sizeof err), KHSPH_OK);
+    OK(khsph_step(a, 30));
+    OK(khsph_create(&b));
+    assert_int_equal(khsph_restart(b, path, err, sizeof err), KHSPH_OK);
+    OK(khsph_set(b, KHSPH_P_THREADS, 1));
+    int64_t sb;
+    OK(khsph_step_count(b, &sb));
+    assert_int_equal(sb, 40);
+    OK(khsph_step(b, 30));
+    size_t n;
+    OK(khsph_particle_count(a, &n));
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        double *fa = malloc(n * sizeof *fa), *fb = malloc(n * sizeof *fb);
+        OK(khsph_copy_field(a, (khsph_field)f, fa, n));
+        OK(khsph_copy_field(b, (khsph_field)f, fb, n));
+        assert_memory_equal(fa, fb, n * sizeof *fa);
+        free(fa);
+        free(fb);
+    }
+    double ta, tb;
+    OK(khsph_time(a, &ta));
+    OK(khsph_time(b, &tb));
+    assert_true(ta == tb);
+    /* a checkpoint is not restored over particles, and a snapshot is no checkpoint */
+    assert_int_equal(khsph_restart(b, path, err, sizeof err), KHSPH_ERR_STAGE);
+    khsph_snapshot *snap;
+    OK(khsph_snapshot_from_system(a, &snap));
+    snprintf(path, sizeof path, "%s/s.h5", dir);
+    assert_int_equal(khsph_snapshot_write(snap, path, err, sizeof err), KHSPH_OK);
+    khsph_snapshot_free(snap);
+    khsph_system *c;
+    OK(khsph_create(&c));
+    assert_int_equal(khsph_restart(c, path, err, sizeof err), KHSPH_ERR_FORMAT);
+    assert_non_null(strstr(err, "not a checkpoint"));
+    khsph_destroy(c);
+    khsph_destroy(a);
+    khsph_destroy(b);
+    char cmd[200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -251,6 +309,7 @@ int main(void)
         cmocka_unit_test_setup(test_khi_growth, trap_fpe),
         cmocka_unit_test_setup(test_threads, trap_fpe),
         cmocka_unit_test(test_failure_keeps_state),
+        cmocka_unit_test(test_restart_bitwise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
