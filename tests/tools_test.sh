@@ -154,6 +154,31 @@ rc=$?
 grep -q '"status": "interrupted"' long/summary.json && ok "summary status interrupted" || bad "interrupted summary"
 [ "$(ls long/snapshots/*.h5 | wc -l)" -eq 2 ] && ok "first and last state snapshotted" || bad "interrupted snapshots"
 
+# ---- SIGKILL mid-run, then --restart: nothing lost, bit for bit ----
+printf 'nx = 40\nri_carrier = split\nrichardson = 0.3\nt_star_end = 0.3\nsnapshot_every = 0.05\n' > k.ini
+"$RUN" k.ini --out full --quiet || bad "uninterrupted run"
+"$RUN" k.ini --out part --quiet & pid=$!
+for i in $(seq 1 200); do
+    sleep 0.1
+    [ "$(ls part/snapshots 2>/dev/null | grep -c 'h5$')" -ge 3 ] && break
+done
+kill -9 $pid
+wait $pid 2>/dev/null
+n_before=$(ls part/snapshots | grep -c 'h5$')
+torn=0
+for f in part/snapshots/*.h5 part/checkpoint.h5; do "$DUMP" list "$f" > /dev/null 2>&1 || torn=1; done
+[ $torn -eq 0 ] && ok "after SIGKILL every snapshot and the checkpoint are readable ($n_before snapshots)" ||
+    bad "a torn file after SIGKILL"
+if "$RUN" k.ini --out part --restart part/checkpoint.h5 --quiet; then ok "--restart exits 0"; else bad "--restart"; fi
+"$DUMP" csv "$(ls full/snapshots/*.h5 | tail -1)" -o f_last.csv
+"$DUMP" csv "$(ls part/snapshots/*.h5 | tail -1)" -o p_last.csv
+cmp -s f_last.csv p_last.csv && ok "killed + restarted run ends bit for bit as the uninterrupted one" ||
+    bad "restart not bitwise"
+cmp -s full/amplitude.csv part/amplitude.csv && ok "amplitude.csv identical after restart" ||
+    bad "amplitude.csv differs after restart"
+expect 2 "--restart: cannot read 'nope.h5'" "restart from a missing file" "$RUN" k.ini --out part --restart nope.h5
+expect 2 "not a checkpoint" "restart from a plain snapshot" "$RUN" k.ini --out part --restart part/snapshots/snap_000001.h5
+
 # ---- every example case file is valid ----
 for f in "$CASES"/*.ini; do
     "$DUMP" init "$f" --set nx=20 -o "case_$(basename "$f" .ini).csv" &&

@@ -1,9 +1,10 @@
 /* khsph-run -- run a KHI case from an INI case file.
  *
- *   khsph-run CASE.ini [--set key=value]... [--out DIR] [--progress] [--quiet]
+ *   khsph-run CASE.ini [--set key=value]... [--out DIR] [--restart FILE] [--progress] [--quiet]
  *
  * Writes DIR/amplitude.csv, DIR/snapshots/snap_NNNNNN.h5 with
- * DIR/snapshots.xdmf, and DIR/summary.json.  Exit: 0 ok, 1 the simulation
+ * DIR/snapshots.xdmf, DIR/checkpoint.h5 (replaced at every snapshot) and
+ * DIR/summary.json.  --restart continues from a checkpoint bit for bit.  Exit: 0 ok, 1 the simulation
  * failed (the last good state is written as a snapshot), 2 bad input,
  * 130 interrupted by SIGINT/SIGTERM (last snapshot and summary written). */
 #include "common.h"
@@ -35,14 +36,18 @@ static void usage(FILE *f)
             "options:\n"
             "  -s, --set KEY=VALUE  override a case key (repeatable)\n"
             "  -o, --out DIR        output folder (default: out)\n"
+            "  -r, --restart FILE   continue from a checkpoint (DIR/checkpoint.h5 of an earlier\n"
+            "                       run into the same DIR); library parameters come from the\n"
+            "                       checkpoint, runner keys from the case file; the result is\n"
+            "                       bit for bit that of the uninterrupted run\n"
             "  -p, --progress       progress line on stderr even when it is not a terminal\n"
             "  -q, --quiet          no progress line\n"
             "  -h, --help           this text\n"
             "  -V, --version        library version\n\n"
             "Output: DIR/amplitude.csv (t, t*, both amplitudes, energies, x-momentum, density\n"
             "deviation per sample), DIR/snapshots/snap_NNNNNN.h5 with DIR/snapshots.xdmf\n"
-            "(open in ParaView/VisIt), DIR/summary.json (parameters, theory, growth rates,\n"
-            "status, wall time).\n\n"
+            "(open in ParaView/VisIt), DIR/checkpoint.h5 (the state at the last snapshot),\n"
+            "DIR/summary.json (parameters, theory, growth rates, status, wall time).\n\n"
             "Case keys: every library parameter (below) and the runner's own:\n");
     run_opts_help(f);
     fprintf(f, "\nLibrary parameters (name [units] default, range):\n");
@@ -105,6 +110,8 @@ static int sample(run *r)
     return 0;
 }
 
+static int add_snapshot_name(run *r, const char *rel, double ts, size_t n);
+
 static int snapshot(run *r, char *err, size_t errlen)
 {
     char rel[64], path[4200], xdmf[4200];
@@ -124,6 +131,21 @@ static int snapshot(run *r, char *err, size_t errlen)
     khsph_snapshot_free(s);
     if (rc != KHSPH_OK)
         return -1;
+    if (add_snapshot_name(r, rel, ts, n) != 0) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    snprintf(xdmf, sizeof xdmf, "%s/snapshots.xdmf", r->out);
+    if (khsph_xdmf_write(xdmf, r->nsnap, (const char *const *)r->snap_names, r->snap_t,
+                         r->snap_n, err, errlen) != KHSPH_OK)
+        return -1;
+    char ckpt[4200];
+    snprintf(ckpt, sizeof ckpt, "%s/checkpoint.h5", r->out);
+    return khsph_checkpoint_write(r->sys, ckpt, err, errlen) == KHSPH_OK ? 0 : -1;
+}
+
+static int add_snapshot_name(run *r, const char *rel, double ts, size_t n)
+{
     char **names = realloc(r->snap_names, (r->nsnap + 1) * sizeof *names);
     double *tt = names ? realloc(r->snap_t, (r->nsnap + 1) * sizeof *tt) : NULL;
     size_t *nn = tt ? realloc(r->snap_n, (r->nsnap + 1) * sizeof *nn) : NULL;
@@ -131,17 +153,91 @@ static int snapshot(run *r, char *err, size_t errlen)
         r->snap_names = names;
     if (tt)
         r->snap_t = tt;
-    if (!nn) {
-        snprintf(err, errlen, "out of memory");
+    if (!nn)
         return -1;
-    }
     r->snap_n = nn;
     r->snap_names[r->nsnap] = strdup(rel);
     r->snap_t[r->nsnap] = ts;
     r->snap_n[r->nsnap++] = n;
-    snprintf(xdmf, sizeof xdmf, "%s/snapshots.xdmf", r->out);
-    return khsph_xdmf_write(xdmf, r->nsnap, (const char *const *)r->snap_names, r->snap_t,
-                            r->snap_n, err, errlen) == KHSPH_OK ? 0 : -1;
+    return 0;
+}
+
+/* Rows of amplitude.csv up to the checkpoint's step, for the rewrite. */
+typedef struct rows_ctx {
+    const csv_table *t;
+    size_t keep;
+} rows_ctx;
+
+static int fill_rows(FILE *f, const void *ctx)
+{
+    const rows_ctx *c = ctx;
+    fprintf(f, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
+               "potential_energy,momentum_x,density_deviation\n");
+    for (size_t i = 0; i < c->keep; i++) {
+        const double *d = c->t->data + i * (size_t)c->t->ncol;
+        fprintf(f, "%lld", (long long)d[0]);
+        for (int k = 1; k < c->t->ncol; k++)
+            fprintf(f, ",%.17g", d[k]);
+        fputc('\n', f);
+    }
+    return ferror(f) ? -1 : 0;
+}
+
+/* Continue an earlier run in r->out from the checkpoint now in r->sys: keep
+ * its amplitude rows and snapshots up to the checkpoint's step. */
+static int resume_outputs(run *r, const char *csvpath, char *err, size_t errlen)
+{
+    int64_t step0;
+    khsph_step_count(r->sys, &step0);
+    csv_table t;
+    if (csv_read(csvpath, &t, err, errlen) != 0)
+        return -1;
+    if (t.ncol != 9 || csv_column(&t, "tstar") != 2 || csv_column(&t, "amplitude") != 3) {
+        csv_free(&t);
+        snprintf(err, errlen, "%.900s: not an amplitude.csv of khsph-run", csvpath);
+        return -1;
+    }
+    rows_ctx c = {&t, 0};
+    while (c.keep < t.nrow && t.data[c.keep * 9] <= (double)step0)
+        c.keep++;
+    int rc = write_atomic(csvpath, fill_rows, &c, err, errlen);
+    for (size_t i = 0; rc == 0 && i < c.keep; i++) {
+        if (r->nsamp == r->capsamp) {
+            r->capsamp = r->capsamp ? 2 * r->capsamp : 1024;
+            r->ts = realloc(r->ts, r->capsamp * sizeof *r->ts);
+            r->amp = realloc(r->amp, r->capsamp * sizeof *r->amp);
+            if (!r->ts || !r->amp) {
+                snprintf(err, errlen, "out of memory");
+                rc = -1;
+                break;
+            }
+        }
+        r->ts[r->nsamp] = t.data[i * 9 + 2];
+        r->amp[r->nsamp++] = t.data[i * 9 + 3];
+    }
+    csv_free(&t);
+    /* snapshots up to the checkpoint's step */
+    for (size_t k = 0; rc == 0; k++) {
+        char rel[64], path[4200];
+        snprintf(rel, sizeof rel, "snapshots/snap_%06zu.h5", k);
+        snprintf(path, sizeof path, "%s/%s", r->out, rel);
+        khsph_snapshot *s;
+        if (khsph_snapshot_read(path, &s, err, errlen) != KHSPH_OK)
+            break;
+        double ts;
+        int64_t st;
+        size_t n;
+        khsph_snapshot_get_time(s, NULL, &ts, &st);
+        khsph_snapshot_count(s, &n);
+        khsph_snapshot_free(s);
+        if (st > step0)
+            break;
+        if (add_snapshot_name(r, rel, ts, n) != 0) {
+            snprintf(err, errlen, "out of memory");
+            rc = -1;
+        }
+    }
+    return rc;
 }
 
 static void json_key(FILE *f, const char *k) { fprintf(f, "  \"%s\": ", k); }
@@ -248,16 +344,19 @@ int main(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"set", required_argument, NULL, 's'}, {"out", required_argument, NULL, 'o'},
+        {"restart", required_argument, NULL, 'r'},
         {"progress", no_argument, NULL, 'p'},  {"quiet", no_argument, NULL, 'q'},
         {"help", no_argument, NULL, 'h'},      {"version", no_argument, NULL, 'V'},
         {NULL, 0, NULL, 0}};
     char **sets = calloc((size_t)argc, sizeof *sets);
     int nsets = 0, show = isatty(2), c;
     run r = {.out = "out", .status = "ok"};
-    while ((c = getopt_long(argc, argv, "s:o:pqhV", longopts, NULL)) != -1) {
+    const char *restart = NULL;
+    while ((c = getopt_long(argc, argv, "s:o:r:pqhV", longopts, NULL)) != -1) {
         switch (c) {
         case 's': sets[nsets++] = optarg; break;
         case 'o': r.out = optarg; break;
+        case 'r': restart = optarg; break;
         case 'p': show = 1; break;
         case 'q': show = -1; break;
         case 'h': usage(stdout); free(sets); return 0;
@@ -288,7 +387,19 @@ int main(int argc, char **argv)
         khsph_destroy(r.sys);
         return rc;
     }
-    if (khsph_setup_khi(r.sys) != KHSPH_OK) {
+    if (restart) {
+        /* the checkpoint's parameters replace the case file's library keys */
+        khsph_system *fresh = NULL;
+        if (khsph_create(&fresh) != KHSPH_OK ||
+            khsph_restart(fresh, restart, err, sizeof err) != KHSPH_OK) {
+            fprintf(stderr, "khsph-run: --restart: %s\n", fresh ? err : "out of memory");
+            khsph_destroy(fresh);
+            khsph_destroy(r.sys);
+            return EXIT_BAD_INPUT;
+        }
+        khsph_destroy(r.sys);
+        r.sys = fresh;
+    } else if (khsph_setup_khi(r.sys) != KHSPH_OK) {
         fprintf(stderr, "khsph-run: %s: %s\n", r.case_path, khsph_errmsg(r.sys));
         khsph_destroy(r.sys);
         return EXIT_BAD_INPUT;
@@ -297,14 +408,20 @@ int main(int argc, char **argv)
     snprintf(snapdir, sizeof snapdir, "%s/snapshots", r.out);
     snprintf(csvpath, sizeof csvpath, "%s/amplitude.csv", r.out);
     snprintf(sumpath, sizeof sumpath, "%s/summary.json", r.out);
+    if (restart && resume_outputs(&r, csvpath, err, sizeof err) != 0) {
+        fprintf(stderr, "khsph-run: --restart: %s\n", err);
+        khsph_destroy(r.sys);
+        return EXIT_BAD_INPUT;
+    }
     if (ensure_dir(r.out, err, sizeof err) || ensure_dir(snapdir, err, sizeof err) ||
-        !(r.csv = fopen(csvpath, "w"))) {
+        !(r.csv = fopen(csvpath, restart ? "a" : "w"))) {
         fprintf(stderr, "khsph-run: %s\n", r.csv || *err ? err : "cannot create amplitude.csv");
         khsph_destroy(r.sys);
         return EXIT_BAD_INPUT;
     }
-    fprintf(r.csv, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
-                   "potential_energy,momentum_x,density_deviation\n");
+    if (!restart)
+        fprintf(r.csv, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
+                       "potential_energy,momentum_x,density_deviation\n");
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
 
@@ -321,11 +438,16 @@ int main(int argc, char **argv)
     double t0 = now();
     int exit_code = 0, io_failed = 0;
     khsph_step_count(r.sys, &r.steps0);
-    if (sample(&r) || snapshot(&r, err, sizeof err)) {
+    double next_snap = r.o.snapshot_every > 0 ? r.o.snapshot_every : INFINITY;
+    if (restart) { /* the checkpoint is the state right after a sample and a snapshot */
+        double ts0;
+        khsph_tstar(r.sys, &ts0);
+        while (next_snap <= ts0 * (1 + 1e-12))
+            next_snap += r.o.snapshot_every;
+    } else if (sample(&r) || snapshot(&r, err, sizeof err)) {
         fprintf(stderr, "khsph-run: output: %s\n", *err ? err : "cannot write amplitude.csv");
         io_failed = 1;
     }
-    double next_snap = r.o.snapshot_every > 0 ? r.o.snapshot_every : INFINITY;
     double last_print = 0.0;
     int snap_taken = 1;
     while (!io_failed) {
