@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Builds libkhsph and runs the whole test suite: the C suites through
-# `meson test` (unit, api, physics, tools) and the Python package's pytest
-# suite (python/tests).  Installs what it needs first (see scripts/setup.sh;
+# `meson test` (unit, api, physics, tools), the same C suites again on a
+# second build with AddressSanitizer and UndefinedBehaviorSanitizer (leak
+# checks on, every UB report fatal; skip with KHSPH_NO_SANITIZE=1), the API
+# tests under valgrind when it is installed (errors and definite leaks fail),
+# and the Python package's pytest suite (python/tests).  Installs what it needs first (see scripts/setup.sh;
 # numpy, pytest and matplotlib go into .venv).  Extra arguments go to
 # `meson test`, e.g. ./scripts/test.sh --suite unit
 set -euo pipefail
@@ -12,6 +15,23 @@ khsph_configure
 export OMP_WAIT_POLICY=PASSIVE  # test programs run side by side on few cores
 rc=0
 meson test -C "$KHSPH_BUILD" --print-errorlogs --num-processes 2 "$@" || rc=$?
+if [ "${KHSPH_NO_SANITIZE:-0}" != 1 ]; then
+    san=$KHSPH_BUILD-sanitize
+    if [ ! -f "$san/build.ninja" ]; then
+        meson setup "$san" "$KHSPH_ROOT" -Db_sanitize=address,undefined -Db_lundef=false \
+            -Dc_args=-fno-sanitize-recover=all >/dev/null
+    fi
+    meson compile -C "$san" >/dev/null
+    echo "== the C suites under AddressSanitizer + UndefinedBehaviorSanitizer"
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+        meson test -C "$san" --print-errorlogs --num-processes 2 "$@" || rc=$?
+fi
+if command -v valgrind >/dev/null 2>&1; then
+    echo "== the API tests under valgrind"
+    CMOCKA_MESSAGE_OUTPUT=stdout LD_LIBRARY_PATH="$KHSPH_BUILD/lib" valgrind -q \
+        --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite \
+        "$KHSPH_BUILD/tests/test_api" | tail -1 || rc=$?
+fi
 KHSPH_LIBRARY="$KHSPH_BUILD/lib/libkhsph.so" PYTHONPATH="$KHSPH_ROOT/python" \
     python -m pytest -q -p no:cacheprovider "$KHSPH_ROOT/python/tests" || rc=$?
 exit $rc
