@@ -28,9 +28,17 @@ if [ "${KHSPH_NO_SANITIZE:-0}" != 1 ]; then
 fi
 if command -v valgrind >/dev/null 2>&1; then
     echo "== the API tests under valgrind"
+    # libgomp keeps its thread pool's stacks to exit: "possibly lost", not ours
+    vrc=0
     CMOCKA_MESSAGE_OUTPUT=stdout LD_LIBRARY_PATH="$KHSPH_BUILD/lib" valgrind -q \
         --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite \
-        "$KHSPH_BUILD/tests/test_api" | tail -1 || rc=$?
+        --show-possibly-lost=no "$KHSPH_BUILD/tests/test_api" >/dev/null || vrc=$?
+    if [ $vrc -eq 0 ]; then
+        echo "valgrind: test_api clean (no errors, no definite leaks)"
+    else
+        echo "valgrind: test_api failed (exit $vrc)"
+        rc=$vrc
+    fi
 fi
 KHSPH_LIBRARY="$KHSPH_BUILD/lib/libkhsph.so" PYTHONPATH="$KHSPH_ROOT/python" \
     python -m pytest -q -p no:cacheprovider "$KHSPH_ROOT/python/tests" || rc=$?
