@@ -44,6 +44,8 @@ if "$RUN" case.ini --out run --quiet; then ok "khsph-run tiny case exits 0"; els
 grep -q '"status": "ok"' run/summary.json && ok "summary status ok" || bad "summary status"
 grep -q '"richardson": 0.2' run/summary.json && ok "summary records Ri" || bad "summary Ri"
 grep -q '"G_e_walls": 2.6' run/summary.json && ok "summary has linear theory" || bad "summary theory"
+grep -q '"warnings": \["density deviation 0.0[0-9]* above the weakly-compressible 1 %"' run/summary.json &&
+    ok "summary flags the density deviation above 1 % (stable but wrong indicator)" || bad "quality warnings"
 nsnap=$(ls run/snapshots/*.h5 | wc -l)
 [ "$nsnap" -eq 3 ] && ok "3 snapshots at t* = 0, 0.1, 0.2" || bad "snapshot count $nsnap"
 grep -q 'snapshots/snap_000002.h5:/x' run/snapshots.xdmf && ok "XDMF lists the snapshots" || bad "xdmf"

@@ -73,6 +73,8 @@ typedef struct run {
     size_t *snap_n;
     size_t nsnap;
     double wall;
+    double max_dev;       /* largest density deviation sampled */
+    double amp_jump;      /* largest relative jump of the amplitude between samples */
     const char *status;
     char message[1200];
     int64_t steps0;
@@ -107,6 +109,9 @@ static int sample(run *r)
     }
     r->ts[r->nsamp] = ts;
     r->amp[r->nsamp++] = v[0];
+    r->max_dev = fmax(r->max_dev, v[5]);
+    if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0)
+        r->amp_jump = fmax(r->amp_jump, fabs(v[0] / r->amp[r->nsamp - 2] - 1.0));
     return 0;
 }
 
@@ -214,6 +219,9 @@ static int resume_outputs(run *r, const char *csvpath, char *err, size_t errlen)
         }
         r->ts[r->nsamp] = t.data[i * 9 + 2];
         r->amp[r->nsamp++] = t.data[i * 9 + 3];
+        r->max_dev = fmax(r->max_dev, t.data[i * 9 + 8]);
+        if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0)
+            r->amp_jump = fmax(r->amp_jump, fabs(r->amp[r->nsamp - 1] / r->amp[r->nsamp - 2] - 1.0));
     }
     csv_free(&t);
     /* snapshots up to the checkpoint's step */
@@ -316,6 +324,26 @@ static int write_summary(FILE *f, const void *ctx)
     else
         fprintf(f, "null");
     fprintf(f, "\n  },\n");
+    /* stable but wrong?  indicators a user can check */
+    int compressible = r->max_dev > 0.01, jumpy = r->amp_jump > 0.05;
+    double gref = okc ? gc : NAN;
+    int off = okc && isfinite(gw) && gw > 0 && fabs(gref / gw - 1.0) > 0.2;
+    fprintf(f, "  \"quality\": {\"max_density_deviation\": ");
+    json_number(f, r->max_dev);
+    fprintf(f, ", \"max_amplitude_jump\": ");
+    json_number(f, r->amp_jump);
+    fprintf(f, ", \"warnings\": [");
+    int nw = 0;
+    if (compressible)
+        fprintf(f, "%s\"density deviation %.3g above the weakly-compressible 1 %%\"", nw++ ? ", " : "",
+                r->max_dev);
+    if (jumpy)
+        fprintf(f, "%s\"amplitude jumped by %.0f %% between samples (interface noise)\"",
+                nw++ ? ", " : "", 100 * r->amp_jump);
+    if (off)
+        fprintf(f, "%s\"fitted growth rate %.3g is %+.0f %% from linear theory %.3g\"", nw++ ? ", " : "",
+                gref, 100 * (gref / gw - 1.0), gw);
+    fprintf(f, "]},\n");
     fprintf(f, "  \"steps\": %lld,\n  \"time\": %.17g,\n  \"tstar\": %.17g,\n  \"particles\": %zu,\n",
             (long long)steps, t, ts, n);
     fprintf(f, "  \"wall_seconds\": %.6g,\n  \"particle_steps_per_second\": ", r->wall);
