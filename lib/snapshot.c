@@ -239,6 +239,36 @@ static int temp_name(const char *path, char *buf, size_t len, unsigned salt)
     return k > 0 && (size_t)k < len ? KHSPH_OK : KHSPH_ERR_ARG;
 }
 
+/* Write len bytes to a new file tmp (removed again on failure). */
+static int write_image(const char *tmp, const void *data, size_t len, char *err, size_t errlen)
+{
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0)
+        return say(err, errlen, KHSPH_ERR_IO,
+                   "cannot create '%s': %s (missing folder, read-only or full disk?)", tmp,
+                   strerror(errno));
+    const char *p = data;
+    while (len > 0) {
+        ssize_t k = write(fd, p, len);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0) {
+            int e = k < 0 ? errno : ENOSPC;
+            close(fd);
+            unlink(tmp);
+            return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s': %s", tmp, strerror(e));
+        }
+        p += k;
+        len -= (size_t)k;
+    }
+    if (close(fd) != 0) {
+        int e = errno;
+        unlink(tmp);
+        return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s': %s", tmp, strerror(e));
+    }
+    return KHSPH_OK;
+}
+
 /* fsync the file, rename it over path, fsync the folder. */
 static int commit_file(const char *tmp, const char *path, char *err, size_t errlen)
 {
@@ -398,11 +428,19 @@ static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extr
         return say(err, errlen, KHSPH_ERR_ARG, "path too long: '%s'", path);
     quiet_h5 q;
     h5_quiet(&q);
-    hid_t file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    /* The file is built in memory (core driver, no backing store) and its
+     * image written by write_image(): every disk error is ours to report,
+     * and HDF5 never holds a half-written file on disk. */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    hid_t file = fapl < 0 || H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) < 0
+                     ? -1
+                     : H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    if (fapl >= 0)
+        H5Pclose(fapl);
     if (file < 0) {
         h5_restore(&q);
-        return say(err, errlen, KHSPH_ERR_IO,
-                   "cannot create '%s' (missing folder, read-only or full disk?)", tmp);
+        return say(err, errlen, KHSPH_ERR_NOMEM, "cannot create an HDF5 file image for '%s'",
+                   path);
     }
     int bad = attr_string(file, "format", SNAP_FORMAT);
     bad |= attr_double(file, "format_version", SNAP_VERSION);
@@ -426,14 +464,21 @@ static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extr
         bad |= write_field(file, "ckpt_ay", ex->ay, s->n, 0);
         bad |= write_field(file, "ckpt_psi", ex->psi, s->n, 0);
     }
+    void *image = NULL;
+    ssize_t size = bad || H5Fflush(file, H5F_SCOPE_GLOBAL) < 0 ? -1
+                                                                : H5Fget_file_image(file, NULL, 0);
+    if (size > 0 && (image = malloc((size_t)size)) != NULL &&
+        H5Fget_file_image(file, image, (size_t)size) != size)
+        size = -1;
     bad |= H5Fclose(file) < 0;
     h5_restore(&q);
-    if (bad) {
-        unlink(tmp);
-        return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s' (disk full or read-only?)",
-                   tmp);
+    if (bad || size <= 0 || !image) {
+        free(image);
+        return say(err, errlen, KHSPH_ERR_NOMEM, "cannot build the HDF5 image of '%s'", path);
     }
-    return commit_file(tmp, path, err, errlen);
+    int rc = write_image(tmp, image, (size_t)size, err, errlen);
+    free(image);
+    return rc ? rc : commit_file(tmp, path, err, errlen);
 }
 
 static int read_attr_double(hid_t file, const char *name, double *v)

@@ -181,6 +181,12 @@ cmp -s full/amplitude.csv part/amplitude.csv && ok "amplitude.csv identical afte
 expect 2 "--restart: cannot read 'nope.h5'" "restart from a missing file" "$RUN" k.ini --out part --restart nope.h5
 expect 2 "not a checkpoint" "restart from a plain snapshot" "$RUN" k.ini --out part --restart part/snapshots/snap_000001.h5
 
+# ---- a full disk (simulated by a file-size limit): a message, exit 2, no crash ----
+printf 'nx = 40\nt_star_end = 0.05\n' > fd.ini
+expect 2 "File too large" "output past a file-size limit" bash -c "ulimit -f 64; '$RUN' fd.ini --out fd --quiet"
+grep -q '"status": "output_failed"' fd/summary.json && ok "summary says output_failed" || bad "full-disk summary"
+[ -z "$(ls fd/snapshots)" ] && ok "no temporary or torn snapshot left" || bad "left: $(ls fd/snapshots)"
+
 # ---- every example case file is valid ----
 for f in "$CASES"/*.ini; do
     "$DUMP" init "$f" --set nx=20 -o "case_$(basename "$f" .ini).csv" &&

@@ -10,6 +10,7 @@
 
 #include <getopt.h>
 #include <math.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -202,6 +203,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "khsph-dump: expected a command: list, csv, init or convert (try --help)\n");
         return EXIT_BAD_INPUT;
     }
+    signal(SIGXFSZ, SIG_IGN); /* over a file-size limit: a reported write error */
     const char *cmd = argv[1];
     const char *fields = NULL, *out = NULL;
     double tsel = NAN;

@@ -452,6 +452,9 @@ int main(int argc, char **argv)
                        "potential_energy,momentum_x,density_deviation\n");
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
+    /* a write past a file-size limit fails with EFBIG and is reported,
+     * instead of the signal killing the run mid-write */
+    signal(SIGXFSZ, SIG_IGN);
 
     double U, H;
     khsph_get(r.sys, KHSPH_P_VELOCITY, &U);
