@@ -25,6 +25,8 @@ struct khsph_snapshot {
 
 #define SNAP_FORMAT "khsph-snapshot"
 #define SNAP_VERSION 1
+#define SEAL_SIZE 512 /* HDF5 user block: a power of two >= 512 */
+#define SEAL_MAGIC "khsph-seal v1\n"
 
 static int say(char *err, size_t len, int code, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -239,27 +241,33 @@ static int temp_name(const char *path, char *buf, size_t len, unsigned salt)
     return k > 0 && (size_t)k < len ? KHSPH_OK : KHSPH_ERR_ARG;
 }
 
-/* Write len bytes to a new file tmp (removed again on failure). */
-static int write_image(const char *tmp, const void *data, size_t len, char *err, size_t errlen)
+/* Write head then data to a new file tmp (removed again on failure). */
+static int write_image(const char *tmp, const void *head, size_t hlen, const void *data,
+                       size_t len, char *err, size_t errlen)
 {
     int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd < 0)
         return say(err, errlen, KHSPH_ERR_IO,
                    "cannot create '%s': %s (missing folder, read-only or full disk?)", tmp,
                    strerror(errno));
-    const char *p = data;
-    while (len > 0) {
-        ssize_t k = write(fd, p, len);
-        if (k < 0 && errno == EINTR)
-            continue;
-        if (k <= 0) {
-            int e = k < 0 ? errno : ENOSPC;
-            close(fd);
-            unlink(tmp);
-            return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s': %s", tmp, strerror(e));
+    const char *part[2] = {head, data};
+    size_t left[2] = {hlen, len};
+    for (int k = 0; k < 2; k++) {
+        const char *p = part[k];
+        while (left[k] > 0) {
+            ssize_t w = write(fd, p, left[k]);
+            if (w < 0 && errno == EINTR)
+                continue;
+            if (w <= 0) {
+                int e = w < 0 ? errno : ENOSPC;
+                close(fd);
+                unlink(tmp);
+                return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s': %s", tmp,
+                           strerror(e));
+            }
+            p += w;
+            left[k] -= (size_t)w;
         }
-        p += k;
-        len -= (size_t)k;
     }
     if (close(fd) != 0) {
         int e = errno;
@@ -409,6 +417,7 @@ typedef struct ckpt_extra {
 
 static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extra *ex, char *err,
                       size_t errlen);
+static void seal_image(unsigned char *seal, const void *image, size_t size);
 
 KHSPH_API int khsph_snapshot_write(const khsph_snapshot *s, const char *path, char *err,
                                    size_t errlen)
@@ -431,12 +440,17 @@ static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extr
     /* The file is built in memory (core driver, no backing store) and its
      * image written by write_image(): every disk error is ours to report,
      * and HDF5 never holds a half-written file on disk. */
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    hid_t file = fapl < 0 || H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) < 0
+    /* A user block (ignored by HDF5) in front of the HDF5 data holds our
+     * header: see seal_image() and check_seal(). */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fcpl = H5Pcreate(H5P_FILE_CREATE);
+    hid_t file = fapl < 0 || fcpl < 0 || H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) < 0 ||
+                         H5Pset_userblock(fcpl, SEAL_SIZE) < 0
                      ? -1
-                     : H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+                     : H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
     if (fapl >= 0)
         H5Pclose(fapl);
+    if (fcpl >= 0)
+        H5Pclose(fcpl);
     if (file < 0) {
         h5_restore(&q);
         return say(err, errlen, KHSPH_ERR_NOMEM, "cannot create an HDF5 file image for '%s'",
@@ -476,7 +490,9 @@ static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extr
         free(image);
         return say(err, errlen, KHSPH_ERR_NOMEM, "cannot build the HDF5 image of '%s'", path);
     }
-    int rc = write_image(tmp, image, (size_t)size, err, errlen);
+    unsigned char seal[SEAL_SIZE];
+    seal_image(seal, image, (size_t)size);
+    int rc = write_image(tmp, seal, SEAL_SIZE, image, (size_t)size, err, errlen);
     free(image);
     return rc ? rc : commit_file(tmp, path, err, errlen);
 }
@@ -586,6 +602,68 @@ static int read_snapshot(hid_t file, const char *path, khsph_snapshot **out, cha
     return KHSPH_OK;
 }
 
+/* The seal: the first SEAL_SIZE bytes of every file we write are HDF5's user
+ * block, which HDF5 skips; we put there "khsph-seal v1\n", the length of
+ * the file and a 64-bit FNV-1a hash of everything after the user block.
+ * The reader checks it before HDF5 parses a single byte, so a truncated,
+ * torn or corrupted file is refused by us, not handed to HDF5's parser
+ * (fuzzing found HDF5 1.10.8 overflowing a heap buffer on a corrupted
+ * attribute name). */
+static uint64_t fnv1a(const unsigned char *p, size_t n)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
+/* The HDF5 image (which excludes the user block; its addresses count from
+ * the end of it) gets the seal in front: the file is seal + image. */
+static void seal_image(unsigned char *seal, const void *image, size_t size)
+{
+    memset(seal, 0, SEAL_SIZE);
+    snprintf((char *)seal, SEAL_SIZE, "%s%zu %016llx\n", SEAL_MAGIC, size + SEAL_SIZE,
+             (unsigned long long)fnv1a(image, size));
+}
+
+static int check_seal(const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return say(err, errlen, KHSPH_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
+    unsigned char head[SEAL_SIZE];
+    size_t got = fread(head, 1, SEAL_SIZE, f);
+    head[SEAL_SIZE - 1] = '\0';
+    size_t size = 0;
+    unsigned long long want = 0;
+    if (got < SEAL_SIZE || memcmp(head, SEAL_MAGIC, strlen(SEAL_MAGIC)) != 0 ||
+        sscanf((const char *)head + strlen(SEAL_MAGIC), "%zu %llx", &size, &want) != 2 ||
+        size <= SEAL_SIZE) {
+        fclose(f);
+        return say(err, errlen, KHSPH_ERR_FORMAT,
+                   "'%s' is not a khsph file (no khsph seal: another program's HDF5, or not "
+                   "HDF5 at all)", path);
+    }
+    size_t rest = size - SEAL_SIZE;
+    unsigned char *buf = malloc(rest + 1);
+    if (!buf) {
+        fclose(f);
+        return say(err, errlen, KHSPH_ERR_NOMEM, "cannot allocate %zu bytes to check '%s'",
+                   rest, path);
+    }
+    size_t n = fread(buf, 1, rest + 1, f);
+    fclose(f);
+    uint64_t h = n == rest ? fnv1a(buf, rest) : 0;
+    free(buf);
+    if (n != rest)
+        return say(err, errlen, KHSPH_ERR_FORMAT, "'%s' is %s: %zu bytes where its seal says %zu",
+                   path, n < rest ? "truncated" : "longer than written", n + SEAL_SIZE, size);
+    if (h != (uint64_t)want)
+        return say(err, errlen, KHSPH_ERR_FORMAT, "'%s' is corrupt (its content does not match "
+                                                 "its checksum)", path);
+    return KHSPH_OK;
+}
+
 KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *err,
                                   size_t errlen)
 {
@@ -594,9 +672,11 @@ KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *
     *out = NULL;
     if (access(path, R_OK) != 0)
         return say(err, errlen, KHSPH_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
+    int rc = check_seal(path, err, errlen);
+    if (rc)
+        return rc;
     quiet_h5 q;
     h5_quiet(&q);
-    int rc;
 #if H5_VERSION_GE(1, 12, 0)
     htri_t is_h5 = H5Fis_accessible(path, H5P_DEFAULT);
 #else
@@ -730,6 +810,9 @@ KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size
                    "the system already has particles; restart into a new system");
     if (access(path, R_OK) != 0)
         return say(err, errlen, KHSPH_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
+    int crc = check_seal(path, err, errlen);
+    if (crc)
+        return crc;
     quiet_h5 q;
     h5_quiet(&q);
     hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);

@@ -570,7 +570,7 @@ static void test_snapshots(void **state)
     fputs("not an hdf5 file at all", f);
     fclose(f);
     assert_int_equal(khsph_snapshot_read(path, &b, err, sizeof err), KHSPH_ERR_FORMAT);
-    assert_non_null(strstr(err, "is not an HDF5 file"));
+    assert_non_null(strstr(err, "is not a khsph file"));
     snprintf(path, sizeof path, "%s/no/such/folder/s.h5", dir);
     assert_int_equal(khsph_snapshot_write(a, path, err, sizeof err), KHSPH_ERR_IO);
     assert_non_null(strstr(err, "cannot create"));

@@ -122,7 +122,10 @@ expect 2 "cannot read 'missing.h5'" "missing snapshot" "$AMP" missing.h5
 head -c 3000 run/snapshots/snap_000001.h5 > trunc.h5
 expect 2 "trunc.h5" "truncated HDF5" "$AMP" trunc.h5
 echo "this is not hdf5" > junk.h5
-expect 2 "'junk.h5' is not an HDF5 file" "corrupt HDF5" "$DUMP" list junk.h5
+expect 2 "'junk.h5' is not a khsph file" "not HDF5 at all" "$DUMP" list junk.h5
+cp run/snapshots/snap_000001.h5 flip.h5
+printf '\x55' | dd of=flip.h5 bs=1 seek=3000 conv=notrunc status=none
+expect 2 "'flip.h5' is corrupt (its content does not match its checksum)" "one corrupted byte in a snapshot" "$DUMP" list flip.h5
 printf 'x,y,phase\n0.1,0.2,1\n0.3,0.4\n' > trunc.csv
 expect 2 "trunc.csv:3: 2 of 3 columns (truncated row?)" "truncated CSV" "$AMP" --density-ratio 2 --richardson 0 trunc.csv
 printf 'x,y,phase\n0.1,abc,1\n' > word.csv
