@@ -190,6 +190,13 @@ expect 2 "File too large" "output past a file-size limit" bash -c "ulimit -f 64;
 grep -q '"status": "output_failed"' fd/summary.json && ok "summary says output_failed" || bad "full-disk summary"
 [ -z "$(ls fd/snapshots)" ] && ok "no temporary or torn snapshot left" || bad "left: $(ls fd/snapshots)"
 
+# ---- a read-only destination (/sys refuses new files even to root) ----
+if [ -d /sys ] && ! touch /sys/khsph_probe 2>/dev/null; then
+    expect 2 "cannot create folder '/sys/khsph_out'" "run into a read-only place" "$RUN" case.ini --out /sys/khsph_out --quiet
+    expect 2 "cannot create '/sys/init.h5" "snapshot into a read-only place" "$DUMP" init case.ini -o /sys/init.h5
+    expect 2 "cannot create '/sys/a.csv" "CSV into a read-only place" "$DUMP" csv run/snapshots/snap_000001.h5 -o /sys/a.csv
+fi
+
 # ---- every example case file is valid ----
 for f in "$CASES"/*.ini; do
     "$DUMP" init "$f" --set nx=20 -o "case_$(basename "$f" .ini).csv" &&
