@@ -197,6 +197,13 @@ if [ -d /sys ] && ! touch /sys/khsph_probe 2>/dev/null; then
     expect 2 "cannot create '/sys/a.csv" "CSV into a read-only place" "$DUMP" csv run/snapshots/snap_000001.h5 -o /sys/a.csv
 fi
 
+# ---- inputs that crashed the fuzzers once: refused cleanly now ----
+for f in "$CASES"/../../fuzz/regressions/snap/*; do
+    [ -f "$f" ] || continue
+    cp "$f" "regression_$(basename "$f").h5"
+    expect 2 "is not a khsph file" "fuzz regression $(basename "$f")" "$DUMP" list "regression_$(basename "$f").h5"
+done
+
 # ---- every example case file is valid ----
 for f in "$CASES"/*.ini; do
     "$DUMP" init "$f" --set nx=20 -o "case_$(basename "$f" .ini).csv" &&
