@@ -266,7 +266,9 @@ typedef enum khsph_diag {
     KHSPH_DIAG_MASS = 7,                 /* sum m [kg/m]                          */
     KHSPH_DIAG_PAIRS = 8,                /* neighbour pairs within the support at
                                             the last evaluation (self included)   */
-    KHSPH_DIAG_COUNT_ = 9
+    KHSPH_DIAG_MAX_NEIGHBOURS = 9,       /* most neighbours of one particle at the
+                                            last evaluation: clumping raises it   */
+    KHSPH_DIAG_COUNT_ = 10
 } khsph_diag;
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d);

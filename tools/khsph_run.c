@@ -75,6 +75,7 @@ typedef struct run {
     double wall;
     double max_dev;       /* largest density deviation sampled */
     double amp_jump;      /* largest relative jump of the amplitude between samples */
+    double nb0, nb_max;   /* most neighbours of a particle: at the start, and ever */
     const char *status;
     char message[1200];
     int64_t steps0;
@@ -110,6 +111,12 @@ static int sample(run *r)
     r->ts[r->nsamp] = ts;
     r->amp[r->nsamp++] = v[0];
     r->max_dev = fmax(r->max_dev, v[5]);
+    double nb;
+    if (khsph_get_diag(r->sys, KHSPH_DIAG_MAX_NEIGHBOURS, &nb) == KHSPH_OK) {
+        if (r->nb0 <= 0)
+            r->nb0 = nb;
+        r->nb_max = fmax(r->nb_max, nb);
+    }
     if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0)
         r->amp_jump = fmax(r->amp_jump, fabs(v[0] / r->amp[r->nsamp - 2] - 1.0));
     return 0;
@@ -326,12 +333,15 @@ static int write_summary(FILE *f, const void *ctx)
     fprintf(f, "\n  },\n");
     /* stable but wrong?  indicators a user can check */
     int compressible = r->max_dev > 0.01, jumpy = r->amp_jump > 0.05;
+    int clumped = r->nb0 > 0 && r->nb_max > 1.5 * r->nb0;
     double gref = okc ? gc : NAN;
     int off = okc && isfinite(gw) && gw > 0 && fabs(gref / gw - 1.0) > 0.2;
     fprintf(f, "  \"quality\": {\"max_density_deviation\": ");
     json_number(f, r->max_dev);
     fprintf(f, ", \"max_amplitude_jump\": ");
     json_number(f, r->amp_jump);
+    fprintf(f, ", \"max_neighbours\": ");
+    json_number(f, r->nb_max);
     fprintf(f, ", \"warnings\": [");
     int nw = 0;
     if (compressible)
@@ -340,6 +350,9 @@ static int write_summary(FILE *f, const void *ctx)
     if (jumpy)
         fprintf(f, "%s\"amplitude jumped by %.0f %% between samples (interface noise)\"",
                 nw++ ? ", " : "", 100 * r->amp_jump);
+    if (clumped)
+        fprintf(f, "%s\"particle clumping: %.0f neighbours for one particle, %.0f at the start\"",
+                nw++ ? ", " : "", r->nb_max, r->nb0);
     if (off)
         fprintf(f, "%s\"fitted growth rate %.3g is %+.0f %% from linear theory %.3g\"", nw++ ? ", " : "",
                 gref, 100 * (gref / gw - 1.0), gw);
