@@ -298,10 +298,14 @@ KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase
  * format = "khsph-snapshot", format_version = 1, n, time, tstar, step and one
  * double attribute per parameter name; one 1-D dataset per field present
  * (x, y, vx, vy, density, pressure, mass as float64; phase, id as int32).
- * x, y and phase are required.  Writes are atomic: the file is written under
- * a temporary name in the same folder, synced, then renamed over the target,
- * so a crash never leaves a torn file in place of a good one.  Without HDF5
- * in the build, reads and writes return KHSPH_ERR_UNSUPPORTED.
+ * x, y and phase are required.  Writes are atomic: the file is built in
+ * memory, written under a temporary name in the same folder, synced, then
+ * renamed over the target, so a crash never leaves a torn file in place of a
+ * good one.  Every file is sealed: HDF5's 512-byte user block holds a magic
+ * line, the file length and a 64-bit FNV-1a hash of the rest, and readers
+ * refuse (KHSPH_ERR_FORMAT) a file whose seal is missing or does not match
+ * before HDF5 parses it.  Without HDF5 in the build, reads and writes return
+ * KHSPH_ERR_UNSUPPORTED.
  * Functions without a handle report their message into err (errlen bytes;
  * err may be NULL).  In memory every field is held as double.
  */
