@@ -97,7 +97,7 @@ struct khsph_system {
     khsph__kernel kern;
 
     /* constants fixed at set-up */
-    double L, H, dx, rho1, rho2, c, p0, g, sigma, vref;
+    double L, H, dx, rho1, rho2, c, p0, g, sigma;
     double dt_first;      /* first time step (for collapse detection) */
 
     int32_t *nnb;         /* neighbours of each particle at the last density pass */

@@ -209,15 +209,11 @@ void khsph__params_derive(khsph_system *s)
     (void)derive(s->param, buf, sizeof buf);
 }
 
+/* Structural parameters lock once particles exist.  Ri may still be re-derived
+ * after set-up: what it depends on (rho, U, L) is structural already. */
 static int is_locked(const khsph_system *s, khsph_param p)
 {
-    if (!s->have_particles)
-        return 0;
-    if (defs[p].flags & KHSPH_PFLAG_STRUCTURAL)
-        return 1;
-    /* After set-up, only the force carried by Ri may be re-derived; the
-     * quantities Ri depends on (rho, U, L) are structural already. */
-    return 0;
+    return s->have_particles && (defs[p].flags & KHSPH_PFLAG_STRUCTURAL);
 }
 
 KHSPH_API int khsph_set(khsph_system *s, khsph_param p, double value)

@@ -38,7 +38,6 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
         return khsph__fail(s, KHSPH_ERR_RANGE,
                            "sound speed undefined: no flow speed, gravity or surface tension to "
                            "scale it; set sound_speed");
-    s->vref = vref;
     khsph__images_init(&s->img, s->L, s->H);
     s->p0 = P[KHSPH_P_BACKGROUND_PRESSURE] * fmax(s->rho1, s->rho2) * s->c * s->c;
     rc = khsph__cells_init(&s->cells, s->L, s->H, s->kern.support, n);
