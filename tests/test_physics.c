@@ -243,6 +243,55 @@ static void test_failure_keeps_state(void **state)
     khsph_destroy(s);
 }
 
+/* Laplace's law for a 2D drop (THEORY.md): a resting drop of radius R and
+ * surface tension sigma has an inner pressure sigma/R above the outer one.
+ * A disc of phase 2 (R = 0.2 m, sigma = 1 N/m, equal densities, no gravity,
+ * c = 2 m/s, alpha = 2 to damp the capillary ringing) is cut out of a 50 x 50
+ * lattice and left to settle for 6 s; the mean pressure in r < R/2 minus the
+ * mean in 1.5 R < r < 0.45 m must be sigma/R within 5 % (measured 0.979). */
+static void test_laplace_drop(void **state)
+{
+    (void)state;
+    enum { NX = 50, N = NX * NX };
+    const double R = 0.2, sigma = 1.0;
+    static double x[N], y[N], v0[N];
+    static int32_t ph[N];
+    for (int k = 0; k < N; k++) {
+        x[k] = (k % NX + 0.5) / NX;
+        y[k] = (k / NX + 0.5) / NX;
+        ph[k] = hypot(x[k] - 0.5, y[k] - 0.5) < R ? 2 : 1;
+    }
+    khsph_system *s = NULL;
+    OK(khsph_create(&s));
+    OK(khsph_set(s, KHSPH_P_NX, NX));
+    OK(khsph_set(s, KHSPH_P_DENSITY_RATIO, 1.0));
+    OK(khsph_set(s, KHSPH_P_SIGMA, sigma));
+    OK(khsph_set(s, KHSPH_P_SOUND_SPEED, 2.0));
+    OK(khsph_set(s, KHSPH_P_ALPHA, 2.0));
+    OK(khsph_set(s, KHSPH_P_BACKGROUND_PRESSURE, 0.01));
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_set_particles(s, N, x, y, v0, v0, ph, NULL));
+    OK(khsph_advance_to(s, 6.0));
+    const double *X, *Y, *P;
+    OK(khsph_field_f64(s, KHSPH_FIELD_X, &X));
+    OK(khsph_field_f64(s, KHSPH_FIELD_Y, &Y));
+    OK(khsph_field_f64(s, KHSPH_FIELD_PRESSURE, &P));
+    double pin = 0, pout = 0;
+    int nin = 0, nout = 0;
+    for (int k = 0; k < N; k++) {
+        double r = hypot(X[k] - 0.5, Y[k] - 0.5);
+        if (r < 0.5 * R)
+            pin += P[k], nin++;
+        else if (r > 1.5 * R && r < 0.45)
+            pout += P[k], nout++;
+    }
+    double dp = pin / nin - pout / nout;
+    printf("# Laplace drop: dp = %.4f Pa, sigma/R = %.4f Pa, ratio %.3f\n", dp, sigma / R,
+           dp / (sigma / R));
+    assert_true(fabs(dp / (sigma / R) - 1.0) < 0.05);
+    khsph_destroy(s);
+}
+
 /* A checkpoint written mid-run and restored into a new system continues bit
  * for bit as the uninterrupted run: every field, the time and the step count
  * after 30 more steps (all terms on: gravity, surface tension, viscosity,
@@ -310,6 +359,7 @@ int main(void)
         cmocka_unit_test_setup(test_threads, trap_fpe),
         cmocka_unit_test(test_failure_keeps_state),
         cmocka_unit_test(test_restart_bitwise),
+        cmocka_unit_test_setup(test_laplace_drop, trap_fpe),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
