@@ -243,6 +243,50 @@ static void test_failure_keeps_state(void **state)
     khsph_destroy(s);
 }
 
+/* Shear-free interfacial gravity wave (THEORY.md): with U = 0 the displaced
+ * interface is a standing wave, w^2 = k g (rho2 - rho1) / (rho1 coth(k h1) +
+ * rho2 coth(k h2)); for density ratio 2, g = 2 m/s^2, k = 2 pi, h1 = h2 =
+ * H/2 the period is T = 3.0757 s.  The first-mode amplitude is |zeta0 cos wt|,
+ * so its first minimum falls at T/4; located by a parabola through the
+ * smallest sample and its neighbours, it must give T within 5 % (measured
+ * 1.6 % at nx = 40). */
+static void test_interfacial_wave(void **state)
+{
+    (void)state;
+    khsph_system *s = NULL;
+    OK(khsph_create(&s));
+    OK(khsph_set(s, KHSPH_P_NX, 40));
+    OK(khsph_set(s, KHSPH_P_VELOCITY, 0.0));
+    OK(khsph_set(s, KHSPH_P_GRAVITY, 2.0));
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_setup_khi(s));
+    const double k = 2 * 3.14159265358979323846, g = 2.0;
+    const double w2 = k * g * 1000.0 / (1000.0 / tanh(k * 0.5) + 2000.0 / tanh(k * 0.5));
+    const double T = 2 * 3.14159265358979323846 / sqrt(w2);
+    enum { MAXS = 4000 };
+    static double ts[MAXS], amp[MAXS];
+    int n = 0;
+    double t = 0.0;
+    while (t < 0.6 * T && n < MAXS) {
+        OK(khsph_time(s, &t));
+        ts[n] = t;
+        amp[n++] = diag(s, KHSPH_DIAG_AMPLITUDE);
+        OK(khsph_step(s, 5));
+    }
+    int im = 1;
+    for (int i = 1; i < n - 1; i++)
+        if (amp[i] < amp[im])
+            im = i;
+    assert_true(im > 0 && im < n - 1);
+    double a0 = amp[im - 1], a1 = amp[im], a2 = amp[im + 1], h = ts[im + 1] - ts[im];
+    double tmin = ts[im] + 0.5 * h * (a0 - a2) / (a0 - 2 * a1 + a2);
+    printf("# interfacial wave: T = %.4f s from the first minimum, theory %.4f s, ratio %.3f\n",
+           4 * tmin, T, 4 * tmin / T);
+    assert_true(fabs(4 * tmin / T - 1.0) < 0.05);
+    assert_true(amp[im] < 0.2 * amp[0]); /* a standing wave: the amplitude passes near zero */
+    khsph_destroy(s);
+}
+
 /* Laplace's law for a 2D drop (THEORY.md): a resting drop of radius R and
  * surface tension sigma has an inner pressure sigma/R above the outer one.
  * A disc of phase 2 (R = 0.2 m, sigma = 1 N/m, equal densities, no gravity,
@@ -360,6 +404,7 @@ int main(void)
         cmocka_unit_test(test_failure_keeps_state),
         cmocka_unit_test(test_restart_bitwise),
         cmocka_unit_test_setup(test_laplace_drop, trap_fpe),
+        cmocka_unit_test_setup(test_interfacial_wave, trap_fpe),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
