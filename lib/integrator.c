@@ -25,8 +25,12 @@ double khsph__compute_dt(const khsph_system *s)
     if (s->param[KHSPH_P_DT] > 0.0)
         return s->param[KHSPH_P_DT];
     const khsph__parts *A = &s->a;
+    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
     double v2 = 0.0, a2 = 0.0;
-    for (size_t i = 0; i < s->n; i++) {
+    (void)nth;
+    /* max is exact, so the result does not depend on the thread count */
+#pragma omp parallel for schedule(static) num_threads(nth) reduction(max : v2, a2)
+    for (int i = 0; i < n; i++) {
         double v = A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i];
         double a = A->ax[i] * A->ax[i] + A->ay[i] * A->ay[i];
         v2 = v > v2 ? v : v2;
@@ -115,11 +119,31 @@ static const char *const qty_names[] = {"x", "y", "vx", "vy", "density", "pressu
 
 /* Step 7: the new state in b must be finite, inside the box, and within the
  * density bound.  The first offending particle in cell order is reported. */
+/* Does particle i break a check?  (Reported by check_state.) */
+static int is_bad(const khsph_system *s, const khsph__parts *B, int i, double bound)
+{
+    const double v[8] = {B->x[i], B->y[i], B->vx[i], B->vy[i], B->rho[i], B->p[i], B->ax[i], B->ay[i]};
+    for (int k = 0; k < 8; k++)
+        if (!isfinite(v[k]))
+            return 1;
+    double rho0 = s->rho1 + (s->rho2 - s->rho1) * B->colour[i];
+    return fabs(B->rho[i] / rho0 - 1.0) > bound || !(B->y[i] > 0.0 && B->y[i] < s->H);
+}
+
 static int check_state(khsph_system *s, int64_t step)
 {
     const khsph__parts *B = &s->b;
     const double bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION], H = s->H;
-    for (size_t i = 0; i < s->n; i++) {
+    /* find the first offending particle in parallel (min of indices is
+     * exact), then report it as the serial scan would */
+    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
+    int first = n;
+    (void)nth;
+#pragma omp parallel for schedule(static) num_threads(nth) reduction(min : first)
+    for (int i = 0; i < n; i++)
+        if (i < first && is_bad(s, B, i, bound))
+            first = i;
+    for (size_t i = (size_t)first; i < s->n; i++) {
         const double v[8] = {B->x[i], B->y[i], B->vx[i], B->vy[i],
                              B->rho[i], B->p[i], B->ax[i], B->ay[i]};
         for (int k = 0; k < 8; k++)
