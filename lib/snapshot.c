@@ -664,38 +664,38 @@ static int check_seal(const char *path, char *err, size_t errlen)
     return KHSPH_OK;
 }
 
+/* Check a file's seal, open it with HDF5 (error stack silenced) and hand it
+ * to fn; the one way every reader opens a file. */
+typedef int (*sealed_fn)(hid_t file, const char *path, void *ctx, char *err, size_t errlen);
+
+static int with_sealed_file(const char *path, sealed_fn fn, void *ctx, char *err, size_t errlen)
+{
+    int rc = check_seal(path, err, errlen);
+    if (rc)
+        return rc;
+    quiet_h5 q;
+    h5_quiet(&q);
+    hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    rc = file < 0 ? say(err, errlen, KHSPH_ERR_FORMAT, "cannot open '%s' as HDF5", path)
+                  : fn(file, path, ctx, err, errlen);
+    if (file >= 0)
+        H5Fclose(file);
+    h5_restore(&q);
+    return rc;
+}
+
+static int read_cb(hid_t file, const char *path, void *ctx, char *err, size_t errlen)
+{
+    return read_snapshot(file, path, ctx, err, errlen);
+}
+
 KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *err,
                                   size_t errlen)
 {
     if (!path || !out)
         return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
     *out = NULL;
-    if (access(path, R_OK) != 0)
-        return say(err, errlen, KHSPH_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
-    int rc = check_seal(path, err, errlen);
-    if (rc)
-        return rc;
-    quiet_h5 q;
-    h5_quiet(&q);
-#if H5_VERSION_GE(1, 12, 0)
-    htri_t is_h5 = H5Fis_accessible(path, H5P_DEFAULT);
-#else
-    htri_t is_h5 = H5Fis_hdf5(path);
-#endif
-    if (is_h5 <= 0) {
-        rc = say(err, errlen, KHSPH_ERR_FORMAT, "'%s' is not an HDF5 file (or is truncated)",
-                 path);
-    } else {
-        hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-        if (file < 0) {
-            rc = say(err, errlen, KHSPH_ERR_FORMAT, "cannot open '%s' as HDF5 (corrupt?)", path);
-        } else {
-            rc = read_snapshot(file, path, out, err, errlen);
-            H5Fclose(file);
-        }
-    }
-    h5_restore(&q);
-    return rc;
+    return with_sealed_file(path, read_cb, out, err, errlen);
 }
 
 KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
@@ -801,6 +801,11 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
     return KHSPH_OK;
 }
 
+static int restore_cb(hid_t file, const char *path, void *ctx, char *err, size_t errlen)
+{
+    return restore(ctx, file, path, err, errlen);
+}
+
 KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size_t errlen)
 {
     if (!sys || !path)
@@ -808,20 +813,7 @@ KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size
     if (sys->have_particles)
         return say(err, errlen, KHSPH_ERR_STAGE,
                    "the system already has particles; restart into a new system");
-    if (access(path, R_OK) != 0)
-        return say(err, errlen, KHSPH_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
-    int crc = check_seal(path, err, errlen);
-    if (crc)
-        return crc;
-    quiet_h5 q;
-    h5_quiet(&q);
-    hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    int rc = file < 0 ? say(err, errlen, KHSPH_ERR_FORMAT, "cannot open '%s' as HDF5", path)
-                      : restore(sys, file, path, err, errlen);
-    if (file >= 0)
-        H5Fclose(file);
-    h5_restore(&q);
-    return rc;
+    return with_sealed_file(path, restore_cb, sys, err, errlen);
 }
 
 #else /* no HDF5 */
