@@ -141,13 +141,24 @@ typedef enum khsph_param {
     KHSPH_P_NORMAL_THRESHOLD = 23,   /* |grad C| h below which normals are unused */
     KHSPH_P_DT_MIN_RATIO = 24,       /* failure when dt < ratio * first dt        */
     KHSPH_P_PROFILE = 25,            /* 1: time each pass (khsph_get_timer)       */
-    KHSPH_P_COUNT_ = 26              /* number of parameters (not a parameter)    */
+    KHSPH_P_WALLS = 26,              /* khsph_walls                               */
+    KHSPH_P_COUNT_ = 27              /* number of parameters (not a parameter)    */
 } khsph_param;
 
 typedef enum khsph_kernel {
     KHSPH_KERNEL_QUINTIC = 0,   /* quintic spline (Morris 1996), support 3h */
     KHSPH_KERNEL_WENDLAND2 = 1  /* Wendland C2, support 2h                  */
 } khsph_kernel;
+
+/* Walls at y = 0 and y = H: mirrored ghost particles in both modes.  With
+ * KHSPH_WALLS_GHOST a particle that crosses a wall stops the run
+ * (KHSPH_ERR_ESCAPE); with KHSPH_WALLS_REFLECT it is reflected specularly
+ * (y -> -y or 2H - y, vy -> -vy: a free-slip wall, x-momentum and kinetic
+ * energy unchanged) and counted (KHSPH_DIAG_WALL_REFLECTIONS). */
+typedef enum khsph_walls {
+    KHSPH_WALLS_GHOST = 0,
+    KHSPH_WALLS_REFLECT = 1
+} khsph_walls;
 
 typedef enum khsph_ri_carrier {
     KHSPH_RI_GIVEN = 0,
@@ -268,7 +279,9 @@ typedef enum khsph_diag {
                                             the last evaluation (self included)   */
     KHSPH_DIAG_MAX_NEIGHBOURS = 9,       /* most neighbours of one particle at the
                                             last evaluation: clumping raises it   */
-    KHSPH_DIAG_COUNT_ = 10
+    KHSPH_DIAG_WALL_REFLECTIONS = 10,    /* particles reflected at a wall since t = 0
+                                          * (walls = reflect)                     */
+    KHSPH_DIAG_COUNT_ = 11
 } khsph_diag;
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d);

@@ -8,7 +8,7 @@
 
 static const char *const diag_names[KHSPH_DIAG_COUNT_] = {
     "amplitude", "amplitude_halfheight", "kinetic_energy", "potential_energy",
-    "momentum_x", "momentum_y", "density_deviation", "mass", "pairs", "max_neighbours"};
+    "momentum_x", "momentum_y", "density_deviation", "mass", "pairs", "max_neighbours", "wall_reflections"};
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d)
 {
@@ -122,6 +122,9 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
     case KHSPH_DIAG_MAX_NEIGHBOURS:
         for (size_t i = 0; i < s->n; i++)
             sum = fmax(sum, (double)s->nnb[i]);
+        break;
+    case KHSPH_DIAG_WALL_REFLECTIONS:
+        sum = s->reflections;
         break;
     default:
         return KHSPH_ERR_PARAM;

@@ -61,14 +61,18 @@ static void predict_and_sort(khsph_system *s, double half)
     const khsph__parts *A = &s->a;
     khsph__parts *B = &s->b;
     const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    const double L = s->L;
+    const double L = s->L, H = s->H;
+    const int reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
     (void)nth;
 #pragma omp parallel for schedule(static) num_threads(nth)
     for (int i = 0; i < n; i++) {
         double x = A->x[i] + half * A->vx[i];
         x = x < 0.0 ? x + L : (x >= L ? x - L : x);
+        double y = A->y[i] + half * A->vy[i];
+        if (reflect) /* the mid-step position stays inside; the velocity is flipped at step 6 */
+            y = y < 0.0 ? -y : (y > H ? 2.0 * H - y : y);
         s->xh[i] = x;
-        s->yh[i] = A->y[i] + half * A->vy[i];
+        s->yh[i] = y;
     }
     khsph__cells_sort(&s->cells, s->xh, s->yh, s->n);
     const int *perm = s->cells.perm;
@@ -181,16 +185,31 @@ static void update_velocities(khsph__parts *B, int n, int nth, double dt)
     }
 }
 
-static void update_positions(khsph__parts *B, const double *ux, const double *uy, int n, int nth,
-                             double dt, double L)
+/* Step 6.  With walls = reflect, a particle beyond a wall (at the mid-step
+ * position or now) is mirrored back with vy reversed; returns how many. */
+static long update_positions(khsph__parts *B, const double *ux, const double *uy, int n, int nth,
+                             double dt, double L, double H, int reflect)
 {
+    long count = 0;
     (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth)
+#pragma omp parallel for schedule(static) num_threads(nth) reduction(+ : count)
     for (int i = 0; i < n; i++) {
         double x = B->x[i] + 0.5 * dt * ux[i];
         B->x[i] = x < 0.0 ? x + L : (x >= L ? x - L : x);
-        B->y[i] += 0.5 * dt * uy[i];
+        double y = B->y[i] + 0.5 * dt * uy[i];
+        if (reflect) {
+            /* moving outwards at a wall-hugging position, or beyond the wall */
+            int below = y < 0.0 || (y == 0.0 && B->vy[i] < 0.0);
+            int above = y > H || (y == H && B->vy[i] > 0.0);
+            if (below | above) {
+                y = below ? -y : 2.0 * H - y;
+                B->vy[i] = -B->vy[i];
+                count++;
+            }
+        }
+        B->y[i] = y;
     }
+    return count;
 }
 
 static int one_step(khsph_system *s, double dt)
@@ -212,7 +231,11 @@ static int one_step(khsph_system *s, double dt)
         ux = s->vxs;
         uy = s->vys;
     }
-    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, update_positions(B, ux, uy, n, nth, dt, L));
+    long flips = 0;
+    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE,
+                 flips = update_positions(B, ux, uy, n, nth, dt, L, s->H,
+                                          s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT));
+    s->flips = flips;
     KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1));
     return rc;
 }
@@ -248,6 +271,7 @@ int khsph__advance(khsph_system *s, int64_t nsteps, double t_end)
         if (rc != KHSPH_OK)
             return rc;
         swap_parts(s);
+        s->reflections += (double)s->flips;
         s->t += dt;
         s->steps++;
         s->generation++;

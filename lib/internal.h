@@ -99,6 +99,8 @@ struct khsph_system {
     /* constants fixed at set-up */
     double L, H, dx, rho1, rho2, c, p0, g, sigma;
     double dt_first;      /* first time step (for collapse detection) */
+    double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
+    long flips;           /* reflections of the step being taken (counted once it succeeds) */
 
     int32_t *nnb;         /* neighbours of each particle at the last density pass */
     /* neighbour list (forces.c): nbcap slots per particle */

@@ -15,6 +15,7 @@ typedef struct param_def {
 } param_def;
 
 static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
+static const char *const walls_choices[] = {"ghost", "reflect", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
@@ -83,6 +84,10 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                               1e-3, 0, 1, 0, NULL},
     [KHSPH_P_PROFILE] = {"profile", "1", "1: accumulate seconds per pass (khsph_get_timer)", 0,
                          0, 1, I, NULL},
+    [KHSPH_P_WALLS] = {"walls", "1",
+                       "ghost: a particle crossing a wall stops the run; reflect: it is "
+                       "reflected (free slip) and counted",
+                       KHSPH_WALLS_REFLECT, 0, 1, I | C, walls_choices},
 };
 
 #undef S

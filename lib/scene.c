@@ -58,6 +58,7 @@ static int finish(khsph_system *s, int set_mass)
     s->t = 0.0;
     s->steps = 0;
     s->dt_first = 0.0;
+    s->reflections = 0.0;
     s->generation++;
     int rc = khsph__evaluate(s, set_mass);
     if (rc != KHSPH_OK)

@@ -412,7 +412,7 @@ static int write_field(hid_t file, const char *name, const double *v, size_t n, 
 /* Extra datasets and attributes of a checkpoint. */
 typedef struct ckpt_extra {
     const double *ax, *ay, *psi;
-    double c, dt_first;
+    double c, dt_first, reflections;
 } ckpt_extra;
 
 static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extra *ex, char *err,
@@ -474,6 +474,7 @@ static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extr
         bad |= attr_double(file, "checkpoint", 1.0);
         bad |= attr_double(file, "sound_speed_used", ex->c);
         bad |= attr_double(file, "dt_first", ex->dt_first);
+        bad |= attr_double(file, "wall_reflections", ex->reflections);
         bad |= write_field(file, "ckpt_ax", ex->ax, s->n, 0);
         bad |= write_field(file, "ckpt_ay", ex->ay, s->n, 0);
         bad |= write_field(file, "ckpt_psi", ex->psi, s->n, 0);
@@ -707,7 +708,7 @@ KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, 
     int rc = khsph_snapshot_from_system(sys, &s);
     if (rc != KHSPH_OK)
         return say(err, errlen, rc, "%s", khsph_errmsg(sys));
-    ckpt_extra ex = {sys->a.ax, sys->a.ay, sys->a.psi, sys->c, sys->dt_first};
+    ckpt_extra ex = {sys->a.ax, sys->a.ay, sys->a.psi, sys->c, sys->dt_first, sys->reflections};
     rc = write_file(s, path, &ex, err, errlen);
     khsph_snapshot_free(s);
     return rc;
@@ -739,11 +740,13 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
     int rc = read_snapshot(file, path, &s, err, errlen);
     if (rc)
         return rc;
-    double flag, c, dt_first;
+    double flag, c, dt_first, reflections;
     const double *f[KHSPH_FIELD_COUNT_];
     int complete = read_attr_double(file, "checkpoint", &flag) == 0 &&
                    read_attr_double(file, "sound_speed_used", &c) == 0 &&
-                   read_attr_double(file, "dt_first", &dt_first) == 0 && c > 0.0;
+                   read_attr_double(file, "dt_first", &dt_first) == 0 &&
+                   read_attr_double(file, "wall_reflections", &reflections) == 0 && c > 0.0 &&
+                   reflections >= 0.0;
     for (int k = 0; complete && k < KHSPH_FIELD_COUNT_; k++)
         complete = khsph_snapshot_field(s, (khsph_field)k, &f[k]) == KHSPH_OK;
     for (int p = 0; complete && p < KHSPH_P_COUNT_; p++)
@@ -796,6 +799,7 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
     sys->t = s->t;
     sys->steps = s->step;
     sys->dt_first = dt_first;
+    sys->reflections = reflections;
     sys->generation++;
     khsph_snapshot_free(s);
     return KHSPH_OK;

@@ -342,8 +342,15 @@ static int write_summary(FILE *f, const void *ctx)
     json_number(f, r->amp_jump);
     fprintf(f, ", \"max_neighbours\": ");
     json_number(f, r->nb_max);
+    double flips = 0.0;
+    khsph_get_diag(r->sys, KHSPH_DIAG_WALL_REFLECTIONS, &flips);
+    fprintf(f, ", \"wall_reflections\": ");
+    json_number(f, flips);
     fprintf(f, ", \"warnings\": [");
     int nw = 0;
+    if (flips > 0)
+        fprintf(f, "%s\"%.0f wall reflections: particles reached a wall (walls = reflect kept "
+                   "them in the box)\"", nw++ ? ", " : "", flips);
     if (compressible)
         fprintf(f, "%s\"density deviation %.3g above the weakly-compressible 1 %%\"", nw++ ? ", " : "",
                 r->max_dev);

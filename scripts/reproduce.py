@@ -1,0 +1,425 @@
+#!/usr/bin/env python3
+"""Reproduce the paper (Shadloo & Yildiz, Figs. 2, 3a, 3b, the critical
+Richardson number) and validate against linear theory, with one command.
+
+    python3 scripts/reproduce.py --quick            # nx = 40, minutes on 2 cores
+    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (hours)
+    python3 scripts/reproduce.py --quick --scheme improved   # another preset (issue 8)
+
+Runs go through build/tools/khsph-run (KHI) and scripts/components.py (component scenes)
+in parallel processes (--jobs, default: the number of cores), each with --threads OpenMP
+threads (default 1).  A run whose result file exists with the same settings is not run
+again, so an interrupted study continues where it stopped.  Results go to
+out/reproduce/<mode>-<scheme>/<run>/, tables and figures to --docs (default
+docs/validation/<mode>-<scheme>/): fig2.png, fig3a.png, fig3b.png, resolution.png, and
+fig3a.csv, fig3b.csv, critical.csv, resolution.csv, components.csv, and summary.json.
+
+Measures (THEORY.md, "Which growth rate"):
+  G_fit   cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H (the runner's fit);
+          accuracy is judged on it, against G_e with the walls at H/2.
+  G_eq22  the paper's secant (zeta/zeta0 - 1)/t* at zeta = 0.1 H, compared with 1.245 G_e,
+          its value for a displacement-only start that follows zeta0 cosh(G_e t*).
+Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
+reaches 2 zeta(0) before t* = T_END (5); in linear theory that needs
+G_e > arccosh(2)/T_END = 0.263, i.e. Ri below the criterion's own border Ri_crit_theory
+(0.996, 0.994, 0.990 for density ratios 2, 5, 10).  The border is the mid-point between
+the largest unstable and the smallest stable Ri of the scan; the scan's step is its
+resolution.  A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
+to zero.
+"""
+import argparse
+import concurrent.futures as cf
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "python"))
+RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
+CASES = os.path.join(ROOT, "examples", "cases")
+T_END = 5.0
+RATIOS = (2, 5, 10)
+# Library settings of each preset; 'paper' is the library's defaults (the paper's scheme,
+# with our choices where the paper gives none: see docs/VALIDATION.md).
+SCHEMES = {"paper": []}
+
+MODES = {
+    # quick: every figure and table at nx = 40 (coarse Ri grids)
+    "quick": dict(nx=40, ri=(0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2),
+                  ri_carriers=(0.3, 0.6), ri_alpha=(0.0, 0.3, 0.6),
+                  resolution=(40, 60, 80), components=40, fig2=40),
+    # full: the paper's resolution; resolution study up to the paper's 300 x 300
+    "full": dict(nx=150, ri=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95,
+                             1.0, 1.05, 1.1, 1.2),
+                 ri_carriers=(0.2, 0.4, 0.6, 0.8), ri_alpha=(0.0, 0.2, 0.4, 0.6, 0.8),
+                 resolution=(80, 150, 300), components=150, fig2=150),
+}
+ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
+COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
+
+
+# ---- the run table ----
+def khi(name, group, sets, case="base.ini", **meta):
+    return dict(kind="khi", name=name, group=group, case=case, sets=sets, meta=meta)
+
+
+def table(mode, scheme, nx_override=None):
+    m = dict(MODES[mode])
+    nx = nx_override or m["nx"]
+    base = SCHEMES[scheme] + [f"nx={nx}", "alpha=0.001", f"t_star_end={T_END:g}",
+                              "stop_amplitude=0.11", "snapshot_every=0", "sample_every=2"]
+    runs = []
+    for r in RATIOS:  # Fig. 3a, gravity: also the critical-Ri scan
+        for ri in m["ri"]:
+            runs.append(khi(f"g_r{r}_ri{ri:g}", "fig3a",
+                            base + [f"density_ratio={r}", "ri_carrier=gravity",
+                                    f"richardson={ri}"],
+                            ratio=r, ri=ri, carrier="gravity", alpha=1e-3))
+        for carrier in ("sigma", "split"):
+            for ri in m["ri_carriers"]:
+                runs.append(khi(f"{carrier}_r{r}_ri{ri:g}", "fig3a",
+                                base + [f"density_ratio={r}", f"ri_carrier={carrier}",
+                                        f"richardson={ri}"],
+                                ratio=r, ri=ri,
+                                carrier="sigma" if carrier == "sigma" else "both", alpha=1e-3))
+    for al in ALPHAS:  # Fig. 3b
+        for ri in m["ri_alpha"]:
+            if al == 1e-3 and ri in m["ri"]:
+                continue  # the Fig. 3a run
+            runs.append(khi(f"alpha{al:g}_r10_ri{ri:g}", "fig3b",
+                            base + ["density_ratio=10", "ri_carrier=gravity",
+                                    f"richardson={ri}", f"alpha={al}"],
+                            ratio=10, ri=ri, carrier="gravity", alpha=al))
+    for n in ([nx_override] if nx_override else m["resolution"]):  # resolution study
+        sets = [s for s in base if not s.startswith("nx=")] + [
+            f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3"]
+        runs.append(khi(f"res_nx{n}", "resolution", sets, ratio=2, ri=0.3, carrier="gravity",
+                        alpha=1e-3, nx=n))
+    f2 = nx_override or m["fig2"]
+    for r in (2, 10):  # Fig. 2
+        runs.append(khi(f"fig2_r{r}", "fig2", SCHEMES[scheme] + [f"nx={f2}", "snapshot_every=1",
+                                                                 "t_star_end=4"],
+                        case=f"fig2_ratio{r}.ini", ratio=r))
+    for c in COMPONENTS:
+        runs.append(dict(kind="component", name=f"comp_{c}", group="components", check=c,
+                         nx=nx_override or m["components"], sets=SCHEMES[scheme], meta={}))
+    return runs
+
+
+# ---- running ----
+def result_path(run, out):
+    d = os.path.join(out, run["name"])
+    return d, os.path.join(d, "summary.json" if run["kind"] == "khi" else "result.json")
+
+
+def execute(run, out, threads):
+    d, res = result_path(run, out)
+    key = dict(kind=run["kind"], case=run.get("case"), sets=run["sets"], check=run.get("check"),
+               nx=run.get("nx"))
+    keyfile = os.path.join(d, "run.json")
+    if os.path.exists(res) and os.path.exists(keyfile) and json.load(open(keyfile)) == key:
+        return run["name"], "cached", 0.0
+    t0 = time.time()
+    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE",
+               PYTHONPATH=os.path.join(ROOT, "python"))
+    if run["kind"] == "khi":
+        if os.path.exists(d):
+            subprocess.run(["rm", "-rf", d], check=True)
+        cmd = [RUN, os.path.join(CASES, run["case"]), "--quiet", "--out", d]
+        for s in run["sets"] + [f"threads={threads}"]:
+            cmd += ["--set", s]
+    else:
+        os.makedirs(d, exist_ok=True)
+        cmd = [sys.executable, os.path.join(ROOT, "scripts", "components.py"), run["check"],
+               "--nx", str(run["nx"]), "--threads", str(threads), "--json", res]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if not os.path.exists(res):
+        return run["name"], f"no result (exit {p.returncode}): {p.stderr.strip()[-300:]}", 0.0
+    with open(keyfile, "w") as f:
+        json.dump(key, f)
+    return run["name"], "done" if p.returncode == 0 else f"exit {p.returncode}", time.time() - t0
+
+
+# ---- analysis ----
+def g_theory(ratio, ri):
+    import khsph
+    return khsph.growth_rate(ratio, ri, walls=True)
+
+
+def khi_row(run, out):
+    s = json.load(open(result_path(run, out)[1]))
+    fit = s["growth"]["fit_cosh"]
+    eq = s["growth"]["eq22"]
+    ge = s["theory"]["G_e_walls"]
+    amp = read_amplitude(os.path.join(out, run["name"], "amplitude.csv"))
+    z0 = amp[0][1] if amp else float("nan")
+    doubled = next((t for t, a in amp if a >= 2 * z0), None)
+    row = dict(run=run["name"], **run["meta"], status=s["status"],
+               G_fit=fit["G"] if fit else float("nan"),
+               G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=1.245 * ge,
+               error_fit=(fit["G"] / ge - 1) if fit and ge > 0 else float("nan"),
+               tstar_doubled=doubled if doubled is not None else float("nan"),
+               unstable=int(doubled is not None),
+               tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
+               wall_seconds=s["wall_seconds"], particles=s["particles"],
+               message=s["message"].split(";")[0] if s["status"] != "ok" else "")
+    return row
+
+
+def read_amplitude(path):
+    rows = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            rows.append((float(r["tstar"]), float(r["amplitude"])))
+    return rows
+
+
+def write_csv(path, rows, keys=None):
+    keys = keys or list(rows[0].keys())
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def critical(rows, ratio):
+    pts = sorted((r for r in rows if r["ratio"] == ratio and r["carrier"] == "gravity"
+                  and r["alpha"] == 1e-3), key=lambda r: r["ri"])
+    unstable = [r["ri"] for r in pts if r["unstable"]]
+    stable = [r["ri"] for r in pts if not r["unstable"]]
+    lo = max(unstable) if unstable else float("nan")
+    hi = min((s for s in stable if s > lo), default=float("nan"))
+    g2 = [(r["ri"], r["G_fit"] ** 2) for r in pts
+          if r["unstable"] and r["G_fit"] == r["G_fit"] and r["ri"] <= 0.8]
+    ri_g2 = float("nan")
+    if len(g2) >= 2:
+        n = len(g2)
+        mx = sum(p[0] for p in g2) / n
+        my = sum(p[1] for p in g2) / n
+        sxx = sum((p[0] - mx) ** 2 for p in g2)
+        if sxx > 0:
+            b = sum((p[0] - mx) * (p[1] - my) for p in g2) / sxx
+            a = my - b * mx
+            ri_g2 = -a / b if b < 0 else float("nan")
+    g_need = math.acosh(2.0) / T_END
+    g0 = g_theory(ratio, 0.0)
+    ri_theory = (1 - (g_need / g0) ** 2) / math.tanh(math.pi)
+    return dict(density_ratio=ratio, largest_unstable=lo, smallest_stable=hi,
+                Ri_crit=0.5 * (lo + hi), scan_step=hi - lo, Ri_G2=ri_g2,
+                Ri_crit_theory_criterion=ri_theory, Ri_crit_theory=1 / math.tanh(math.pi))
+
+
+def plots(rows, fig2runs, comp, out, docs, label):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    import khsph
+    colours = {2: "C0", 5: "C1", 10: "C2"}
+    ri_t = np.linspace(0, 1.0037, 200)
+    # Fig. 3a
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.3))
+    for r in RATIOS:
+        gt = [g_theory(r, x) for x in ri_t]
+        axes[0].plot(ri_t, gt, "-", color=colours[r], lw=1)
+        axes[1].plot(ri_t, 1.245 * np.array(gt), "-", color=colours[r], lw=1)
+        for carrier, mk in (("gravity", "o"), ("sigma", "s"), ("both", "^")):
+            pts = sorted((x for x in rows if x["group"] == "fig3a" and x["ratio"] == r
+                          and x["carrier"] == carrier), key=lambda x: x["ri"])
+            if not pts:
+                continue
+            axes[0].plot([p["ri"] for p in pts], [p["G_fit"] for p in pts], mk,
+                         color=colours[r], mfc="none" if carrier != "gravity" else colours[r],
+                         label=f"ratio {r}, {carrier}")
+            axes[1].plot([p["ri"] for p in pts], [p["G_eq22"] for p in pts], mk,
+                         color=colours[r], mfc="none" if carrier != "gravity" else colours[r])
+    axes[0].set_title(f"fitted rate (cosh fit to 0.05 H) vs linear theory [{label}]")
+    axes[1].set_title("paper's eq. 22 at 0.1 H vs 1.245 G_e")
+    for a in axes:
+        a.set_xlabel("Ri")
+        a.set_ylabel("G")
+        a.set_ylim(bottom=0)
+    axes[0].legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(os.path.join(docs, "fig3a.png"), dpi=90)
+    plt.close(fig)
+    # Fig. 3b
+    fig, ax = plt.subplots(figsize=(5.5, 4.3))
+    ax.plot(ri_t, [g_theory(10, x) for x in ri_t], "k-", lw=1, label="linear theory")
+    for k, al in enumerate(ALPHAS):
+        pts = sorted((x for x in rows if x["ratio"] == 10 and x["carrier"] == "gravity"
+                      and x["alpha"] == al and x["group"] in ("fig3a", "fig3b")
+                      and x["ri"] <= 0.8), key=lambda x: x["ri"])
+        ax.plot([p["ri"] for p in pts], [p["G_fit"] for p in pts], "o-", color=f"C{k}",
+                label=f"alpha = {al:g}")
+    ax.set_xlabel("Ri")
+    ax.set_ylabel("G (cosh fit)")
+    ax.set_title(f"density ratio 10: artificial viscosity [{label}]")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(docs, "fig3b.png"), dpi=90)
+    plt.close(fig)
+    # resolution
+    res = sorted((x for x in rows if x["group"] == "resolution"), key=lambda x: x["nx"])
+    if res:
+        fig, ax = plt.subplots(figsize=(5, 4))
+        ax.loglog([1 / p["nx"] for p in res], [abs(p["error_fit"]) for p in res], "o-")
+        ax.set_xlabel("dx / L")
+        ax.set_ylabel("|G_fit / G_e - 1|")
+        ax.set_title(f"ratio 2, Ri = 0.3 (gravity) [{label}]")
+        fig.tight_layout()
+        fig.savefig(os.path.join(docs, "resolution.png"), dpi=90)
+        plt.close(fig)
+    # Fig. 2
+    if fig2runs:
+        fig, axes = plt.subplots(2 * len(fig2runs), 4, figsize=(13, 6.6 * len(fig2runs)))
+        for row_i, run in enumerate(fig2runs):
+            d = os.path.join(out, run["name"], "snapshots")
+            files = sorted(os.listdir(d)) if os.path.isdir(d) else []
+            snaps = [khsph.Snapshot.read(os.path.join(d, f)) for f in files]
+            for col, ts in enumerate((1, 2, 3, 4)):
+                a, b = axes[2 * row_i, col], axes[2 * row_i + 1, col]
+                sn = next((s for s in snaps if abs(s.t_star - ts) < 0.05), None)
+                for ax in (a, b):
+                    ax.set_xlim(0, 1)
+                    ax.set_ylim(0, 1)
+                    ax.set_aspect("equal")
+                    ax.set_xticks([])
+                    ax.set_yticks([])
+                if sn is None:
+                    a.set_title(f"ratio {run['meta']['ratio']}, t* = {ts}: not reached")
+                    continue
+                x, y, vx, vy, ph = (sn.field(n) for n in ("x", "y", "vx", "vy", "phase"))
+                heavy = ph == 2
+                size = max(0.3, 6e3 / x.size)
+                a.scatter(x[~heavy], y[~heavy], s=size, c="#4a90d9", linewidths=0)
+                a.scatter(x[heavy], y[heavy], s=size, c="#d9534f", linewidths=0)
+                a.set_title(f"ratio {run['meta']['ratio']}, t* = {ts}", fontsize=9)
+                k = slice(None, None, max(1, x.size // 1500))
+                b.quiver(x[k], y[k], vx[k], vy[k], np.where(heavy[k], 1.0, 0.0),
+                         cmap="coolwarm", scale=10, width=0.003)
+        fig.tight_layout()
+        fig.savefig(os.path.join(docs, "fig2.png"), dpi=70)
+        plt.close(fig)
+
+
+def analyse(runs, out, docs, label):
+    rows = [dict(khi_row(r, out), group=r["group"]) for r in runs
+            if r["kind"] == "khi" and r["group"] != "fig2"
+            and os.path.exists(result_path(r, out)[1])]
+    os.makedirs(docs, exist_ok=True)
+    keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "G_fit", "G_e", "error_fit",
+            "G_eq22", "eq22_expected", "unstable", "tstar_doubled", "tstar_end",
+            "max_density_deviation", "wall_seconds", "particles", "message"]
+    f3a = [r for r in rows if r["group"] == "fig3a"]
+    f3b = [r for r in rows if r["group"] in ("fig3a", "fig3b") and r["ratio"] == 10
+           and r["carrier"] == "gravity"]
+    res = [r for r in rows if r["group"] == "resolution"]
+    if f3a:
+        write_csv(os.path.join(docs, "fig3a.csv"), f3a, keys)
+    if f3b:
+        write_csv(os.path.join(docs, "fig3b.csv"), f3b, keys)
+    if res:
+        res.sort(key=lambda r: r["nx"])
+        for a, b in zip(res, res[1:]):
+            ea, eb = abs(a["error_fit"]), abs(b["error_fit"])
+            b["observed_order"] = (math.log(ea / eb) / math.log(b["nx"] / a["nx"])
+                                   if ea > 0 and eb > 0 else float("nan"))
+        write_csv(os.path.join(docs, "resolution.csv"), res, ["nx"] + keys + ["observed_order"])
+    crit = [critical(rows, r) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
+    if crit:
+        write_csv(os.path.join(docs, "critical.csv"), crit)
+    comp = []
+    for r in runs:
+        if r["kind"] == "component" and os.path.exists(result_path(r, out)[1]):
+            c = json.load(open(result_path(r, out)[1]))
+            comp.append({k: c.get(k) for k in ("name", "nx", "measured", "theory", "ratio",
+                                                "error", "unit", "wall_seconds", "note")})
+    if comp:
+        write_csv(os.path.join(docs, "components.csv"), comp)
+    # the headline numbers against the issue's targets
+    summ = dict(label=label)
+    for r in RATIOS:
+        pts = [x for x in f3a if x["ratio"] == r and x["carrier"] == "gravity"]
+        le06 = [abs(x["error_fit"]) for x in pts if x["ri"] <= 0.6 and x["G_fit"] == x["G_fit"]]
+        summ[f"ratio{r}_max_error_ri_le_0.6"] = max(le06) if le06 else None
+        at08 = [abs(x["error_fit"]) for x in pts if abs(x["ri"] - 0.8) < 1e-9]
+        summ[f"ratio{r}_error_ri_0.8"] = at08[0] if at08 else None
+        for ri in MODES["quick"]["ri_carriers"] + MODES["full"]["ri_carriers"]:
+            gs = {x["carrier"]: x["G_fit"] for x in f3a if x["ratio"] == r
+                  and abs(x["ri"] - ri) < 1e-9}
+            if "gravity" in gs and "sigma" in gs:
+                summ[f"ratio{r}_ri{ri:g}_sigma_over_gravity"] = gs["sigma"] / gs["gravity"]
+    summ["critical"] = crit
+    summ["components"] = {c["name"]: c["ratio"] for c in comp}
+    with open(os.path.join(docs, "summary.json"), "w") as f:
+        json.dump(summ, f, indent=1)
+    try:
+        plots(rows, [r for r in runs if r["group"] == "fig2"], comp, out, docs, label)
+    except ImportError as e:
+        print(f"reproduce: no figures ({e}); tables written", file=sys.stderr)
+    return summ
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--quick", action="store_true", help="nx = 40, coarse grids (default)")
+    g.add_argument("--full", action="store_true", help="nx = 150 and the resolution study")
+    ap.add_argument("--scheme", default="paper", choices=sorted(SCHEMES))
+    ap.add_argument("--nx", type=int, help="override every resolution (e.g. a 'medium' study)")
+    ap.add_argument("--only", help="comma-separated groups: fig2,fig3a,fig3b,resolution,"
+                                   "components")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--out", help="run folder (default out/reproduce/MODE-SCHEME[-nxN])")
+    ap.add_argument("--docs", help="tables and figures (default docs/validation/MODE-SCHEME"
+                                   "[-nxN])")
+    ap.add_argument("--list", action="store_true", help="print the run table and stop")
+    ap.add_argument("--no-run", action="store_true", help="analyse existing results only")
+    a = ap.parse_args()
+    mode = "full" if a.full else "quick"
+    tag = f"{mode}-{a.scheme}" + (f"-nx{a.nx}" if a.nx else "")
+    out = a.out or os.path.join(ROOT, "out", "reproduce", tag)
+    docs = a.docs or os.path.join(ROOT, "docs", "validation", tag)
+    runs = table(mode, a.scheme, a.nx)
+    if a.only:
+        groups = set(a.only.split(","))
+        bad = groups - {r["group"] for r in runs}
+        if bad:
+            ap.error(f"unknown group(s) {', '.join(sorted(bad))}")
+        runs = [r for r in runs if r["group"] in groups]
+    if a.list:
+        for r in runs:
+            print(r["group"], r["name"], " ".join(r["sets"]))
+        return 0
+    if not os.path.exists(RUN):
+        print(f"reproduce: {RUN} not found; build first (meson setup build && ninja -C build)",
+              file=sys.stderr)
+        return 2
+    os.makedirs(out, exist_ok=True)
+    t0 = time.time()
+    failed = 0
+    if not a.no_run:
+        # longest first (resolution study, full-length runs) so the pool stays busy
+        order = sorted(runs, key=lambda r: -(r.get("meta", {}).get("nx") or 0))
+        with cf.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
+            futs = [pool.submit(execute, r, out, a.threads) for r in order]
+            for k, f in enumerate(cf.as_completed(futs), 1):
+                name, state, sec = f.result()
+                failed += state.startswith("no result")
+                print(f"[{k}/{len(runs)}] {name}: {state}" + (f" ({sec:.0f} s)" if sec else ""),
+                      flush=True)
+    summ = analyse(runs, out, docs, tag)
+    print(json.dumps(summ, indent=1))
+    print(f"reproduce: {len(runs)} runs, {time.time() - t0:.0f} s; tables and figures in {docs}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
