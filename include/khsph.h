@@ -142,7 +142,8 @@ typedef enum khsph_param {
     KHSPH_P_DT_MIN_RATIO = 24,       /* failure when dt < ratio * first dt        */
     KHSPH_P_PROFILE = 25,            /* 1: time each pass (khsph_get_timer)       */
     KHSPH_P_WALLS = 26,              /* khsph_walls                               */
-    KHSPH_P_COUNT_ = 27              /* number of parameters (not a parameter)    */
+    KHSPH_P_SEED = 27,               /* khsph_seed (KHI set-up)                   */
+    KHSPH_P_COUNT_ = 28              /* number of parameters (not a parameter)    */
 } khsph_param;
 
 typedef enum khsph_kernel {
@@ -159,6 +160,18 @@ typedef enum khsph_walls {
     KHSPH_WALLS_GHOST = 0,
     KHSPH_WALLS_REFLECT = 1
 } khsph_walls;
+
+/* How khsph_setup_khi perturbs the interface.  Both switch the phases along
+ * y = H/2 + zeta0 H sin(k x).  KHSPH_SEED_DISPLACEMENT (the paper's) leaves
+ * the velocities at +-U, which starts as zeta0 cosh(G t*), not an
+ * exponential.  KHSPH_SEED_EIGENMODE adds the potential-flow velocity of the
+ * growing linear mode (walls at y = 0 and H, the system's gravity and
+ * sigma; the neutral travelling wave on the stable side), so the amplitude
+ * grows as zeta0 exp(G t*) from the start. */
+typedef enum khsph_seed {
+    KHSPH_SEED_DISPLACEMENT = 0,
+    KHSPH_SEED_EIGENMODE = 1
+} khsph_seed;
 
 typedef enum khsph_ri_carrier {
     KHSPH_RI_GIVEN = 0,

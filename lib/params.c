@@ -16,6 +16,7 @@ typedef struct param_def {
 
 static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
 static const char *const walls_choices[] = {"ghost", "reflect", NULL};
+static const char *const seed_choices[] = {"displacement", "eigenmode", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
@@ -88,6 +89,10 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                        "ghost: a particle crossing a wall stops the run; reflect: it is "
                        "reflected (free slip) and counted",
                        KHSPH_WALLS_REFLECT, 0, 1, I | C, walls_choices},
+    [KHSPH_P_SEED] = {"seed", "1",
+                      "KHI perturbation: displacement (phases along the sine, the paper's) or "
+                      "eigenmode (plus the growing linear mode's velocity)",
+                      KHSPH_SEED_DISPLACEMENT, 0, 1, S | I | C, seed_choices},
 };
 
 #undef S

@@ -52,6 +52,44 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
     return rc;
 }
 
+/* The growing linear mode's velocity, added to the KHI lattice (seed =
+ * eigenmode).  Interface zeta = Re[Z e^{ikx}], Z = -i zeta0 (zeta0 sin kx at
+ * t = 0); potentials phi1 = Re[A1 cosh(k(H - y))/sinh(k h1) e^{ikx}] above,
+ * phi2 = Re[A2 cosh(k y)/sinh(k h2) e^{ikx}] below, h1 = h2 = H/2, with the
+ * kinematic conditions A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k and
+ * w the root of the dispersion relation with Im w >= 0 (theory.c).  The
+ * mode's pressure p' = rho Re[i (w - k U) A f e^{ikx}] (linearised Bernoulli)
+ * goes into the target density (rho' = p'/c^2), so the weakly compressible
+ * start is the mode and not an acoustic transient. */
+static int seed_eigenmode(khsph_system *s, double zeta, double U)
+{
+    const double H = s->H, k = 2.0 * KHSPH__PI / s->L, h = 0.5 * H;
+    double wr, wi;
+    int rc = khsph_theory_omega(s->rho1, s->rho2, U, -U, s->g, s->sigma, k, h, h, &wr, &wi);
+    if (rc)
+        return khsph__fail(s, rc, "no linear mode for these parameters");
+    /* A1, A2 as (real, imaginary) */
+    const double a1r = (wr - k * U) * zeta / k, a1i = wi * zeta / k;
+    const double a2r = -(wr + k * U) * zeta / k, a2i = -wi * zeta / k;
+    const double sh = sinh(k * h), c2 = s->c * s->c;
+    khsph__parts *A = &s->a;
+    for (size_t q = 0; q < s->n; q++) {
+        const double x = A->x[q], y = A->y[q], c = cos(k * x), sn = sin(k * x);
+        const int up = A->phase[q] == 1;
+        const double ar = up ? a1r : a2r, ai = up ? a1i : a2i;
+        const double f = up ? cosh(k * (H - y)) / sh : cosh(k * y) / sh;
+        const double fp = up ? -k * sinh(k * (H - y)) / sh : k * sinh(k * y) / sh;
+        const double er = ar * c - ai * sn, ei = ar * sn + ai * c; /* A e^{ikx} */
+        A->vx[q] += -k * f * ei; /* Re[i k A f e^{ikx}] */
+        A->vy[q] += fp * er;     /* Re[A f' e^{ikx}] */
+        /* i (w - k U) = (-wi, wr - k U) */
+        const double br = -wi, bi = wr - k * (up ? U : -U);
+        const double rho = up ? s->rho1 : s->rho2;
+        A->rho[q] += rho * f * (br * er - bi * ei) / c2;
+    }
+    return KHSPH_OK;
+}
+
 static int finish(khsph_system *s, int set_mass)
 {
     s->have_particles = 1;
@@ -136,6 +174,13 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
             A->id[q] = (int32_t)q;
             A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / c2; /* target density */
         }
+    if (P[KHSPH_P_SEED] == KHSPH_SEED_EIGENMODE && zeta > 0.0 && U != 0.0) {
+        rc = seed_eigenmode(s, zeta, U);
+        if (rc) {
+            khsph__free_state(s);
+            return rc;
+        }
+    }
     return finish(s, 1);
 }
 

@@ -43,9 +43,21 @@ RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
 CASES = os.path.join(ROOT, "examples", "cases")
 T_END = 5.0
 RATIOS = (2, 5, 10)
-# Library settings of each preset; 'paper' is the library's defaults (the paper's scheme,
-# with our choices where the paper gives none: see docs/VALIDATION.md).
-SCHEMES = {"paper": []}
+
+
+# Settings of each preset at resolution nx (applied after the study's own, so they win).
+# 'paper': the library's defaults, the paper's scheme with our choices where it gives none
+# (docs/VALIDATION.md).  'eigenmode' (issue 8): the growing mode's velocity seeded, a
+# smaller start (zeta0 = 0.01 H, or 1.2 dx where the lattice cannot resolve that) and the
+# exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.
+def scheme_sets(scheme, nx):
+    if scheme == "paper":
+        return []
+    z0 = max(0.01, 1.2 / nx)
+    return ["seed=eigenmode", f"zeta0={z0:.4g}", f"fit_hi={min(3 * z0, 0.05):.4g}"]
+
+
+SCHEMES = ("paper", "eigenmode")
 
 MODES = {
     # quick: every figure and table at nx = 40 (coarse Ri grids)
@@ -70,20 +82,21 @@ def khi(name, group, sets, case="base.ini", **meta):
 def table(mode, scheme, nx_override=None):
     m = dict(MODES[mode])
     nx = nx_override or m["nx"]
-    base = SCHEMES[scheme] + [f"nx={nx}", "alpha=0.001", f"t_star_end={T_END:g}",
-                              "stop_amplitude=0.11", "snapshot_every=0", "sample_every=2"]
+    base = [f"nx={nx}", "alpha=0.001", f"t_star_end={T_END:g}", "stop_amplitude=0.11",
+            "snapshot_every=0", "sample_every=2"]
+    tail = scheme_sets(scheme, nx)
     runs = []
     for r in RATIOS:  # Fig. 3a, gravity: also the critical-Ri scan
         for ri in m["ri"]:
             runs.append(khi(f"g_r{r}_ri{ri:g}", "fig3a",
                             base + [f"density_ratio={r}", "ri_carrier=gravity",
-                                    f"richardson={ri}"],
+                                    f"richardson={ri}"] + tail,
                             ratio=r, ri=ri, carrier="gravity", alpha=1e-3))
         for carrier in ("sigma", "split"):
             for ri in m["ri_carriers"]:
                 runs.append(khi(f"{carrier}_r{r}_ri{ri:g}", "fig3a",
                                 base + [f"density_ratio={r}", f"ri_carrier={carrier}",
-                                        f"richardson={ri}"],
+                                        f"richardson={ri}"] + tail,
                                 ratio=r, ri=ri,
                                 carrier="sigma" if carrier == "sigma" else "both", alpha=1e-3))
     for al in ALPHAS:  # Fig. 3b
@@ -92,21 +105,22 @@ def table(mode, scheme, nx_override=None):
                 continue  # the Fig. 3a run
             runs.append(khi(f"alpha{al:g}_r10_ri{ri:g}", "fig3b",
                             base + ["density_ratio=10", "ri_carrier=gravity",
-                                    f"richardson={ri}", f"alpha={al}"],
+                                    f"richardson={ri}", f"alpha={al}"] + tail,
                             ratio=10, ri=ri, carrier="gravity", alpha=al))
     for n in ([nx_override] if nx_override else m["resolution"]):  # resolution study
         sets = [s for s in base if not s.startswith("nx=")] + [
-            f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3"]
+            f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3"] + \
+            scheme_sets(scheme, n)
         runs.append(khi(f"res_nx{n}", "resolution", sets, ratio=2, ri=0.3, carrier="gravity",
                         alpha=1e-3, nx=n))
     f2 = nx_override or m["fig2"]
     for r in (2, 10):  # Fig. 2
-        runs.append(khi(f"fig2_r{r}", "fig2", SCHEMES[scheme] + [f"nx={f2}", "snapshot_every=1",
-                                                                 "t_star_end=4"],
+        runs.append(khi(f"fig2_r{r}", "fig2", [f"nx={f2}", "snapshot_every=1", "t_star_end=4"]
+                        + scheme_sets(scheme, f2),
                         case=f"fig2_ratio{r}.ini", ratio=r))
     for c in COMPONENTS:
         runs.append(dict(kind="component", name=f"comp_{c}", group="components", check=c,
-                         nx=nx_override or m["components"], sets=SCHEMES[scheme], meta={}))
+                         nx=nx_override or m["components"], sets=[], meta={}))
     return runs
 
 
@@ -152,19 +166,25 @@ def g_theory(ratio, ri):
 
 def khi_row(run, out):
     s = json.load(open(result_path(run, out)[1]))
-    fit = s["growth"]["fit_cosh"]
+    # the cosh model is the linear response to the displacement-only start; with the
+    # eigenmode seed the response is a pure exponential
+    eigen = s["parameters"].get("seed", 0) == 1
+    fit = s["growth"]["fit_exp" if eigen else "fit_cosh"]
+    fexp = s["growth"]["fit_exp"]
     eq = s["growth"]["eq22"]
     ge = s["theory"]["G_e_walls"]
     amp = read_amplitude(os.path.join(out, run["name"], "amplitude.csv"))
     z0 = amp[0][1] if amp else float("nan")
     doubled = next((t for t, a in amp if a >= 2 * z0), None)
     row = dict(run=run["name"], **run["meta"], status=s["status"],
-               G_fit=fit["G"] if fit else float("nan"),
+               G_fit=fit["G"] if fit else float("nan"), fit_model="exp" if eigen else "cosh",
+               G_exp=fexp["G"] if fexp else float("nan"),
                G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=1.245 * ge,
                error_fit=(fit["G"] / ge - 1) if fit and ge > 0 else float("nan"),
                tstar_doubled=doubled if doubled is not None else float("nan"),
                unstable=int(doubled is not None),
                tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
+               wall_reflections=s["quality"].get("wall_reflections", 0),
                wall_seconds=s["wall_seconds"], particles=s["particles"],
                message=s["message"].split(";")[0] if s["status"] != "ok" else "")
     return row
@@ -313,9 +333,9 @@ def analyse(runs, out, docs, label):
             if r["kind"] == "khi" and r["group"] != "fig2"
             and os.path.exists(result_path(r, out)[1])]
     os.makedirs(docs, exist_ok=True)
-    keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "G_fit", "G_e", "error_fit",
-            "G_eq22", "eq22_expected", "unstable", "tstar_doubled", "tstar_end",
-            "max_density_deviation", "wall_seconds", "particles", "message"]
+    keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "fit_model", "G_fit", "G_e",
+            "error_fit", "G_exp", "G_eq22", "eq22_expected", "unstable", "tstar_doubled", "tstar_end",
+            "max_density_deviation", "wall_reflections", "wall_seconds", "particles", "message"]
     f3a = [r for r in rows if r["group"] == "fig3a"]
     f3b = [r for r in rows if r["group"] in ("fig3a", "fig3b") and r["ratio"] == 10
            and r["carrier"] == "gravity"]
@@ -371,7 +391,7 @@ def main():
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true", help="nx = 40, coarse grids (default)")
     g.add_argument("--full", action="store_true", help="nx = 150 and the resolution study")
-    ap.add_argument("--scheme", default="paper", choices=sorted(SCHEMES))
+    ap.add_argument("--scheme", default="paper", choices=SCHEMES)
     ap.add_argument("--nx", type=int, help="override every resolution (e.g. a 'medium' study)")
     ap.add_argument("--only", help="comma-separated groups: fig2,fig3a,fig3b,resolution,"
                                    "components")
