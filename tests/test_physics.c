@@ -166,6 +166,47 @@ static void test_khi_growth(void **state)
     khsph_destroy(s);
 }
 
+/* seed = eigenmode starts the growing linear mode, so linear theory gives
+ * zeta = zeta0 exp(G t*) from t = 0 (THEORY.md; G_e = 2.947 for density ratio
+ * 2, Ri = 0.01 by gravity).  An exponential fitted over zeta(0)..1.5 zeta(0)
+ * (t* < 0.2, k zeta < 0.3) must be within 15 % of G_e at nx = 40 (the shear
+ * layer smeared over the 3h support, as in test_khi_growth; measured -5 %).
+ * The displacement-only start, fitted the same way, must be far slower (it
+ * starts flat: measured about half), so the test sees the seed itself. */
+static double early_exp_rate(int seed)
+{
+    khsph_system *s = khi(40, 2.0, "gravity", 0.01);
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_set(s, KHSPH_P_SEED, seed));
+    OK(khsph_setup_khi(s));
+    enum { MAXS = 2000 };
+    static double ts[MAXS], amp[MAXS];
+    size_t k = 0;
+    double tstar = 0.0;
+    while (tstar < 0.45 && k < MAXS) {
+        OK(khsph_tstar(s, &tstar));
+        ts[k] = tstar;
+        amp[k++] = diag(s, KHSPH_DIAG_AMPLITUDE);
+        OK(khsph_step(s, 2));
+    }
+    double G, t0, t1;
+    OK(khsph_fit_growth(ts, amp, k, amp[0], 1.5 * amp[0], KHSPH_FIT_EXP, &G, &t0, &t1));
+    khsph_destroy(s);
+    return G;
+}
+
+static void test_eigenmode_seed(void **state)
+{
+    (void)state;
+    const double ge = 2.9471;
+    double g_mode = early_exp_rate(KHSPH_SEED_EIGENMODE);
+    double g_disp = early_exp_rate(KHSPH_SEED_DISPLACEMENT);
+    printf("# eigenmode seed: early exponential rate %.4f (%+.1f%%), displacement start %.4f, "
+           "theory %.4f\n", g_mode, 100 * (g_mode / ge - 1), g_disp, ge);
+    assert_true(fabs(g_mode / ge - 1.0) < 0.15);
+    assert_true(g_disp < 0.75 * g_mode);
+}
+
 /* Every pass on (gravity, surface tension, viscosity, XSPH): 1 and 2
  * threads must give bitwise identical particle data. */
 static void test_threads(void **state)
@@ -400,6 +441,7 @@ int main(void)
         cmocka_unit_test_setup(test_conservation, trap_fpe),
         cmocka_unit_test_setup(test_rest, trap_fpe),
         cmocka_unit_test_setup(test_khi_growth, trap_fpe),
+        cmocka_unit_test_setup(test_eigenmode_seed, trap_fpe),
         cmocka_unit_test_setup(test_threads, trap_fpe),
         cmocka_unit_test(test_failure_keeps_state),
         cmocka_unit_test(test_restart_bitwise),
