@@ -61,7 +61,7 @@ SCHEMES = ("paper", "eigenmode")
 
 MODES = {
     # quick: every figure and table at nx = 40 (coarse Ri grids)
-    "quick": dict(nx=40, ri=(0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2),
+    "quick": dict(nx=40, ri=(0.0, 0.2, 0.3, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2),
                   ri_carriers=(0.3, 0.6), ri_alpha=(0.0, 0.3, 0.6),
                   resolution=(40, 60, 80), components=40, fig2=40),
     # full: the paper's resolution; resolution study up to the paper's 300 x 300
@@ -108,9 +108,10 @@ def table(mode, scheme, nx_override=None):
                                     f"richardson={ri}", f"alpha={al}"] + tail,
                             ratio=10, ri=ri, carrier="gravity", alpha=al))
     for n in ([nx_override] if nx_override else m["resolution"]):  # resolution study
-        sets = [s for s in base if not s.startswith("nx=")] + [
-            f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3"] + \
-            scheme_sets(scheme, n)
+        # only the fitted rate is needed: stop past the fit window (0.05 H)
+        sets = [s for s in base if not s.startswith(("nx=", "stop_amplitude=", "t_star_end="))] + [
+            f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3",
+            "stop_amplitude=0.06", "t_star_end=2"] + scheme_sets(scheme, n)
         runs.append(khi(f"res_nx{n}", "resolution", sets, ratio=2, ri=0.3, carrier="gravity",
                         alpha=1e-3, nx=n))
     f2 = nx_override or m["fig2"]
@@ -176,13 +177,20 @@ def khi_row(run, out):
     amp = read_amplitude(os.path.join(out, run["name"], "amplitude.csv"))
     z0 = amp[0][1] if amp else float("nan")
     doubled = next((t for t, a in amp if a >= 2 * z0), None)
+    # a fit is a growth rate only if the amplitude crossed the window (not on the stable side)
+    reached = bool(amp) and max(a for _, a in amp) >= s["runner"]["fit_hi"] * s["parameters"]["height"]
+    if not reached:
+        fit = fexp = None
     row = dict(run=run["name"], **run["meta"], status=s["status"],
-               G_fit=fit["G"] if fit else float("nan"), fit_model="exp" if eigen else "cosh",
+               # no growth through the window counts as G = 0 (error -100 % where theory grows)
+               G_fit=fit["G"] if fit else (0.0 if not reached else float("nan")),
+               fit_model="exp" if eigen else "cosh",
                G_exp=fexp["G"] if fexp else float("nan"),
                G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=1.245 * ge,
-               error_fit=(fit["G"] / ge - 1) if fit and ge > 0 else float("nan"),
+               error_fit=((fit["G"] if fit else 0.0) / ge - 1) if (fit or not reached) and ge > 0
+               else float("nan"),
                tstar_doubled=doubled if doubled is not None else float("nan"),
-               unstable=int(doubled is not None),
+               unstable=int(doubled is not None), reached_fit_window=int(reached),
                tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
                wall_reflections=s["quality"].get("wall_reflections", 0),
                wall_seconds=s["wall_seconds"], particles=s["particles"],
@@ -253,12 +261,13 @@ def plots(rows, fig2runs, comp, out, docs, label):
                           and x["carrier"] == carrier), key=lambda x: x["ri"])
             if not pts:
                 continue
-            axes[0].plot([p["ri"] for p in pts], [p["G_fit"] for p in pts], mk,
+            axes[0].plot([p["ri"] for p in pts],
+                         [p["G_fit"] if p["reached_fit_window"] else 0.0 for p in pts], mk,
                          color=colours[r], mfc="none" if carrier != "gravity" else colours[r],
                          label=f"ratio {r}, {carrier}")
             axes[1].plot([p["ri"] for p in pts], [p["G_eq22"] for p in pts], mk,
                          color=colours[r], mfc="none" if carrier != "gravity" else colours[r])
-    axes[0].set_title(f"fitted rate (cosh fit to 0.05 H) vs linear theory [{label}]")
+    axes[0].set_title(f"fitted rate vs linear theory (0: no growth) [{label}]", fontsize=10)
     axes[1].set_title("paper's eq. 22 at 0.1 H vs 1.245 G_e")
     for a in axes:
         a.set_xlabel("Ri")
@@ -275,7 +284,8 @@ def plots(rows, fig2runs, comp, out, docs, label):
         pts = sorted((x for x in rows if x["ratio"] == 10 and x["carrier"] == "gravity"
                       and x["alpha"] == al and x["group"] in ("fig3a", "fig3b")
                       and x["ri"] <= 0.8), key=lambda x: x["ri"])
-        ax.plot([p["ri"] for p in pts], [p["G_fit"] for p in pts], "o-", color=f"C{k}",
+        ax.plot([p["ri"] for p in pts],
+                [p["G_fit"] if p["reached_fit_window"] else 0.0 for p in pts], "o-", color=f"C{k}",
                 label=f"alpha = {al:g}")
     ax.set_xlabel("Ri")
     ax.set_ylabel("G (cosh fit)")
@@ -297,7 +307,7 @@ def plots(rows, fig2runs, comp, out, docs, label):
         plt.close(fig)
     # Fig. 2
     if fig2runs:
-        fig, axes = plt.subplots(2 * len(fig2runs), 4, figsize=(13, 6.6 * len(fig2runs)))
+        fig, axes = plt.subplots(2 * len(fig2runs), 4, figsize=(10, 5.2 * len(fig2runs)))
         for row_i, run in enumerate(fig2runs):
             d = os.path.join(out, run["name"], "snapshots")
             files = sorted(os.listdir(d)) if os.path.isdir(d) else []
@@ -316,15 +326,15 @@ def plots(rows, fig2runs, comp, out, docs, label):
                     continue
                 x, y, vx, vy, ph = (sn.field(n) for n in ("x", "y", "vx", "vy", "phase"))
                 heavy = ph == 2
-                size = max(0.3, 6e3 / x.size)
+                size = max(0.3, 1.5e4 / x.size)
                 a.scatter(x[~heavy], y[~heavy], s=size, c="#4a90d9", linewidths=0)
                 a.scatter(x[heavy], y[heavy], s=size, c="#d9534f", linewidths=0)
                 a.set_title(f"ratio {run['meta']['ratio']}, t* = {ts}", fontsize=9)
-                k = slice(None, None, max(1, x.size // 1500))
+                k = slice(None, None, max(1, x.size // 800))
                 b.quiver(x[k], y[k], vx[k], vy[k], np.where(heavy[k], 1.0, 0.0),
                          cmap="coolwarm", scale=10, width=0.003)
         fig.tight_layout()
-        fig.savefig(os.path.join(docs, "fig2.png"), dpi=70)
+        fig.savefig(os.path.join(docs, "fig2.png"), dpi=60)
         plt.close(fig)
 
 
@@ -334,7 +344,7 @@ def analyse(runs, out, docs, label):
             and os.path.exists(result_path(r, out)[1])]
     os.makedirs(docs, exist_ok=True)
     keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "fit_model", "G_fit", "G_e",
-            "error_fit", "G_exp", "G_eq22", "eq22_expected", "unstable", "tstar_doubled", "tstar_end",
+            "error_fit", "G_exp", "G_eq22", "eq22_expected", "unstable", "reached_fit_window", "tstar_doubled", "tstar_end",
             "max_density_deviation", "wall_reflections", "wall_seconds", "particles", "message"]
     f3a = [r for r in rows if r["group"] == "fig3a"]
     f3b = [r for r in rows if r["group"] in ("fig3a", "fig3b") and r["ratio"] == 10
@@ -374,7 +384,8 @@ def analyse(runs, out, docs, label):
             gs = {x["carrier"]: x["G_fit"] for x in f3a if x["ratio"] == r
                   and abs(x["ri"] - ri) < 1e-9}
             if "gravity" in gs and "sigma" in gs:
-                summ[f"ratio{r}_ri{ri:g}_sigma_over_gravity"] = gs["sigma"] / gs["gravity"]
+                summ[f"ratio{r}_ri{ri:g}_sigma_over_gravity"] = (
+                    gs["sigma"] / gs["gravity"] if gs["gravity"] > 0 else None)
     summ["critical"] = crit
     summ["components"] = {c["name"]: c["ratio"] for c in comp}
     with open(os.path.join(docs, "summary.json"), "w") as f:
