@@ -97,6 +97,22 @@ z=$("$AMP" --csv --time 0 sine.csv --density-ratio 2 --richardson 0 | awk -F, 'N
 awk -v z="$z" 'BEGIN { exit !(z > 0.045 && z < 0.055) }' &&
     ok "CSV from another code: sine of amplitude 0.05 measures $z" || bad "CSV amplitude $z"
 
+# ---- scheme presets: eigenmode sets the seed, zeta0 and the fit window; the case's keys win ----
+if "$RUN" case.ini --out sch1 --quiet --set nx=150 --set scheme=eigenmode --set t_star_end=0; then
+    grep -q '"seed": 1' sch1/summary.json && grep -q '"zeta0": 0.01,' sch1/summary.json &&
+        grep -Eq '"fit_hi": 0\.0(3,|29999)' sch1/summary.json && grep -q '"scheme": "eigenmode"' sch1/summary.json &&
+        ok "scheme = eigenmode at nx = 150: seed, zeta0 = 0.01, fit_hi = 0.03" || bad "scheme = eigenmode keys"
+else bad "khsph-run scheme = eigenmode"; fi
+if "$RUN" case.ini --out sch2 --quiet --set scheme=eigenmode --set nx=40 --set zeta0=0.04; then
+    grep -Eq '"zeta0": 0\.04(,|0000)' sch2/summary.json && grep -Eq '"fit_hi": 0\.05(,|0000)' sch2/summary.json &&
+        grep -q '"from": "fit_exp"' sch2/summary.json &&
+        ok "scheme = eigenmode: an explicit zeta0 wins, fit_hi capped at 0.05, exponential rate" ||
+        bad "scheme = eigenmode with explicit zeta0"
+else bad "khsph-run scheme with zeta0"; fi
+grep -q '"from": "fit_cosh"' run/summary.json && ok "paper scheme reports the cosh rate" || bad "paper rate"
+expect 2 "key 'scheme': 'eigen' is not a preset; allowed: paper, eigenmode" "unknown scheme" \
+    "$RUN" case.ini --out x0 --set scheme=eigen
+
 # ---- bad input: one message, exit 2 ----
 expect 2 "cannot open case file" "missing case file" "$RUN" nosuch.ini --out x1
 printf 'nx = 20\nalpah = 0.1\n' > typo.ini

@@ -18,7 +18,15 @@ typedef struct run_opts {
     double sample_every;   /* steps between amplitude samples */
     double fit_hi;         /* top of the growth-fit window, fraction of H */
     double eq22_level;     /* amplitude of the paper's eq. 22 measure, fraction of H */
+    int scheme;            /* RUN_SCHEME_*: a preset of library and runner keys */
 } run_opts;
+
+/* Presets (case key 'scheme'); keys the case sets itself win over the preset.
+ *   paper      the library's defaults: the paper's scheme and start (cosh fit).
+ *   eigenmode  seed = eigenmode, zeta0 = max(0.01, 1.2 / nx), fit_hi =
+ *              min(3 zeta0, 0.05); the growth rate is the exponential fit. */
+enum { RUN_SCHEME_PAPER = 0, RUN_SCHEME_EIGENMODE = 1 };
+const char *run_scheme_name(int scheme);
 
 void run_opts_defaults(run_opts *o);
 /* List of the runner keys with their meaning, for --help. */

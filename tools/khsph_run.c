@@ -288,9 +288,9 @@ static int write_summary(FILE *f, const void *ctx)
     }
     fprintf(f, "\n  },\n  \"runner\": {\"t_star_end\": %.17g, \"snapshot_every\": %.17g, "
                "\"stop_amplitude\": %.17g, \"sample_every\": %.17g, \"fit_hi\": %.17g, "
-               "\"eq22_level\": %.17g},\n",
+               "\"eq22_level\": %.17g, \"scheme\": \"%s\"},\n",
             r->o.t_star_end, r->o.snapshot_every, r->o.stop_amplitude, r->o.sample_every,
-            r->o.fit_hi, r->o.eq22_level);
+            r->o.fit_hi, r->o.eq22_level, run_scheme_name(r->o.scheme));
     khsph_get(r->sys, KHSPH_P_RICHARDSON, &v);
     json_key(f, "richardson");
     json_number(f, v);
@@ -308,6 +308,10 @@ static int write_summary(FILE *f, const void *ctx)
                                                KHSPH_FIT_COSH, &gc, &c0, &c1) == KHSPH_OK;
     int oke = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, zeta0, r->o.fit_hi * H,
                                                KHSPH_FIT_EXP, &ge, NULL, NULL) == KHSPH_OK;
+    /* the rate that matches the start: cosh for the displacement seed, exp for the mode */
+    double seed = 0.0;
+    khsph_get(r->sys, KHSPH_P_SEED, &seed);
+    const int use_exp = seed == KHSPH_SEED_EIGENMODE;
     fprintf(f, "  \"growth\": {\n    \"zeta0\": ");
     json_number(f, zeta0);
     fprintf(f, ",\n    \"eq22\": ");
@@ -330,12 +334,19 @@ static int write_summary(FILE *f, const void *ctx)
                    "\"a exp(G t*)\"}", ge, c0, c1);
     else
         fprintf(f, "null");
+    fprintf(f, ",\n    \"rate\": ");
+    if (use_exp ? oke : okc)
+        fprintf(f, "{\"G\": %.17g, \"from\": \"%s\"}", use_exp ? ge : gc,
+                use_exp ? "fit_exp" : "fit_cosh");
+    else
+        fprintf(f, "null");
     fprintf(f, "\n  },\n");
     /* stable but wrong?  indicators a user can check */
     int compressible = r->max_dev > 0.01, jumpy = r->amp_jump > 0.05;
     int clumped = r->nb0 > 0 && r->nb_max > 1.5 * r->nb0;
-    double gref = okc ? gc : NAN;
-    int off = okc && isfinite(gw) && gw > 0 && fabs(gref / gw - 1.0) > 0.2;
+    int okr = use_exp ? oke : okc;
+    double gref = okr ? (use_exp ? ge : gc) : NAN;
+    int off = okr && isfinite(gw) && gw > 0 && fabs(gref / gw - 1.0) > 0.2;
     fprintf(f, "  \"quality\": {\"max_density_deviation\": ");
     json_number(f, r->max_dev);
     fprintf(f, ", \"max_amplitude_jump\": ");

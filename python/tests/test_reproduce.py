@@ -53,3 +53,21 @@ def test_laplace_component():
     res = components.run("laplace", 40, threads=2)
     assert res["theory"] == pytest.approx(5.0)
     assert res["error"] < 0.05, json.dumps(res)
+
+
+@pytest.mark.skipif(not os.path.exists(reproduce.RUN), reason="build/tools/khsph-run not built")
+@pytest.mark.parametrize("nx", [40, 150])
+def test_driver_preset_is_the_runners(tmp_path, nx):
+    """The driver's 'eigenmode' settings are exactly what khsph-run's scheme = eigenmode
+    gives (one definition of the preset, written twice)."""
+    import subprocess
+    out = tmp_path / "run"
+    subprocess.run([reproduce.RUN, os.path.join(reproduce.CASES, "base.ini"), "--quiet",
+                    "--out", str(out), "--set", f"nx={nx}", "--set", "scheme=eigenmode",
+                    "--set", "t_star_end=0"], check=True)
+    s = json.load(open(out / "summary.json"))
+    want = dict(kv.split("=") for kv in reproduce.scheme_sets("eigenmode", nx))
+    assert want["seed"] == "eigenmode" and s["parameters"]["seed"] == 1
+    assert math.isclose(s["parameters"]["zeta0"], float(want["zeta0"]), rel_tol=1e-3)
+    assert math.isclose(s["runner"]["fit_hi"], float(want["fit_hi"]), rel_tol=1e-3)
+    assert reproduce.scheme_sets("paper", nx) == []
