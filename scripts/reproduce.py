@@ -406,6 +406,8 @@ def main():
     ap.add_argument("--nx", type=int, help="override every resolution (e.g. a 'medium' study)")
     ap.add_argument("--only", help="comma-separated groups: fig2,fig3a,fig3b,resolution,"
                                    "components")
+    ap.add_argument("--runs", help="comma-separated run names (see --list): run only these; "
+                                   "the analysis uses every result present")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out", help="run folder (default out/reproduce/MODE-SCHEME[-nxN])")
@@ -425,6 +427,13 @@ def main():
         if bad:
             ap.error(f"unknown group(s) {', '.join(sorted(bad))}")
         runs = [r for r in runs if r["group"] in groups]
+    todo = runs
+    if a.runs:
+        names = set(a.runs.split(","))
+        bad = names - {r["name"] for r in runs}
+        if bad:
+            ap.error(f"unknown run(s) {', '.join(sorted(bad))} (see --list)")
+        todo = [r for r in runs if r["name"] in names]
     if a.list:
         for r in runs:
             print(r["group"], r["name"], " ".join(r["sets"]))
@@ -438,13 +447,13 @@ def main():
     failed = 0
     if not a.no_run:
         # longest first (resolution study, full-length runs) so the pool stays busy
-        order = sorted(runs, key=lambda r: -(r.get("meta", {}).get("nx") or 0))
+        order = sorted(todo, key=lambda r: -(r.get("meta", {}).get("nx") or 0))
         with cf.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
             futs = [pool.submit(execute, r, out, a.threads) for r in order]
             for k, f in enumerate(cf.as_completed(futs), 1):
                 name, state, sec = f.result()
                 failed += state.startswith("no result")
-                print(f"[{k}/{len(runs)}] {name}: {state}" + (f" ({sec:.0f} s)" if sec else ""),
+                print(f"[{k}/{len(todo)}] {name}: {state}" + (f" ({sec:.0f} s)" if sec else ""),
                       flush=True)
     summ = analyse(runs, out, docs, tag)
     print(json.dumps(summ, indent=1))

@@ -100,10 +100,12 @@ def test_parameter_round_trip():
     # Ri = g/g1 + sigma/sigma1 (THEORY.md: g1 = 4.189, sigma1 = 106.1 for ratio 2)
     assert math.isclose(p["gravity"] / 4.189 + p["sigma"] / 106.1, 0.6, rel_tol=2e-3)
     for name, info in table.items():
-        if not info["derivable"] and name not in ("kernel", "ri_carrier"):
+        if not info["derivable"]:
             t = khsph.System()
             t.set(name, info["default"])
-            assert t.get(name) == info["default"]
+            # a choice reads back as its name
+            want = info["choices"][int(info["default"])] if info["choices"] else info["default"]
+            assert t.get(name) == want
 
 
 def test_view_after_step_is_not_read_silently():
