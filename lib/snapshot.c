@@ -742,15 +742,21 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
         return rc;
     double flag, c, dt_first, reflections;
     const double *f[KHSPH_FIELD_COUNT_];
-    int complete = read_attr_double(file, "checkpoint", &flag) == 0 &&
-                   read_attr_double(file, "sound_speed_used", &c) == 0 &&
+    const int is_ckpt = read_attr_double(file, "checkpoint", &flag) == 0;
+    for (int p = 0; is_ckpt && p < KHSPH_P_COUNT_; p++)
+        if (!s->has_param[p]) {
+            khsph_snapshot_free(s);
+            return say(err, errlen, KHSPH_ERR_FORMAT,
+                       "'%s' is a checkpoint without parameter '%s' (written by another version "
+                       "of libkhsph?); it cannot be restarted exactly",
+                       path, khsph_param_name((khsph_param)p));
+        }
+    int complete = is_ckpt && read_attr_double(file, "sound_speed_used", &c) == 0 &&
                    read_attr_double(file, "dt_first", &dt_first) == 0 &&
                    read_attr_double(file, "wall_reflections", &reflections) == 0 && c > 0.0 &&
                    reflections >= 0.0;
     for (int k = 0; complete && k < KHSPH_FIELD_COUNT_; k++)
         complete = khsph_snapshot_field(s, (khsph_field)k, &f[k]) == KHSPH_OK;
-    for (int p = 0; complete && p < KHSPH_P_COUNT_; p++)
-        complete = s->has_param[p];
     if (!complete) {
         khsph_snapshot_free(s);
         return say(err, errlen, KHSPH_ERR_FORMAT,

@@ -9,7 +9,8 @@ Each configuration runs through build/tools/khsph-run to t* = 0.6 (stopping
 at 0.06 H); the rate is the cosh fit zeta = a e^{G t*} + b e^{-G t*} over
 zeta(0)..0.05 H (summary.json), the error |G/G_e - 1| with G_e = 2.480 (walls
 at H/2), the cost the run's wall time.  Runs already done (out/speed_accuracy/
-NAME/summary.json) are reused.  Writes OUT/speed_accuracy.csv and
+NAME/summary.json) are reused.  walls = ghost (mirror ghosts only, the library's
+behaviour when the chart was made): a particle through a wall ends the run.  Writes OUT/speed_accuracy.csv and
 OUT/speed_accuracy.png (matplotlib).
 """
 import argparse
@@ -34,7 +35,7 @@ def run(kernel, hdx, nx, threads):
     if not os.path.exists(summ):
         sets = [f"nx={nx}", f"kernel={kernel}", f"h_over_dx={hdx}", "density_ratio=2",
                 "richardson=0.3", "t_star_end=0.6", "stop_amplitude=0.06",
-                "snapshot_every=0", f"threads={threads}", "sample_every=2"]
+                "snapshot_every=0", f"threads={threads}", "sample_every=2", "walls=ghost"]
         cmd = [RUN, CASE, "--quiet", "--out", out]
         for s in sets:
             cmd += ["--set", s]

@@ -12,6 +12,9 @@ Each point is classified:
                      resolution is 13 % low), or no rate could be fitted, or the
                      summary's quality block warns of interface noise;
   stable, accurate   otherwise.
+The walls are mirror ghosts only (walls = ghost, the library's behaviour when the map was
+made): a particle through a wall is a failure here, where the default walls = reflect would
+reflect and count it.
 Runs already done (out/stability/NAME/summary.json) are reused.  Writes
 OUT/stability.csv and OUT/stability_map.png.
 """
@@ -38,7 +41,8 @@ def run(name, sets, threads):
     if not os.path.exists(summ):
         cmd = [RUN, os.path.join(ROOT, "examples", "cases", "base.ini"), "--quiet", "--out", out]
         for s in ["nx=40", "richardson=0.01", "t_star_end=1.5", "stop_amplitude=0.1",
-                  "snapshot_every=0", f"threads={threads}", "sample_every=2"] + sets:
+                  "snapshot_every=0", f"threads={threads}", "sample_every=2",
+                  "walls=ghost"] + sets:
             cmd += ["--set", s]
         subprocess.run(cmd, capture_output=True, env=dict(os.environ, OMP_WAIT_POLICY="PASSIVE"))
     s = json.load(open(summ))
