@@ -421,19 +421,18 @@ def main():
     out = a.out or os.path.join(ROOT, "out", "reproduce", tag)
     docs = a.docs or os.path.join(ROOT, "docs", "validation", tag)
     runs = table(mode, a.scheme, a.nx)
-    if a.only:
-        groups = set(a.only.split(","))
-        bad = groups - {r["group"] for r in runs}
+    def pick(rs, arg, key, what):
+        """The runs whose `key` is listed in the comma-separated `arg` (all when None)."""
+        if not arg:
+            return rs
+        want = set(arg.split(","))
+        bad = want - {r[key] for r in rs}
         if bad:
-            ap.error(f"unknown group(s) {', '.join(sorted(bad))}")
-        runs = [r for r in runs if r["group"] in groups]
-    todo = runs
-    if a.runs:
-        names = set(a.runs.split(","))
-        bad = names - {r["name"] for r in runs}
-        if bad:
-            ap.error(f"unknown run(s) {', '.join(sorted(bad))} (see --list)")
-        todo = [r for r in runs if r["name"] in names]
+            ap.error(f"unknown {what} {', '.join(sorted(bad))} (see --list)")
+        return [r for r in rs if r[key] in want]
+
+    runs = pick(runs, a.only, "group", "group(s)")
+    todo = pick(runs, a.runs, "name", "run(s)")
     if a.list:
         for r in runs:
             print(r["group"], r["name"], " ".join(r["sets"]))

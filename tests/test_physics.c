@@ -130,6 +130,21 @@ static void test_rest(void **state)
     khsph_destroy(s);
 }
 
+/* Amplitude samples every `every` steps until t* reaches tmax; returns the count. */
+static size_t sample_amplitude(khsph_system *s, double tmax, int every, double *ts, double *amp,
+                               size_t cap)
+{
+    size_t k = 0;
+    double tstar = 0.0;
+    while (tstar < tmax && k < cap) {
+        OK(khsph_tstar(s, &tstar));
+        ts[k] = tstar;
+        amp[k++] = diag(s, KHSPH_DIAG_AMPLITUDE);
+        OK(khsph_step(s, every));
+    }
+    return k;
+}
+
 /* Growth of the paper's case (density ratio 2, Ri = 0.01 by gravity) at
  * nx = 40.  Theory: G_e = G0 sqrt(1 - Ri tanh(pi)) = 2.947 (THEORY.md).  The
  * start is displacement-only, zeta = zeta0 cosh(G t*) in linear theory, so
@@ -147,14 +162,7 @@ static void test_khi_growth(void **state)
     OK(khsph_setup_khi(s));
     enum { MAXS = 4000 };
     static double ts[MAXS], amp[MAXS];
-    size_t k = 0;
-    double tstar = 0.0;
-    while (tstar < 0.6 && k < MAXS) {
-        OK(khsph_tstar(s, &tstar));
-        ts[k] = tstar;
-        amp[k++] = diag(s, KHSPH_DIAG_AMPLITUDE);
-        OK(khsph_step(s, 4));
-    }
+    size_t k = sample_amplitude(s, 0.6, 4, ts, amp, MAXS);
     assert_true(fabs(amp[0] / 0.03 - 1.0) < 0.10);
     double G, ge, t0, t1;
     OK(khsph_linear_growth(s, NULL, &ge));
@@ -181,14 +189,7 @@ static double early_exp_rate(int seed)
     OK(khsph_setup_khi(s));
     enum { MAXS = 2000 };
     static double ts[MAXS], amp[MAXS];
-    size_t k = 0;
-    double tstar = 0.0;
-    while (tstar < 0.45 && k < MAXS) {
-        OK(khsph_tstar(s, &tstar));
-        ts[k] = tstar;
-        amp[k++] = diag(s, KHSPH_DIAG_AMPLITUDE);
-        OK(khsph_step(s, 2));
-    }
+    size_t k = sample_amplitude(s, 0.45, 2, ts, amp, MAXS);
     double G, t0, t1;
     OK(khsph_fit_growth(ts, amp, k, amp[0], 1.5 * amp[0], KHSPH_FIT_EXP, &G, &t0, &t1));
     khsph_destroy(s);
