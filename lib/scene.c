@@ -53,26 +53,41 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
 }
 
 /* The growing linear mode's velocity, added to the KHI lattice (seed =
- * eigenmode).  Interface zeta = Re[Z e^{ikx}], Z = -i zeta0 (zeta0 sin kx at
- * t = 0); potentials phi1 = Re[A1 cosh(k(H - y))/sinh(k h1) e^{ikx}] above,
+ * eigenmode).  Interface zeta = Re[Z e^{ikx}] (Z measured from the lattice,
+ * below; -i zeta0 for zeta0 sin kx); potentials phi1 = Re[A1 cosh(k(H - y))/sinh(k h1) e^{ikx}] above,
  * phi2 = Re[A2 cosh(k y)/sinh(k h2) e^{ikx}] below, h1 = h2 = H/2, with the
  * kinematic conditions A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k and
  * w the root of the dispersion relation with Im w >= 0 (theory.c).  The
  * mode's pressure p' = rho Re[i (w - k U) A f e^{ikx}] (linearised Bernoulli)
  * goes into the target density (rho' = p'/c^2), so the weakly compressible
  * start is the mode and not an acoustic transient. */
-static int seed_eigenmode(khsph_system *s, double zeta, double U)
+static int seed_eigenmode(khsph_system *s, double dx, double U)
 {
     const double H = s->H, k = 2.0 * KHSPH__PI / s->L, h = 0.5 * H;
     double wr, wi;
     int rc = khsph_theory_omega(s->rho1, s->rho2, U, -U, s->g, s->sigma, k, h, h, &wr, &wi);
     if (rc)
         return khsph__fail(s, rc, "no linear mode for these parameters");
-    /* A1, A2 as (real, imaginary) */
-    const double a1r = (wr - k * U) * zeta / k, a1i = wi * zeta / k;
-    const double a2r = -(wr + k * U) * zeta / k, a2i = -wi * zeta / k;
-    const double sh = sinh(k * h), c2 = s->c * s->c;
     khsph__parts *A = &s->a;
+    /* Z is the interface the lattice actually holds: the first Fourier mode of
+     * the heavy volume, (2/L) sum_heavy dx^2 e^{-ikx} (-i zeta0 for an exact
+     * sine; the staircase of switched particles holds less, 0.81 zeta0 for
+     * zeta0 = 0.01 H at nx = 150).  Seeding the velocity of zeta0 instead
+     * would make the interface catch up, faster than the mode, at first. */
+    double zr = 0.0, zi = 0.0;
+    for (size_t q = 0; q < s->n; q++)
+        if (A->phase[q] == 2) {
+            zr += cos(k * A->x[q]);
+            zi -= sin(k * A->x[q]);
+        }
+    zr *= 2.0 * dx * dx / s->L;
+    zi *= 2.0 * dx * dx / s->L;
+    /* A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k, as (real, imaginary) */
+    const double p1r = -wi / k, p1i = (wr - k * U) / k;  /* i (w - k U1) / k */
+    const double p2r = wi / k, p2i = -(wr + k * U) / k;  /* -i (w - k U2) / k */
+    const double a1r = p1r * zr - p1i * zi, a1i = p1r * zi + p1i * zr;
+    const double a2r = p2r * zr - p2i * zi, a2i = p2r * zi + p2i * zr;
+    const double sh = sinh(k * h), c2 = s->c * s->c;
     for (size_t q = 0; q < s->n; q++) {
         const double x = A->x[q], y = A->y[q], c = cos(k * x), sn = sin(k * x);
         const int up = A->phase[q] == 1;
@@ -175,7 +190,7 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
             A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / c2; /* target density */
         }
     if (P[KHSPH_P_SEED] == KHSPH_SEED_EIGENMODE && zeta > 0.0 && U != 0.0) {
-        rc = seed_eigenmode(s, zeta, U);
+        rc = seed_eigenmode(s, dx, U);
         if (rc) {
             khsph__free_state(s);
             return rc;

@@ -178,7 +178,7 @@ static void test_khi_growth(void **state)
  * zeta = zeta0 exp(G t*) from t = 0 (THEORY.md; G_e = 2.947 for density ratio
  * 2, Ri = 0.01 by gravity).  An exponential fitted over zeta(0)..1.5 zeta(0)
  * (t* < 0.2, k zeta < 0.3) must be within 15 % of G_e at nx = 40 (the shear
- * layer smeared over the 3h support, as in test_khi_growth; measured -5 %).
+ * layer smeared over the 3h support, as in test_khi_growth; measured -10 %).
  * The displacement-only start, fitted the same way, must be far slower (it
  * starts flat: measured about half), so the test sees the seed itself. */
 static double early_exp_rate(int seed)
