@@ -250,6 +250,7 @@ def plots(rows, fig2runs, comp, out, docs, label):
     import khsph
     colours = {2: "C0", 5: "C1", 10: "C2"}
     ri_t = np.linspace(0, 1.0037, 200)
+    have = {r["group"] for r in rows}
     # Fig. 3a
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.3))
     for r in RATIOS:
@@ -275,7 +276,8 @@ def plots(rows, fig2runs, comp, out, docs, label):
         a.set_ylim(bottom=0)
     axes[0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    fig.savefig(os.path.join(docs, "fig3a.png"), dpi=90)
+    if "fig3a" in have:
+        fig.savefig(os.path.join(docs, "fig3a.png"), dpi=90)
     plt.close(fig)
     # Fig. 3b
     fig, ax = plt.subplots(figsize=(5.5, 4.3))
@@ -292,7 +294,8 @@ def plots(rows, fig2runs, comp, out, docs, label):
     ax.set_title(f"density ratio 10: artificial viscosity [{label}]")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(docs, "fig3b.png"), dpi=90)
+    if have & {"fig3a", "fig3b"}:
+        fig.savefig(os.path.join(docs, "fig3b.png"), dpi=90)
     plt.close(fig)
     # resolution
     res = sorted((x for x in rows if x["group"] == "resolution"), key=lambda x: x["nx"])
@@ -391,7 +394,9 @@ def analyse(runs, out, docs, label):
     with open(os.path.join(docs, "summary.json"), "w") as f:
         json.dump(summ, f, indent=1)
     try:
-        plots(rows, [r for r in runs if r["group"] == "fig2"], comp, out, docs, label)
+        plots(rows, [r for r in runs if r["group"] == "fig2"
+                     and os.path.isdir(os.path.join(out, r["name"], "snapshots"))],
+              comp, out, docs, label)
     except ImportError as e:
         print(f"reproduce: no figures ({e}); tables written", file=sys.stderr)
     return summ

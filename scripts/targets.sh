@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Targeted runs of the eigenmode preset at the paper's 150 x 150 for the accuracy targets of
+# issues 5 and 8 (a subset of reproduce.py --full --scheme eigenmode that stops once the fit
+# window, zeta0..0.03 H, is passed; the full study runs each case on to 0.11 H for eq. 22).
+#   bash scripts/targets.sh RATIO:RI [RATIO:RI ...]     e.g. bash scripts/targets.sh 2:0.8 10:0.3
+# Results: out/targets/rRATIO_riRI/summary.json (growth.rate against theory.G_e_walls);
+# a finished run is not repeated.  Prints one line per case.
+set -eu
+cd "$(dirname "$0")/.."
+for c in "$@"; do
+    r=${c%%:*} ri=${c##*:} d=out/targets/r${r}_ri${ri}
+    if [ ! -f "$d/summary.json" ]; then
+        OMP_WAIT_POLICY=PASSIVE build/tools/khsph-run examples/cases/base.ini --quiet --out "$d" \
+            --set scheme=eigenmode --set density_ratio="$r" --set richardson="$ri" \
+            --set stop_amplitude=0.035 --set t_star_end=3 --set snapshot_every=0 \
+            --set sample_every=2 || true
+    fi
+    python3 - "$d/summary.json" "$r" "$ri" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+g, ge = s["growth"]["rate"], s["theory"]["G_e_walls"]
+G = g["G"] if g else float("nan")
+print(f"ratio {sys.argv[2]:>3} Ri {sys.argv[3]:>4}: G = {G:.4f}, theory {ge:.4f}, "
+      f"error {100 * (G / ge - 1):+.1f} %, status {s['status']}, t* {s['tstar']:.2f}, "
+      f"{s['wall_seconds']:.0f} s")
+PY
+done
