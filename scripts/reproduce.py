@@ -12,7 +12,8 @@ threads (default 1).  A run whose result file exists with the same settings is n
 again, so an interrupted study continues where it stopped.  Results go to
 out/reproduce/<mode>-<scheme>/<run>/, tables and figures to --docs (default
 docs/validation/<mode>-<scheme>/): fig2.png, fig3a.png, fig3b.png, resolution.png, and
-fig3a.csv, fig3b.csv, critical.csv, resolution.csv, components.csv, and summary.json.
+fig3a.csv, fig3b.csv, critical.csv, stable.csv (the oscillation beyond the critical Ri),
+resolution.csv, components.csv, and summary.json.
 
 Measures (THEORY.md, "Which growth rate"):
   G_fit   cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H (the runner's fit);
@@ -242,6 +243,26 @@ def critical(rows, ratio):
                 Ri_crit_theory_criterion=ri_theory, Ri_crit_theory=1 / math.tanh(math.pi))
 
 
+def stable_side(run, out, ratio, ri):
+    """Beyond the critical Ri the displacement start oscillates as |zeta0 cos(Omega t*)|, with
+    Omega = G0 sqrt(Ri tanh(pi) - 1) (walls at H/2; THEORY.md, "Stable side"): the first
+    minimum of the amplitude (the first sample below zeta(0)/2, then the smallest of the next
+    200) falls at T/4 = pi / (2 Omega)."""
+    amp = read_amplitude(os.path.join(out, run["name"], "amplitude.csv"))
+    g0 = g_theory(ratio, 0.0)
+    om = g0 * math.sqrt(ri * math.tanh(math.pi) - 1.0)
+    tq = math.pi / (2.0 * om)
+    first = next((k for k, (_, a) in enumerate(amp) if a < 0.5 * amp[0][1]), None)
+    if first is None:
+        return dict(run=run["name"], ratio=ratio, ri=ri, theory_quarter_period=tq,
+                    first_minimum=float("nan"), ratio_to_theory=float("nan"),
+                    note="amplitude never fell below half its start")
+    seg = amp[first:first + 200]
+    t, a = min(seg, key=lambda p: p[1])
+    return dict(run=run["name"], ratio=ratio, ri=ri, theory_quarter_period=tq, first_minimum=t,
+                ratio_to_theory=t / tq, note=f"amplitude {a:.4g} H at the minimum")
+
+
 def plots(rows, fig2runs, comp, out, docs, label):
     import matplotlib
     matplotlib.use("Agg")
@@ -365,6 +386,14 @@ def analyse(runs, out, docs, label):
                                    if ea > 0 and eb > 0 else float("nan"))
         write_csv(os.path.join(docs, "resolution.csv"), res, ["nx"] + keys + ["observed_order"])
     crit = [critical(rows, r) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
+    stab = [stable_side(r, out, r["meta"]["ratio"], r["meta"]["ri"]) for r in runs
+            if r["group"] == "fig3a" and r["meta"].get("carrier") == "gravity"
+            and r["meta"]["ri"] * math.tanh(math.pi) > 1.0 and os.path.exists(result_path(r, out)[1])
+            # the standing-wave measure needs the displacement start (the eigenmode seed is
+            # the neutral travelling wave there, whose amplitude stays constant)
+            and json.load(open(result_path(r, out)[1]))["parameters"].get("seed", 0) == 0]
+    if stab:
+        write_csv(os.path.join(docs, "stable.csv"), stab)
     if crit:
         write_csv(os.path.join(docs, "critical.csv"), crit)
     comp = []
@@ -390,6 +419,8 @@ def analyse(runs, out, docs, label):
                 summ[f"ratio{r}_ri{ri:g}_sigma_over_gravity"] = (
                     gs["sigma"] / gs["gravity"] if gs["gravity"] > 0 else None)
     summ["critical"] = crit
+    summ["stable_side_first_minimum_over_theory"] = {
+        f"ratio{x['ratio']}_ri{x['ri']:g}": x["ratio_to_theory"] for x in stab}
     summ["components"] = {c["name"]: c["ratio"] for c in comp}
     with open(os.path.join(docs, "summary.json"), "w") as f:
         json.dump(summ, f, indent=1)
