@@ -18,8 +18,10 @@ resolution.csv, components.csv, and summary.json.
 Measures (THEORY.md, "Which growth rate"):
   G_fit   cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H (the runner's fit);
           accuracy is judged on it, against G_e with the walls at H/2.
-  G_eq22  the paper's secant (zeta/zeta0 - 1)/t* at zeta = 0.1 H, compared with 1.245 G_e,
-          its value for a displacement-only start that follows zeta0 cosh(G_e t*).
+  G_eq22  the paper's secant (zeta/zeta0 - 1)/t* at zeta = 0.1 H, compared with its value for
+          the linear response from the run's start: G_e (z - 1)/arccosh(z) for the displacement
+          start (zeta0 cosh(G_e t*); 1.245 G_e at zeta0 = 0.03 H), G_e (z - 1)/ln(z) for the
+          eigenmode start, z = 0.1 H / zeta(0).
 Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
 reaches 2 zeta(0) before t* = T_END (5); in linear theory that needs
 G_e > arccosh(2)/T_END = 0.263, i.e. Ri below the criterion's own border Ri_crit_theory
@@ -182,12 +184,17 @@ def khi_row(run, out):
     reached = bool(amp) and max(a for _, a in amp) >= s["runner"]["fit_hi"] * s["parameters"]["height"]
     if not reached:
         fit = fexp = None
+    # eq. 22's value for the linear response from this start: zeta0 cosh(G t*) for the
+    # displacement start (1.245 G at zeta0 = 0.03 H, THEORY.md), zeta0 exp(G t*) for the mode
+    z = s["runner"]["eq22_level"] * s["parameters"]["height"] / s["growth"]["zeta0"]
+    eq22_factor = (z - 1) / (math.log(z) if eigen else math.acosh(z)) if z > 1 else float("nan")
     row = dict(run=run["name"], **run["meta"], status=s["status"],
                # no growth through the window counts as G = 0 (error -100 % where theory grows)
                G_fit=fit["G"] if fit else (0.0 if not reached else float("nan")),
                fit_model="exp" if eigen else "cosh",
                G_exp=fexp["G"] if fexp else float("nan"),
-               G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=1.245 * ge,
+               G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=eq22_factor * ge,
+               eq22_factor=eq22_factor,
                error_fit=((fit["G"] if fit else 0.0) / ge - 1) if (fit or not reached) and ge > 0
                else float("nan"),
                tstar_doubled=doubled if doubled is not None else float("nan"),
@@ -274,10 +281,13 @@ def plots(rows, fig2runs, comp, out, docs, label):
     have = {r["group"] for r in rows}
     # Fig. 3a
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.3))
+    factors = [x["eq22_factor"] for x in rows if x["group"] == "fig3a"
+               and x["eq22_factor"] == x["eq22_factor"]]
+    fac = float(np.median(factors)) if factors else 1.245
     for r in RATIOS:
         gt = [g_theory(r, x) for x in ri_t]
         axes[0].plot(ri_t, gt, "-", color=colours[r], lw=1)
-        axes[1].plot(ri_t, 1.245 * np.array(gt), "-", color=colours[r], lw=1)
+        axes[1].plot(ri_t, fac * np.array(gt), "-", color=colours[r], lw=1)
         for carrier, mk in (("gravity", "o"), ("sigma", "s"), ("both", "^")):
             pts = sorted((x for x in rows if x["group"] == "fig3a" and x["ratio"] == r
                           and x["carrier"] == carrier), key=lambda x: x["ri"])
@@ -290,7 +300,7 @@ def plots(rows, fig2runs, comp, out, docs, label):
             axes[1].plot([p["ri"] for p in pts], [p["G_eq22"] for p in pts], mk,
                          color=colours[r], mfc="none" if carrier != "gravity" else colours[r])
     axes[0].set_title(f"fitted rate vs linear theory (0: no growth) [{label}]", fontsize=10)
-    axes[1].set_title("paper's eq. 22 at 0.1 H vs 1.245 G_e")
+    axes[1].set_title(f"paper's eq. 22 at 0.1 H vs its linear value {fac:.3f} G_e", fontsize=10)
     for a in axes:
         a.set_xlabel("Ri")
         a.set_ylabel("G")
@@ -368,7 +378,7 @@ def analyse(runs, out, docs, label):
             and os.path.exists(result_path(r, out)[1])]
     os.makedirs(docs, exist_ok=True)
     keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "fit_model", "G_fit", "G_e",
-            "error_fit", "G_exp", "G_eq22", "eq22_expected", "unstable", "reached_fit_window", "tstar_doubled", "tstar_end",
+            "error_fit", "G_exp", "G_eq22", "eq22_expected", "eq22_factor", "unstable", "reached_fit_window", "tstar_doubled", "tstar_end",
             "max_density_deviation", "wall_reflections", "wall_seconds", "particles", "message"]
     f3a = [r for r in rows if r["group"] == "fig3a"]
     f3b = [r for r in rows if r["group"] in ("fig3a", "fig3b") and r["ratio"] == 10
