@@ -250,27 +250,27 @@ def critical(rows, ratio):
                 Ri_crit_theory_criterion=ri_theory, Ri_crit_theory=1 / math.tanh(math.pi))
 
 
-def stable_side(run, out, ratio, ri):
+def stable_side(name, out, ratio, ri):
     """Beyond the critical Ri the displacement start oscillates as |zeta0 cos(Omega t*)|, with
     Omega = G0 sqrt(Ri tanh(pi) - 1) (walls at H/2; THEORY.md, "Stable side"): the first
     minimum of the amplitude (the first sample below zeta(0)/2, then the smallest of the next
     200) falls at T/4 = pi / (2 Omega)."""
-    amp = read_amplitude(os.path.join(out, run["name"], "amplitude.csv"))
+    amp = read_amplitude(os.path.join(out, name, "amplitude.csv"))
     g0 = g_theory(ratio, 0.0)
     om = g0 * math.sqrt(ri * math.tanh(math.pi) - 1.0)
     tq = math.pi / (2.0 * om)
     first = next((k for k, (_, a) in enumerate(amp) if a < 0.5 * amp[0][1]), None)
     if first is None:
-        return dict(run=run["name"], ratio=ratio, ri=ri, theory_quarter_period=tq,
+        return dict(run=name, ratio=ratio, ri=ri, theory_quarter_period=tq,
                     first_minimum=float("nan"), ratio_to_theory=float("nan"),
                     note="amplitude never fell below half its start")
     seg = amp[first:first + 200]
     t, a = min(seg, key=lambda p: p[1])
-    return dict(run=run["name"], ratio=ratio, ri=ri, theory_quarter_period=tq, first_minimum=t,
+    return dict(run=name, ratio=ratio, ri=ri, theory_quarter_period=tq, first_minimum=t,
                 ratio_to_theory=t / tq, note=f"amplitude {a:.4g} H at the minimum")
 
 
-def plots(rows, fig2runs, comp, out, docs, label):
+def plots(rows, fig2runs, out, docs, label):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -396,12 +396,11 @@ def analyse(runs, out, docs, label):
                                    if ea > 0 and eb > 0 else float("nan"))
         write_csv(os.path.join(docs, "resolution.csv"), res, ["nx"] + keys + ["observed_order"])
     crit = [critical(rows, r) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
-    stab = [stable_side(r, out, r["meta"]["ratio"], r["meta"]["ri"]) for r in runs
-            if r["group"] == "fig3a" and r["meta"].get("carrier") == "gravity"
-            and r["meta"]["ri"] * math.tanh(math.pi) > 1.0 and os.path.exists(result_path(r, out)[1])
-            # the standing-wave measure needs the displacement start (the eigenmode seed is
-            # the neutral travelling wave there, whose amplitude stays constant)
-            and json.load(open(result_path(r, out)[1]))["parameters"].get("seed", 0) == 0]
+    # the standing-wave measure needs the displacement start (cosh fit; the eigenmode seed is
+    # the neutral travelling wave there, whose amplitude stays constant)
+    stab = [stable_side(x["run"], out, x["ratio"], x["ri"]) for x in f3a
+            if x["carrier"] == "gravity" and x["fit_model"] == "cosh"
+            and x["ri"] * math.tanh(math.pi) > 1.0]
     if stab:
         write_csv(os.path.join(docs, "stable.csv"), stab)
     if crit:
@@ -437,7 +436,7 @@ def analyse(runs, out, docs, label):
     try:
         plots(rows, [r for r in runs if r["group"] == "fig2"
                      and os.path.isdir(os.path.join(out, r["name"], "snapshots"))],
-              comp, out, docs, label)
+              out, docs, label)
     except ImportError as e:
         print(f"reproduce: no figures ({e}); tables written", file=sys.stderr)
     return summ

@@ -86,6 +86,18 @@ static void test_conservation(void **state)
     khsph_destroy(s);
 }
 
+/* Two layers without shear (U = 0) under g = 2 m/s^2, interface amplitude zeta0. */
+static khsph_system *still_layers(int nx, double zeta0)
+{
+    khsph_system *s = NULL;
+    OK(khsph_create(&s));
+    OK(khsph_set(s, KHSPH_P_NX, nx));
+    OK(khsph_set(s, KHSPH_P_VELOCITY, 0.0));
+    OK(khsph_set(s, KHSPH_P_ZETA0, zeta0));
+    OK(khsph_set(s, KHSPH_P_GRAVITY, 2.0));
+    return s;
+}
+
 /* Two layers at rest under gravity (U = 0, flat interface, g = 2 m/s^2,
  * density ratio 2, c = 20 sqrt(g H)): hydrostatic masses and ghost pressures
  * make it an equilibrium of the discrete scheme up to round-off and the
@@ -98,12 +110,7 @@ static void test_conservation(void **state)
 static void test_rest(void **state)
 {
     (void)state;
-    khsph_system *s = NULL;
-    OK(khsph_create(&s));
-    OK(khsph_set(s, KHSPH_P_NX, 32));
-    OK(khsph_set(s, KHSPH_P_VELOCITY, 0.0));
-    OK(khsph_set(s, KHSPH_P_ZETA0, 0.0));
-    OK(khsph_set(s, KHSPH_P_GRAVITY, 2.0));
+    khsph_system *s = still_layers(32, 0.0);
     OK(khsph_setup_khi(s));
     OK(khsph_advance_to(s, 1.0));
     size_t n;
@@ -295,11 +302,7 @@ static void test_failure_keeps_state(void **state)
 static void test_interfacial_wave(void **state)
 {
     (void)state;
-    khsph_system *s = NULL;
-    OK(khsph_create(&s));
-    OK(khsph_set(s, KHSPH_P_NX, 40));
-    OK(khsph_set(s, KHSPH_P_VELOCITY, 0.0));
-    OK(khsph_set(s, KHSPH_P_GRAVITY, 2.0));
+    khsph_system *s = still_layers(40, 0.03); /* zeta0: the default */
     OK(khsph_set(s, KHSPH_P_THREADS, 2));
     OK(khsph_setup_khi(s));
     const double k = 2 * 3.14159265358979323846, g = 2.0;
