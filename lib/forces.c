@@ -69,6 +69,20 @@
 #define KHSPH__INLINE static inline
 #endif
 
+/* W and F over a particle's neighbours, from r^2 stored in w; the loop has no
+ * branch (the kernel type is a constant here), so it runs in SIMD lanes. */
+KHSPH__INLINE void kernel_eval(const int type, const double norm, const double ih,
+                               double *restrict w, double *restrict f, const int m)
+{
+    const double ih2 = ih * ih;
+#pragma omp simd
+    for (int k = 0; k < m; k++) {
+        const double q = sqrt(w[k]) * ih;
+        w[k] = khsph__w(type, norm, q);
+        f[k] = khsph__f(type, norm, ih2, q);
+    }
+}
+
 /* ---- density and the neighbour list ----
  * Compiled once per kernel type.  Returns the largest neighbour count; the
  * list holds only the first cap entries of a particle, so the caller grows
@@ -78,7 +92,7 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
     const khsph__cells *C = &s->cells;
     const int ncell = C->ncx * C->ncy, cap = s->nbcap;
     const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
-    const double ih = s->kern.inv_h, ih2 = ih * ih, norm = s->kern.norm;
+    const double ih = s->kern.inv_h, norm = s->kern.norm;
     const int nth = (int)s->param[KHSPH_P_THREADS];
     const double *x = P->x, *y = P->y;
     double *psi = P->psi, *nbw = s->nbw, *nbf = s->nbf;
@@ -92,7 +106,6 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
         for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
             const double xi = x[i], yi = y[i];
             const size_t o = (size_t)i * (size_t)cap;
-            double sum = 0.0;
             int cnt = 0;
             for (int k = 0; k < 9; k++) {
                 const double sx = nb[k].sx, ys = nb[k].ys, yo = nb[k].yo;
@@ -103,16 +116,22 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
                     const double r2 = rx * rx + ry * ry;
                     if (r2 >= sup2)
                         continue;
-                    const double q = sqrt(r2) * ih, wv = khsph__w(type, norm, q);
-                    sum += wv;
                     if (cnt < cap) {
                         nbj[o + cnt] = (int32_t)j << 4 | code;
-                        nbw[o + cnt] = wv;
-                        nbf[o + cnt] = khsph__f(type, norm, ih2, q);
+                        nbw[o + cnt] = r2;
                     }
                     cnt++;
                 }
             }
+            const int m = cnt < cap ? cnt : cap;
+            double *wo = nbw + o, *fo = nbf + o;
+            if (type == KHSPH_KERNEL_QUINTIC)
+                kernel_eval(KHSPH_KERNEL_QUINTIC, norm, ih, wo, fo, m);
+            else
+                kernel_eval(KHSPH_KERNEL_WENDLAND2, norm, ih, wo, fo, m);
+            double sum = 0.0;
+            for (int k = 0; k < m; k++)
+                sum += wo[k];
             psi[i] = sum;
             nnb[i] = cnt;
             most = cnt > most ? cnt : most;

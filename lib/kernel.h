@@ -19,7 +19,11 @@
 
 #include "internal.h"
 
-static inline double khsph__pos(double a) { return a > 0.0 ? a : 0.0; }
+/* max(a, 0) without a branch: 0.5 (a + |a|) is exact (a + a = 2a and the
+ * halving are exact; a + |a| = 0 for a <= 0), so bit for bit a > 0 ? a : 0.
+ * Compilers turn the conditional form into a branch ahead of the products
+ * that follow it, which mispredicts at random across the kernel's pieces. */
+static inline double khsph__pos(double a) { return 0.5 * (a + fabs(a)); }
 
 static inline double khsph__p4(double a) { double a2 = a * a; return a2 * a2; }
 

@@ -13,10 +13,18 @@ khsph_sources = files(
 
 khsph_deps = [m_dep, omp_dep, hdf5_dep]
 
+# -fno-math-errno: the library never reads errno after a math call, and with
+# errno sqrt() needs a branch that keeps the kernel loop out of SIMD lanes.
+# Results are unchanged (sqrt stays correctly rounded).
+lib_c_args = cc.get_supported_arguments('-fno-math-errno')
+if hdf5_dep.found()
+  lib_c_args += ['-DKHSPH_HAVE_HDF5']
+endif
+
 # Internal static library: the unit tests link it to reach khsph__* symbols.
 khsph_internal = static_library('khsph_internal', khsph_sources,
   include_directories : inc,
-  c_args : hdf5_dep.found() ? ['-DKHSPH_HAVE_HDF5'] : [],
+  c_args : lib_c_args,
   dependencies : khsph_deps,
   pic : true,
   gnu_symbol_visibility : 'hidden')
