@@ -240,7 +240,9 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
             double pij = pti + pt[j];
             /* hydrostatic increment of a ghost's pressure, rho g (y_j - y_j'),
              * with y_j' = y_i - ry; wall-normal only */
-            double pe = grav ? mir * rho[j] * g * (y[j] - (yi - ry)) / (psi[j] * psi[j]) : 0.0;
+            double pe = 0.0;
+            if (grav && mir != 0.0) /* ghosts only: a predictable branch saves a division a pair */
+                pe = mir * rho[j] * g * (y[j] - (yi - ry)) / (psi[j] * psi[j]);
             if (visc) {
                 double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
                 /* 8 mu_ij v.r / (psi_i psi_j (r^2 + eps h^2)), one division */
