@@ -22,7 +22,9 @@ int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_
     c->count = calloc(nc, sizeof *c->count);
     c->cell_of = calloc(n ? n : 1, sizeof *c->cell_of);
     c->perm = calloc(n ? n : 1, sizeof *c->perm);
-    if (!c->start || !c->count || !c->cell_of || !c->perm) {
+    c->lo = calloc(nc, sizeof *c->lo);
+    c->hi = calloc(nc, sizeof *c->hi);
+    if (!c->start || !c->count || !c->cell_of || !c->perm || !c->lo || !c->hi) {
         khsph__cells_free(c);
         return KHSPH_ERR_NOMEM;
     }
@@ -35,7 +37,10 @@ void khsph__cells_free(khsph__cells *c)
     free(c->count);
     free(c->cell_of);
     free(c->perm);
+    free(c->lo);
+    free(c->hi);
     c->start = c->count = c->cell_of = c->perm = NULL;
+    c->lo = c->hi = NULL;
 }
 
 void khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n)

@@ -34,7 +34,7 @@
  * recompute r_i - r_j' from the cell-sorted positions with the same
  * arithmetic as the search, so bit for bit the same vector.  Particle i's
  * entries are [i*cap, i*cap + nnb[i]). */
-#define KHSPH__LIST(s, P, INIT, PAIR, FINISH)                                       \
+#define KHSPH__LIST_IF(s, P, ACTIVE, INIT, PAIR, FINISH, IDLE)                      \
     do {                                                                            \
         const int n_ = (int)(s)->n, cap_ = (s)->nbcap;                              \
         const int nth_ = (int)(s)->param[KHSPH_P_THREADS];                          \
@@ -45,6 +45,10 @@
         (void)nth_;                                                                 \
         _Pragma("omp parallel for schedule(static) num_threads(nth_)")              \
         for (int i = 0; i < n_; i++) {                                              \
+            if (!(ACTIVE)) {                                                        \
+                IDLE;                                                               \
+                continue;                                                           \
+            }                                                                       \
             const size_t o_ = (size_t)i * (size_t)cap_;                             \
             const int c_ = nnb_[i];                                                 \
             const double xi_ = px_[i], yi_ = py_[i];                                \
@@ -62,6 +66,7 @@
             FINISH;                                                                 \
         }                                                                           \
     } while (0)
+#define KHSPH__LIST(s, P, INIT, PAIR, FINISH) KHSPH__LIST_IF(s, P, 1, INIT, PAIR, FINISH, (void)0)
 
 #if defined(__GNUC__)
 #define KHSPH__INLINE static inline __attribute__((always_inline))
@@ -170,14 +175,55 @@ void khsph__eos(khsph_system *s, khsph__parts *P)
     }
 }
 
+/* Mark the particles whose 3 x 3 cell block holds more than one colour value:
+ * only they can have a neighbour of another colour.  Elsewhere every term
+ * (C_j - C_i) of the colour gradient is exactly 0, so skipping them changes
+ * no result, and the interface passes cost in proportion to the interface. */
+static void mark_interface(khsph_system *s, const khsph__parts *P)
+{
+    const khsph__cells *C = &s->cells;
+    const int ncell = C->ncx * C->ncy, nth = (int)s->param[KHSPH_P_THREADS];
+    const double *col = P->colour;
+    double *lo = C->lo, *hi = C->hi, *mixed = s->mixed;
+    (void)nth;
+#pragma omp parallel num_threads(nth)
+    {
+#pragma omp for schedule(static)
+        for (int cell = 0; cell < ncell; cell++) {
+            double a = HUGE_VAL, b = -HUGE_VAL;
+            for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
+                a = col[i] < a ? col[i] : a;
+                b = col[i] > b ? col[i] : b;
+            }
+            lo[cell] = a;
+            hi[cell] = b;
+        }
+#pragma omp for schedule(static)
+        for (int cell = 0; cell < ncell; cell++) {
+            khsph__nref nb[9];
+            khsph__neighbour_cells(C, s->L, s->H, cell, nb);
+            double a = HUGE_VAL, b = -HUGE_VAL;
+            for (int k = 0; k < 9; k++) {
+                a = lo[nb[k].cell] < a ? lo[nb[k].cell] : a;
+                b = hi[nb[k].cell] > b ? hi[nb[k].cell] : b;
+            }
+            const double m = a < b ? 1.0 : 0.0;
+            for (int i = C->start[cell]; i < C->start[cell + 1]; i++)
+                mixed[i] = m;
+        }
+    }
+}
+
 /* ---- colour gradient and normals ---- */
 void khsph__pass_colour(khsph_system *s, khsph__parts *P)
 {
     const double thr = s->param[KHSPH_P_NORMAL_THRESHOLD] * s->kern.inv_h;
-    const double *psi = P->psi, *col = P->colour;
+    const double *psi = P->psi, *col = P->colour, *mixed = s->mixed;
     double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
-    KHSPH__LIST(
-        s, P, double sx_ = 0.0; double sy_ = 0.0; const double ci = col[i]; const double pi = psi[i],
+    mark_interface(s, P);
+    KHSPH__LIST_IF(
+        s, P, mixed[i] > 0.0,
+        double sx_ = 0.0; double sy_ = 0.0; const double ci = col[i]; const double pi = psi[i],
         {
             double c = (col[j] - ci) * 2.0 / (pi + psi[j]) * f;
             sx_ += c * rx;
@@ -191,20 +237,22 @@ void khsph__pass_colour(khsph_system *s, khsph__parts *P)
             nrel[i] = ok ? 1.0 : 0.0;
             nxn[i] = ok ? sx_ / g : 0.0;
             nyn[i] = ok ? sy_ / g : 0.0;
-        });
+        },
+        gx[i] = gy[i] = nxn[i] = nyn[i] = nrel[i] = 0.0);
 }
 
 /* ---- curvature ----
  * kappa_i = -div n at i from neighbours with reliable normals, renormalised by
  * the kernel sum over those neighbours (Morris 2000), so that the partial
  * support near the edge of the interface band does not bias the estimate.
- * Particles with unreliable normals get kappa = 0 and no surface force. */
+ * Particles with unreliable normals get kappa = 0 and no surface force, and
+ * their neighbours are not visited. */
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
 {
     const double *psi = P->psi, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
     double *kappa = s->kappa;
-    KHSPH__LIST(
-        s, P, double num = 0.0; double den = 0.0; const double nxi = nxn[i];
+    KHSPH__LIST_IF(
+        s, P, nrel[i] > 0.0, double num = 0.0; double den = 0.0; const double nxi = nxn[i];
         const double nyi = nyn[i]; const double pi = psi[i],
         {
             double vj = nrel[j] * 2.0 / (pi + psi[j]);
@@ -212,7 +260,7 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
             num += vj * dot * f;
             den += vj * w;
         },
-        kappa[i] = (nrel[i] > 0.0 && den > 0.0) ? num / den : 0.0);
+        kappa[i] = den > 0.0 ? num / den : 0.0, kappa[i] = 0.0);
 }
 
 /* ---- momentum (eq. 9) ----

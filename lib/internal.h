@@ -45,6 +45,7 @@ typedef struct khsph__cells {
     int *count;       /* scratch, ncx*ncy */
     int *cell_of;     /* per particle */
     int *perm;        /* new order: slot k takes old particle perm[k] */
+    double *lo, *hi;  /* scratch, ncx*ncy: range of the colour in each cell */
 } khsph__cells;
 
 /* One of the 9 neighbour cells of a cell, as the pair loops see it: the
@@ -90,6 +91,7 @@ struct khsph_system {
     double *gx, *gy;      /* colour gradient */
     double *nxn, *nyn;    /* unit normals (0 where unreliable) */
     double *nrel;         /* 1 where the normal is reliable, else 0 */
+    double *mixed;        /* 1 where the 3 x 3 cell block holds two colours, else 0 */
     double *kappa;        /* curvature */
     double *pterm;        /* p / psi^2 */
     double *vxs, *vys;    /* XSPH velocities */
