@@ -9,6 +9,13 @@ tension); 1 and 2 threads.  Each configuration runs `repeats` times
 (build/bench/khsph_bench); the medians are reported: particle-steps/s,
 neighbour pairs/s, seconds per step, peak memory and bytes per particle, and
 the seconds per pass of a profiled run.  Speed is never a test: this prints.
+
+It also measures the machine's own ceiling for 2-thread efficiency: two
+independent 1-thread copies of the nx = 150 "all" case run side by side
+("co-run"), and each one's speed against a copy alone says how much two busy
+cores slow each other (shared caches, memory, clock) with no parallel
+overhead at all.  The 2-thread efficiency is reported against 100 % and
+against that ceiling.
 """
 import argparse
 import csv
@@ -38,11 +45,26 @@ def run(nx, threads, physics, steps):
     return row
 
 
+def corun(nx, steps):
+    """Two 1-thread copies started together; returns their speeds [particle-steps/s]."""
+    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
+    cmd = [BENCH, str(nx), "1", "all", str(steps)]
+    procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True) for _ in range(2)]
+    speeds = []
+    for p in procs:
+        out, _ = p.communicate()
+        if p.returncode != 0:
+            sys.exit(f"co-run copy failed: {' '.join(cmd)}")
+        speeds.append(float(dict(zip(COLS, out.strip().split(",")))["particle_steps_per_s"]))
+    return speeds
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "performance.csv"))
     ap.add_argument("--quick", action="store_true", help="nx = 40 and 80 only, 1 repeat")
+    ap.add_argument("--corun-out", default=os.path.join(ROOT, "docs", "corun.csv"))
     a = ap.parse_args()
     if not os.path.exists(BENCH):
         sys.exit(f"{BENCH} not found: build first (./scripts/test.sh or meson compile -C build)")
@@ -68,11 +90,26 @@ def main():
         w.writeheader()
         w.writerows(rows)
     print(f"\nwritten: {a.out}")
+    cnx = 80 if a.quick else 150
+    alone, pair = [], []
+    for _ in range(reps):  # alternate, so drifts of a noisy machine hit both
+        alone.append(run(cnx, 1, "all", STEPS[cnx])["particle_steps_per_s"])
+        pair.extend(corun(cnx, STEPS[cnx]))
+    ceiling = statistics.median(pair) / statistics.median(alone)
+    with open(a.corun_out, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["nx", "alone_particle_steps_per_s", "corun_particle_steps_per_s", "ceiling"])
+        w.writerow([cnx, statistics.median(alone), statistics.median(pair), ceiling])
+    print(f"co-run, nx = {cnx}: a 1-thread copy alone {statistics.median(alone) / 1e6:.3f} M, "
+          f"beside a second copy {statistics.median(pair) / 1e6:.3f} M: ceiling for 2-thread "
+          f"efficiency {ceiling:.1%} (medians of {reps} alone, {2 * reps} co-run; {a.corun_out})")
     for nx in sizes:
         one = next(r for r in rows if r["nx"] == nx and r["physics"] == "all" and r["threads"] == 1)
         two = next(r for r in rows if r["nx"] == nx and r["physics"] == "all" and r["threads"] == 2)
         bare = next(r for r in rows if r["nx"] == nx and r["physics"] == "bare" and r["threads"] == 1)
-        print(f"nx = {nx}: 2-thread efficiency {two['particle_steps_per_s'] / (2 * one['particle_steps_per_s']):.1%}; "
+        eff = two['particle_steps_per_s'] / (2 * one['particle_steps_per_s'])
+        rel = f" ({eff / ceiling:.1%} of the co-run ceiling)" if nx == cnx else ""
+        print(f"nx = {nx}: 2-thread efficiency {eff:.1%}{rel}; "
               f"bare/all speed {bare['particle_steps_per_s'] / one['particle_steps_per_s']:.2f}x")
 
 
