@@ -1,12 +1,14 @@
 /* test_cells.c -- unit: the cell list's neighbour images equal a brute-force
  * search over every periodic and mirrored image, across the periodic seam and
- * next to both walls. */
+ * next to both walls; the interface marking that lets the colour pass skip
+ * particles skips only particles whose neighbours all share their colour. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -99,6 +101,52 @@ static void test_minimal_grid(void **state)
     run_case(0.9, 0.5, 0.25);
 }
 
+/* The colour pass skips a particle when its 3 x 3 cell block holds one colour
+ * value (forces.c, mark_interface): then every term C_j - C_i of its colour
+ * gradient is 0.  Check that claim on the recorded neighbour list: random
+ * positions, phase 2 in a disc across the periodic seam, a band on the
+ * bottom wall and a patch under the top wall; every unmarked particle's
+ * neighbours (mirror images included) have its colour, its gradient is 0,
+ * and both marked and unmarked particles exist. */
+static void test_interface_marking(void **state)
+{
+    (void)state;
+    enum { NP = 1600 };
+    static double x[NP], y[NP], v0[NP];
+    static int32_t ph[NP];
+    uint64_t seed = 12345;
+    for (int k = 0; k < NP; k++) {
+        x[k] = rnd(&seed);
+        y[k] = 0.01 + 0.98 * rnd(&seed);
+        double dxs = fabs(x[k] - 0.02) < 0.5 ? x[k] - 0.02 : x[k] - 1.02; /* across x = 0 */
+        int disc = hypot(dxs, y[k] - 0.5) < 0.15;
+        ph[k] = disc || y[k] < 0.08 || (y[k] > 0.93 && x[k] > 0.6 && x[k] < 0.7) ? 2 : 1;
+    }
+    khsph_system *s = NULL;
+    assert_int_equal(khsph_create(&s), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SIGMA, 1.0), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 2.0), KHSPH_OK);
+    assert_int_equal(khsph_set_particles(s, NP, x, y, v0, v0, ph, NULL), KHSPH_OK);
+    /* the set-up evaluation ran the passes on the state now committed in a */
+    const khsph__parts *A = &s->a;
+    int marked = 0, unmarked = 0;
+    for (int i = 0; i < NP; i++) {
+        if (s->mixed[i] > 0.0) {
+            marked++;
+            continue;
+        }
+        unmarked++;
+        const size_t o = (size_t)i * (size_t)s->nbcap;
+        assert_true(s->nnb[i] > 0 && s->nnb[i] <= s->nbcap);
+        for (int k = 0; k < s->nnb[i]; k++)
+            assert_true(A->colour[s->nbj[o + k] >> 4] == A->colour[i]);
+        assert_true(s->gx[i] == 0.0 && s->gy[i] == 0.0 && s->nrel[i] == 0.0);
+    }
+    assert_true(marked > 0 && unmarked > 0);
+    khsph_destroy(s);
+}
+
 static void test_too_small(void **state)
 {
     (void)state;
@@ -113,6 +161,7 @@ int main(void)
         cmocka_unit_test(test_square_box),
         cmocka_unit_test(test_minimal_grid),
         cmocka_unit_test(test_too_small),
+        cmocka_unit_test(test_interface_marking),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
