@@ -88,6 +88,28 @@ KHSPH__INLINE void kernel_eval(const int type, const double norm, const double i
     }
 }
 
+/* One out-of-line instance per kernel.  On x86-64 with GCC each is also
+ * compiled for AVX2 and the loader picks the version the CPU runs (four lanes
+ * instead of SSE2's two).  The lanes do the same correctly rounded operations
+ * in the same order (no FMA: AVX2 does not imply it, and C11 mode does not
+ * contract), so both versions give the same bits. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(KHSPH_NO_CLONES)
+#define KHSPH__CLONES __attribute__((target_clones("avx2", "default"), noinline))
+#else
+#define KHSPH__CLONES __attribute__((noinline))
+#endif
+KHSPH__CLONES static void kernel_eval_quintic(double norm, double ih, double *restrict w,
+                                              double *restrict f, int m)
+{
+    kernel_eval(KHSPH_KERNEL_QUINTIC, norm, ih, w, f, m);
+}
+KHSPH__CLONES static void kernel_eval_wendland2(double norm, double ih, double *restrict w,
+                                                double *restrict f, int m)
+{
+    kernel_eval(KHSPH_KERNEL_WENDLAND2, norm, ih, w, f, m);
+}
+
 /* ---- density and the neighbour list ----
  * Compiled once per kernel type.  Returns the largest neighbour count; the
  * list holds only the first cap entries of a particle, so the caller grows
@@ -131,9 +153,9 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
             const int m = cnt < cap ? cnt : cap;
             double *wo = nbw + o, *fo = nbf + o;
             if (type == KHSPH_KERNEL_QUINTIC)
-                kernel_eval(KHSPH_KERNEL_QUINTIC, norm, ih, wo, fo, m);
+                kernel_eval_quintic(norm, ih, wo, fo, m);
             else
-                kernel_eval(KHSPH_KERNEL_WENDLAND2, norm, ih, wo, fo, m);
+                kernel_eval_wendland2(norm, ih, wo, fo, m);
             double sum = 0.0;
             for (int k = 0; k < m; k++)
                 sum += wo[k];

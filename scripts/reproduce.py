@@ -450,7 +450,8 @@ def main():
     ap.add_argument("--scheme", default="paper", choices=SCHEMES)
     ap.add_argument("--nx", type=int, help="override every resolution (e.g. a 'medium' study)")
     ap.add_argument("--only", help="comma-separated groups: fig2,fig3a,fig3b,resolution,"
-                                   "components")
+                                   "components: run only these; the analysis uses every "
+                                   "result present")
     ap.add_argument("--runs", help="comma-separated run names (see --list): run only these; "
                                    "the analysis uses every result present")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
@@ -476,10 +477,12 @@ def main():
             ap.error(f"unknown {what} {', '.join(sorted(bad))} (see --list)")
         return [r for r in rs if r[key] in want]
 
-    runs = pick(runs, a.only, "group", "group(s)")
-    todo = pick(runs, a.runs, "name", "run(s)")
+    # --only and --runs choose what runs; the analysis always reads every result present,
+    # so a partial run never replaces the tables and summary with a subset of them
+    chosen = pick(runs, a.only, "group", "group(s)")
+    todo = pick(chosen, a.runs, "name", "run(s)")
     if a.list:
-        for r in runs:
+        for r in chosen:
             print(r["group"], r["name"], " ".join(r["sets"]))
         return 0
     if not os.path.exists(RUN):
@@ -501,7 +504,8 @@ def main():
                       flush=True)
     summ = analyse(runs, out, docs, tag)
     print(json.dumps(summ, indent=1))
-    print(f"reproduce: {len(runs)} runs, {time.time() - t0:.0f} s; tables and figures in {docs}")
+    print(f"reproduce: {len(todo)} of {len(runs)} runs asked for, {time.time() - t0:.0f} s; "
+          f"tables and figures in {docs}")
     return 1 if failed else 0
 
 
