@@ -14,8 +14,11 @@ NAME is one of:
                   w^2 = k g (rho2 - rho1) / (rho1 coth k h1 + rho2 coth k h2).
   wave_capillary  the same with surface tension only (sigma = 20 N/m, g = 0):
                   w^2 = sigma k^3 / (rho1 coth k h1 + rho2 coth k h2).
-  laplace         a resting 2D drop (R = 0.2 m, sigma = 1 N/m, equal densities, alpha = 2
-                  to damp its ringing, 6 s): pressure jump against sigma / R.
+  laplace         a resting 2D drop (R = 0.2 m, sigma = 1 N/m, equal densities, 6 s):
+                  pressure jump against sigma / R.  Its ringing (the n = 2 shape mode's period
+                  is 10 s) is damped by a fixed kinematic viscosity nu = alpha h c / 8 =
+                  0.0125 m^2/s, i.e. alpha = 2 nx / 40: with alpha fixed at 2 the damping falls
+                  with h and at nx = 150 the drop is still ringing at 6 s (-17 %; -2 % at 18 s).
   drop            an oscillating 2D drop, mode n = 2 (R = 0.15 m, sigma = 1 N/m, equal
                   densities, alpha = 0.1), started with the mode's potential-flow velocity
                   (v = 2A (x, -y) inside, A = 0.02 / s): period from the first return of the
@@ -127,7 +130,7 @@ def _drop_system(nx, threads, R, sigma, alpha, vel):
 
 def laplace(nx, threads):
     R, sigma = 0.2, 1.0
-    s = _drop_system(nx, threads, R, sigma, 2.0, 0.0)
+    s = _drop_system(nx, threads, R, sigma, 2.0 * nx / 40.0, 0.0)  # nu fixed, see the docstring
     with s:
         s.advance(t=6.0)
         x, y, p = (s.field(n, copy=True) for n in ("x", "y", "pressure"))
