@@ -7,10 +7,12 @@
  *
  * Every pass is a gather over particles i: each writes only its own values,
  * so the result does not depend on the thread count.  The density pass walks
- * the 3x3 cells around i's cell, is compiled once per kernel (the kernel type
- * is a compile-time constant in each instance, so no switch or function
- * pointer runs per particle pair) and records the neighbour list with W and
- * F; the other passes read the list.  The force pass is compiled once per
+ * the 3x3 cells around i's cell, records the neighbours within the support
+ * with their r^2, then turns r^2 into W and F in a branch-free loop over the
+ * recorded neighbours (SIMD; one instance per kernel, so no switch or function
+ * pointer runs per particle pair); the other passes read that list.  The
+ * colour and curvature passes visit only particles near the interface, where
+ * their sums can be non-zero.  The force pass is compiled once per
  * combination of active terms.
  *
  * Walls: free-slip walls at y = 0 and y = H are mirrored ghost particles.  For
@@ -96,8 +98,10 @@ KHSPH__INLINE void kernel_eval(const int type, const double norm, const double i
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
     !defined(KHSPH_NO_CLONES)
 #define KHSPH__CLONES __attribute__((target_clones("avx2", "default"), noinline))
-#else
+#elif defined(__GNUC__)
 #define KHSPH__CLONES __attribute__((noinline))
+#else
+#define KHSPH__CLONES
 #endif
 KHSPH__CLONES static void kernel_eval_quintic(double norm, double ih, double *restrict w,
                                               double *restrict f, int m)
