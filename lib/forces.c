@@ -35,7 +35,9 @@
  * later passes of the step read that list instead of searching again, and
  * recompute r_i - r_j' from the cell-sorted positions with the same
  * arithmetic as the search, so bit for bit the same vector.  Particle i's
- * entries are [i*cap, i*cap + nnb[i]). */
+ * entries are [i*cap, i*cap + nnb[i]).  A particle whose 3 x 3 cells have no
+ * periodic or mirror image (plain[i] = 1, set by the search) takes a loop
+ * without the image lookups: x + 0 and 1 y + 0 are exact, so the same bits. */
 #define KHSPH__LIST_IF(s, P, ACTIVE, INIT, PAIR, FINISH, IDLE)                      \
     do {                                                                            \
         const int n_ = (int)(s)->n, cap_ = (s)->nbcap;                              \
@@ -44,6 +46,7 @@
         const double *nbw_ = (s)->nbw, *nbf_ = (s)->nbf;                            \
         const double *px_ = (P)->x, *py_ = (P)->y;                                  \
         const khsph__images *im_ = &(s)->img;                                       \
+        const double *plain_ = (s)->plain;                                          \
         (void)nth_;                                                                 \
         _Pragma("omp parallel for schedule(static) num_threads(nth_)")              \
         for (int i = 0; i < n_; i++) {                                              \
@@ -55,15 +58,26 @@
             const int c_ = nnb_[i];                                                 \
             const double xi_ = px_[i], yi_ = py_[i];                                \
             INIT;                                                                   \
-            for (int k_ = 0; k_ < c_; k_++) {                                       \
-                const int32_t e_ = nbj_[o_ + k_];                                   \
-                const int j = e_ >> 4, code_ = e_ & 15;                             \
-                const double ys = im_->ys[code_], mir = im_->mir[code_];            \
-                const double rx = xi_ - (px_[j] + im_->sx[code_]);                  \
-                const double ry = yi_ - (ys * py_[j] + im_->yo[code_]);             \
-                const double w = nbw_[o_ + k_], f = nbf_[o_ + k_];                  \
-                (void)ys, (void)mir, (void)w, (void)f, (void)rx, (void)ry;          \
-                PAIR;                                                               \
+            if (plain_[i] != 0.0) { /* no periodic or mirror image: all codes 0 */  \
+                for (int k_ = 0; k_ < c_; k_++) {                                   \
+                    const int j = nbj_[o_ + k_] >> 4;                               \
+                    const double ys = 1.0, mir = 0.0;                               \
+                    const double rx = xi_ - px_[j], ry = yi_ - py_[j];              \
+                    const double w = nbw_[o_ + k_], f = nbf_[o_ + k_];              \
+                    (void)ys, (void)mir, (void)w, (void)f, (void)rx, (void)ry;      \
+                    PAIR;                                                           \
+                }                                                                   \
+            } else {                                                                \
+                for (int k_ = 0; k_ < c_; k_++) {                                   \
+                    const int32_t e_ = nbj_[o_ + k_];                               \
+                    const int j = e_ >> 4, code_ = e_ & 15;                         \
+                    const double ys = im_->ys[code_], mir = im_->mir[code_];        \
+                    const double rx = xi_ - (px_[j] + im_->sx[code_]);              \
+                    const double ry = yi_ - (ys * py_[j] + im_->yo[code_]);         \
+                    const double w = nbw_[o_ + k_], f = nbf_[o_ + k_];              \
+                    (void)ys, (void)mir, (void)w, (void)f, (void)rx, (void)ry;      \
+                    PAIR;                                                           \
+                }                                                                   \
             }                                                                       \
             FINISH;                                                                 \
         }                                                                           \
@@ -126,7 +140,7 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
     const double ih = s->kern.inv_h, norm = s->kern.norm;
     const int nth = (int)s->param[KHSPH_P_THREADS];
     const double *x = P->x, *y = P->y;
-    double *psi = P->psi, *nbw = s->nbw, *nbf = s->nbf;
+    double *psi = P->psi, *nbw = s->nbw, *nbf = s->nbf, *plain = s->plain;
     int32_t *nnb = s->nnb, *nbj = s->nbj;
     int most = 0;
     (void)nth;
@@ -134,9 +148,12 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
     for (int cell = 0; cell < ncell; cell++) {
         khsph__nref nb[9];
         khsph__neighbour_cells(C, L, H, cell, nb);
+        const int cx = cell % C->ncx, cy = cell / C->ncx;
+        const double interior = cx >= 1 && cx <= C->ncx - 2 && cy >= 1 && cy <= C->ncy - 2;
         for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
             const double xi = x[i], yi = y[i];
             const size_t o = (size_t)i * (size_t)cap;
+            plain[i] = interior;
             int cnt = 0;
             for (int k = 0; k < 9; k++) {
                 const double sx = nb[k].sx, ys = nb[k].ys, yo = nb[k].yo;

@@ -92,6 +92,7 @@ struct khsph_system {
     double *nxn, *nyn;    /* unit normals (0 where unreliable) */
     double *nrel;         /* 1 where the normal is reliable, else 0 */
     double *mixed;        /* 1 where the 3 x 3 cell block holds two colours, else 0 */
+    double *plain;        /* 1 where the 3 x 3 cell block has no periodic or mirror image */
     double *kappa;        /* curvature */
     double *pterm;        /* p / psi^2 */
     double *vxs, *vys;    /* XSPH velocities */

@@ -129,7 +129,7 @@ void khsph__free_state(khsph_system *s)
     free_parts(&s->a);
     free_parts(&s->b);
     double **d[] = {&s->xh, &s->yh, &s->gx, &s->gy, &s->nxn, &s->nyn,
-                    &s->nrel, &s->mixed, &s->kappa, &s->pterm, &s->vxs, &s->vys};
+                    &s->nrel, &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
     for (size_t k = 0; k < sizeof d / sizeof d[0]; k++) {
         free(*d[k]);
         *d[k] = NULL;
@@ -153,7 +153,7 @@ int khsph__alloc_particles(khsph_system *s, size_t n)
     if (rc == KHSPH_OK)
         rc = alloc_parts(&s->b, n);
     double **d[] = {&s->xh, &s->yh, &s->gx, &s->gy, &s->nxn, &s->nyn,
-                    &s->nrel, &s->mixed, &s->kappa, &s->pterm, &s->vxs, &s->vys};
+                    &s->nrel, &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
     for (size_t k = 0; rc == KHSPH_OK && k < sizeof d / sizeof d[0]; k++)
         if (!(*d[k] = calloc(n, sizeof(double))))
             rc = KHSPH_ERR_NOMEM;
