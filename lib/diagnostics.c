@@ -15,6 +15,19 @@ KHSPH_API const char *khsph_diag_name(khsph_diag d)
     return (int)d >= 0 && d < KHSPH_DIAG_COUNT_ ? diag_names[d] : NULL;
 }
 
+void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const double *volume,
+                       double vdef, double k, double *re, double *im)
+{
+    double a = 0.0, b = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double v = phase[i] == 2 ? (volume ? volume[i] : vdef) : 0.0;
+        a += v * cos(k * x[i]);
+        b -= v * sin(k * x[i]);
+    }
+    *re = a;
+    *im = b;
+}
+
 KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase,
                                  const double *volume, double L, double H, double col_width,
                                  double *zeta, double *halfheight)
@@ -27,12 +40,8 @@ KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase
     /* zeta = (2/L) | sum_{heavy} V_i exp(-i k x_i) |: for eta(x) = H/2 + zeta
      * sin(k x + phi), the heavy volume per unit length has this first mode. */
     if (zeta) {
-        double re = 0.0, im = 0.0;
-        for (size_t i = 0; i < n; i++) {
-            double v = phase[i] == 2 ? (volume ? volume[i] : vdef) : 0.0;
-            re += v * cos(k * x[i]);
-            im -= v * sin(k * x[i]);
-        }
+        double re, im;
+        khsph__heavy_mode(n, x, phase, volume, vdef, k, &re, &im);
         *zeta = 2.0 / L * sqrt(re * re + im * im);
     }
     /* Heavy volume per column gives the column's interface height (wall at

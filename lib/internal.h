@@ -168,6 +168,12 @@ double khsph__now(void);
         }                                                       \
     } while (0)
 
+/* diagnostics (diagnostics.c): sum over heavy (phase 2) particles of
+ * V_i e^{-i k x_i} as (re, im), V_i = volume[i], or vdef when volume is NULL;
+ * (2/L) times it is the interface's first Fourier mode. */
+void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const double *volume,
+                       double vdef, double k, double *re, double *im);
+
 /* scene (scene.c): constants, cell grid and arrays for n particles */
 int khsph__prepare(khsph_system *s, size_t n, double vref);
 

@@ -74,12 +74,8 @@ static int seed_eigenmode(khsph_system *s, double dx, double U)
      * sine; the staircase of switched particles holds less, 0.81 zeta0 for
      * zeta0 = 0.01 H at nx = 150).  Seeding the velocity of zeta0 instead
      * would make the interface catch up, faster than the mode, at first. */
-    double zr = 0.0, zi = 0.0;
-    for (size_t q = 0; q < s->n; q++)
-        if (A->phase[q] == 2) {
-            zr += cos(k * A->x[q]);
-            zi -= sin(k * A->x[q]);
-        }
+    double zr, zi;
+    khsph__heavy_mode(s->n, A->x, A->phase, NULL, 1.0, k, &zr, &zi);
     zr *= 2.0 * dx * dx / s->L;
     zi *= 2.0 * dx * dx / s->L;
     /* A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k, as (real, imaginary) */

@@ -124,13 +124,25 @@ static int alloc_parts(khsph__parts *P, size_t n)
     return KHSPH_OK;
 }
 
+/* The per-particle scratch arrays of the handle (n doubles each), listed once
+ * for allocation and release. */
+#define KHSPH__NSCRATCH 13
+static void scratch_arrays(khsph_system *s, double **d[KHSPH__NSCRATCH])
+{
+    double **all[] = {&s->xh,  &s->yh,   &s->gx,    &s->gy,    &s->nxn,   &s->nyn, &s->nrel,
+                      &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
+    _Static_assert(sizeof all / sizeof all[0] == KHSPH__NSCRATCH, "KHSPH__NSCRATCH");
+    for (int k = 0; k < KHSPH__NSCRATCH; k++)
+        d[k] = all[k];
+}
+
 void khsph__free_state(khsph_system *s)
 {
     free_parts(&s->a);
     free_parts(&s->b);
-    double **d[] = {&s->xh, &s->yh, &s->gx, &s->gy, &s->nxn, &s->nyn,
-                    &s->nrel, &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
-    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++) {
+    double **d[KHSPH__NSCRATCH];
+    scratch_arrays(s, d);
+    for (size_t k = 0; k < KHSPH__NSCRATCH; k++) {
         free(*d[k]);
         *d[k] = NULL;
     }
@@ -152,9 +164,9 @@ int khsph__alloc_particles(khsph_system *s, size_t n)
     int rc = alloc_parts(&s->a, n);
     if (rc == KHSPH_OK)
         rc = alloc_parts(&s->b, n);
-    double **d[] = {&s->xh, &s->yh, &s->gx, &s->gy, &s->nxn, &s->nyn,
-                    &s->nrel, &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
-    for (size_t k = 0; rc == KHSPH_OK && k < sizeof d / sizeof d[0]; k++)
+    double **d[KHSPH__NSCRATCH];
+    scratch_arrays(s, d);
+    for (size_t k = 0; rc == KHSPH_OK && k < KHSPH__NSCRATCH; k++)
         if (!(*d[k] = calloc(n, sizeof(double))))
             rc = KHSPH_ERR_NOMEM;
     if (rc == KHSPH_OK && !(s->nnb = calloc(n, sizeof *s->nnb)))

@@ -202,7 +202,8 @@ def khi_row(run, out):
                tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
                wall_reflections=s["quality"].get("wall_reflections", 0),
                wall_seconds=s["wall_seconds"], particles=s["particles"],
-               message=s["message"].split(";")[0] if s["status"] != "ok" else "")
+               message=s["message"].split(";")[0] if s["status"] != "ok" else "",
+               amplitude=amp)  # (t*, zeta) samples, for the stable-side table; not a CSV column
     return row
 
 
@@ -250,12 +251,12 @@ def critical(rows, ratio):
                 Ri_crit_theory_criterion=ri_theory, Ri_crit_theory=1 / math.tanh(math.pi))
 
 
-def stable_side(name, out, ratio, ri):
+def stable_side(row):
     """Beyond the critical Ri the displacement start oscillates as |zeta0 cos(Omega t*)|, with
     Omega = G0 sqrt(Ri tanh(pi) - 1) (walls at H/2; THEORY.md, "Stable side"): the first
     minimum of the amplitude (the first sample below zeta(0)/2, then the smallest of the next
     200) falls at T/4 = pi / (2 Omega)."""
-    amp = read_amplitude(os.path.join(out, name, "amplitude.csv"))
+    name, ratio, ri, amp = row["run"], row["ratio"], row["ri"], row["amplitude"]
     g0 = g_theory(ratio, 0.0)
     om = g0 * math.sqrt(ri * math.tanh(math.pi) - 1.0)
     tq = math.pi / (2.0 * om)
@@ -398,7 +399,7 @@ def analyse(runs, out, docs, label):
     crit = [critical(rows, r) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
     # the standing-wave measure needs the displacement start (cosh fit; the eigenmode seed is
     # the neutral travelling wave there, whose amplitude stays constant)
-    stab = [stable_side(x["run"], out, x["ratio"], x["ri"]) for x in f3a
+    stab = [stable_side(x) for x in f3a
             if x["carrier"] == "gravity" and x["fit_model"] == "cosh"
             and x["ri"] * math.tanh(math.pi) > 1.0]
     if stab:
