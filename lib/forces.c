@@ -128,11 +128,103 @@ KHSPH__CLONES static void kernel_eval_wendland2(double norm, double ih, double *
     kernel_eval(KHSPH_KERNEL_WENDLAND2, norm, ih, w, f, m);
 }
 
+/* ---- the candidate walk in AVX2 ----
+ * The scalar walk below branches on every candidate (accepted about one time
+ * in three, at random, so the branch mispredicts often) and stores each
+ * accepted neighbour on its own.  This walk tests four candidates at a time
+ * and stores the accepted ones, packed in order, with one vector store per
+ * field: the lanes' mask picks a permutation from the tables below.  It does
+ * the same correctly rounded operations in the same order as the scalar walk
+ * and keeps the candidates' order, so the list it writes is the same, bit for
+ * bit.  The three cells of a stencil row are contiguous in cell order and
+ * walked as one range when they share an image (the interior).  Lanes beyond
+ * a range read the arrays' padding (KHSPH__PAD) and are masked off; stores
+ * stay within the particle's cap entries, the last few go lane by lane. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(KHSPH_NO_CLONES)
+#define KHSPH__AVX2_WALK 1
+#include <immintrin.h>
+
+/* perm4[m]: the set lanes of the 4-bit mask m in increasing order (then 0);
+ * perm8[m]: the same lanes as pairs of 32-bit halves, for doubles. */
+static const int32_t walk_perm4[16][4] = {
+    {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0},
+    {1, 2, 0, 0}, {0, 1, 2, 0}, {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0},
+    {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+static const int32_t walk_perm8[16][8] = {
+    {0, 1, 0, 1, 0, 1, 0, 1}, {0, 1, 0, 1, 0, 1, 0, 1}, {2, 3, 0, 1, 0, 1, 0, 1},
+    {0, 1, 2, 3, 0, 1, 0, 1}, {4, 5, 0, 1, 0, 1, 0, 1}, {0, 1, 4, 5, 0, 1, 0, 1},
+    {2, 3, 4, 5, 0, 1, 0, 1}, {0, 1, 2, 3, 4, 5, 0, 1}, {6, 7, 0, 1, 0, 1, 0, 1},
+    {0, 1, 6, 7, 0, 1, 0, 1}, {2, 3, 6, 7, 0, 1, 0, 1}, {0, 1, 2, 3, 6, 7, 0, 1},
+    {4, 5, 6, 7, 0, 1, 0, 1}, {0, 1, 4, 5, 6, 7, 0, 1}, {2, 3, 4, 5, 6, 7, 0, 1},
+    {0, 1, 2, 3, 4, 5, 6, 7}};
+
+__attribute__((target("avx2,popcnt"), noinline)) static int
+walk_avx2(const khsph__range *rg, int nr, const double *x, const double *y, double xi, double yi,
+          double sup2, int32_t *restrict nbj, double *restrict nbw, int cap)
+{
+    const __m256d vxi = _mm256_set1_pd(xi), vyi = _mm256_set1_pd(yi), vs2 = _mm256_set1_pd(sup2);
+    int cnt = 0;
+    for (int r = 0; r < nr; r++) {
+        const __m256d vsx = _mm256_set1_pd(rg[r].sx), vys = _mm256_set1_pd(rg[r].ys);
+        const __m256d vyo = _mm256_set1_pd(rg[r].yo);
+        const __m128i vcode = _mm_set1_epi32(rg[r].code);
+        const int j1 = rg[r].j1;
+        for (int j = rg[r].j0; j < j1; j += 4) {
+            const __m256d rx = _mm256_sub_pd(vxi, _mm256_add_pd(_mm256_loadu_pd(x + j), vsx));
+            const __m256d ry = _mm256_sub_pd(
+                vyi, _mm256_add_pd(_mm256_mul_pd(vys, _mm256_loadu_pd(y + j)), vyo));
+            const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
+            int m = _mm256_movemask_pd(_mm256_cmp_pd(r2, vs2, _CMP_LT_OQ));
+            if (j1 - j < 4)
+                m &= (1 << (j1 - j)) - 1;
+            const __m128i lanes = _mm_loadu_si128((const __m128i *)walk_perm4[m]);
+            const __m128i codes = _mm_or_si128(
+                _mm_slli_epi32(_mm_add_epi32(_mm_set1_epi32(j), lanes), 4), vcode);
+            const __m256d packed = _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(
+                _mm256_castpd_si256(r2), _mm256_loadu_si256((const __m256i *)walk_perm8[m])));
+            const int got = _mm_popcnt_u32((unsigned)m);
+            if (cnt + 4 <= cap) {
+                _mm_storeu_si128((__m128i *)(nbj + cnt), codes);
+                _mm256_storeu_pd(nbw + cnt, packed);
+            } else { /* near the end of the particle's room */
+                int32_t cs[4];
+                double ws[4];
+                _mm_storeu_si128((__m128i *)cs, codes);
+                _mm256_storeu_pd(ws, packed);
+                for (int k = 0; k < got && cnt + k < cap; k++)
+                    nbj[cnt + k] = cs[k], nbw[cnt + k] = ws[k];
+            }
+            cnt += got;
+        }
+    }
+    return cnt;
+}
+
+/* The 3 x 3 cells as at most 9 ranges of particles, cells of one row merged
+ * where they are consecutive and share an image. */
+static int walk_ranges(const khsph__cells *C, const khsph__nref nb[9], khsph__range rg[9])
+{
+    int nr = 0;
+    for (int k = 0; k < 9; k++) {
+        const int j0 = C->start[nb[k].cell], j1 = C->start[nb[k].cell + 1];
+        if (nr > 0 && k % 3 != 0 && nb[k].cell == nb[k - 1].cell + 1 &&
+            nb[k].code == nb[k - 1].code) {
+            rg[nr - 1].j1 = j1;
+            continue;
+        }
+        rg[nr++] = (khsph__range){j0, j1, nb[k].sx, nb[k].ys, nb[k].yo, nb[k].code};
+    }
+    return nr;
+}
+#else
+#define KHSPH__AVX2_WALK 0
+#endif
+
 /* ---- density and the neighbour list ----
  * Compiled once per kernel type.  Returns the largest neighbour count; the
  * list holds only the first cap entries of a particle, so the caller grows
  * the list and runs the pass again when that count exceeds cap. */
-KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
+KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type, const int avx2)
 {
     const khsph__cells *C = &s->cells;
     const int ncell = C->ncx * C->ncy, cap = s->nbcap;
@@ -150,11 +242,20 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
         khsph__neighbour_cells(C, L, H, cell, nb);
         const int cx = cell % C->ncx, cy = cell / C->ncx;
         const double interior = cx >= 1 && cx <= C->ncx - 2 && cy >= 1 && cy <= C->ncy - 2;
+#if KHSPH__AVX2_WALK
+        khsph__range rg[9];
+        const int nr = avx2 ? walk_ranges(C, nb, rg) : 0;
+#endif
         for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
             const double xi = x[i], yi = y[i];
             const size_t o = (size_t)i * (size_t)cap;
             plain[i] = interior;
             int cnt = 0;
+#if KHSPH__AVX2_WALK
+            if (avx2)
+                cnt = walk_avx2(rg, nr, x, y, xi, yi, sup2, nbj + o, nbw + o, cap);
+            else
+#endif
             for (int k = 0; k < 9; k++) {
                 const double sx = nb[k].sx, ys = nb[k].ys, yo = nb[k].yo;
                 const int32_t code = nb[k].code;
@@ -188,12 +289,22 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type)
     return most;
 }
 
+int khsph__simd_walk_available(void)
+{
+#if KHSPH__AVX2_WALK
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
+#else
+    return 0;
+#endif
+}
+
 int khsph__pass_density(khsph_system *s, khsph__parts *P)
 {
+    const int avx2 = !s->scalar_walk && khsph__simd_walk_available();
     for (;;) {
         int most = s->kern.type == KHSPH_KERNEL_QUINTIC
-                       ? density_impl(s, P, KHSPH_KERNEL_QUINTIC)
-                       : density_impl(s, P, KHSPH_KERNEL_WENDLAND2);
+                       ? density_impl(s, P, KHSPH_KERNEL_QUINTIC, avx2)
+                       : density_impl(s, P, KHSPH_KERNEL_WENDLAND2, avx2);
         if (most <= s->nbcap)
             return KHSPH_OK;
         /* particles clumped beyond the list's room: grow it and search again */

@@ -61,6 +61,17 @@ typedef struct khsph__nref {
     int code;   /* the image as 0..8: x shift (0, -L, +L) + 3 * mirror (none, bottom, top) */
 } khsph__nref;
 
+/* Zeroed doubles after the end of each particle array (khsph__parts): the
+ * AVX2 candidate walk (forces.c) reads up to three past a range's end. */
+#define KHSPH__PAD 4
+
+/* A contiguous range of candidate particles [j0, j1) with one image. */
+typedef struct khsph__range {
+    int j0, j1;
+    double sx, ys, yo;
+    int32_t code;
+} khsph__range;
+
 /* Image of a neighbour by its code (khsph__nref.code): x' = x + sx, y' = ys y + yo. */
 typedef struct khsph__images {
     double sx[9], ys[9], yo[9], mir[9];
@@ -104,6 +115,7 @@ struct khsph_system {
     double dt_first;      /* first time step (for collapse detection) */
     double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
     long flips;           /* reflections of the step being taken (counted once it succeeds) */
+    int scalar_walk;      /* tests only: 1 makes the density pass take the scalar walk */
 
     int32_t *nnb;         /* neighbours of each particle at the last density pass */
     /* neighbour list (forces.c): nbcap slots per particle */
@@ -145,6 +157,7 @@ void khsph__free_state(khsph_system *s);
  * density pass builds the neighbour list the others read; it fails only
  * when the list cannot grow (KHSPH_ERR_NOMEM). */
 int khsph__pass_density(khsph_system *s, khsph__parts *P);
+int khsph__simd_walk_available(void); /* 1 where the density pass walks in AVX2 */
 /* (system.c) make room for cap neighbours per particle */
 int khsph__grow_neighbours(khsph_system *s, int cap);
 void khsph__pass_colour(khsph_system *s, khsph__parts *P);

@@ -117,7 +117,7 @@ static int alloc_parts(khsph__parts *P, size_t n)
     double **d[] = {&P->x, &P->y, &P->vx, &P->vy, &P->m, &P->colour,
                     &P->psi, &P->rho, &P->p, &P->ax, &P->ay};
     for (size_t k = 0; k < sizeof d / sizeof d[0]; k++)
-        if (!(*d[k] = calloc(n, sizeof(double))))
+        if (!(*d[k] = calloc(n + KHSPH__PAD, sizeof(double))))
             return KHSPH_ERR_NOMEM;
     if (!(P->phase = calloc(n, sizeof(int32_t))) || !(P->id = calloc(n, sizeof(int32_t))))
         return KHSPH_ERR_NOMEM;

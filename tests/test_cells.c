@@ -147,6 +147,84 @@ static void test_interface_marking(void **state)
     khsph_destroy(s);
 }
 
+/* The AVX2 candidate walk writes the same neighbour list as the scalar walk,
+ * bit for bit and in the same order: random particles with a clump (more
+ * neighbours than the list's room, so the lane-by-lane stores near the end of
+ * a particle's room and the list's growth run), phases across the periodic
+ * seam and at both walls, the quintic and the Wendland kernel. */
+static void test_simd_walk(void **state)
+{
+    (void)state;
+    if (!khsph__simd_walk_available())
+        skip();
+    enum { NP = 2000 };
+    static double x[NP], y[NP], v0[NP];
+    static int32_t ph[NP];
+    for (int kern = 0; kern < 2; kern++) {
+        uint64_t seed = 777 + (uint64_t)kern;
+        for (int k = 0; k < NP; k++) {
+            x[k] = rnd(&seed);
+            y[k] = 0.005 + 0.99 * rnd(&seed);
+            if (k < 150) { /* a clump near the seam and the bottom wall */
+                x[k] = 0.99 + 0.02 * rnd(&seed);
+                x[k] -= x[k] >= 1.0 ? 1.0 : 0.0;
+                y[k] = 0.001 + 0.03 * rnd(&seed);
+            }
+            ph[k] = y[k] < 0.5 ? 1 : 2;
+        }
+        khsph_system *s = NULL;
+        assert_int_equal(khsph_create(&s), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_KERNEL, kern ? KHSPH_KERNEL_WENDLAND2
+                                                           : KHSPH_KERNEL_QUINTIC), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 2.0), KHSPH_OK);
+        assert_int_equal(khsph_set_particles(s, NP, x, y, v0, v0, ph, NULL), KHSPH_OK);
+        int32_t *cnt[2], *nbj[2];
+        double *w[2], *f[2], *psi[2];
+        int cap[2];
+        for (int pass = 0; pass < 2; pass++) {
+            s->scalar_walk = pass; /* 0: AVX2, 1: scalar */
+            assert_int_equal(khsph__grow_neighbours(s, 8), KHSPH_OK); /* room for 8 only */
+            assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
+            assert_true(s->nbcap > 8); /* the list grew: the clump exceeded the room */
+            int most = 0;
+            for (int i = 0; i < NP; i++)
+                most = s->nnb[i] > most ? s->nnb[i] : most;
+            /* room for exactly the most: the densest particles' last entries
+             * are stored lane by lane */
+            assert_int_equal(khsph__grow_neighbours(s, most), KHSPH_OK);
+            assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
+            assert_int_equal(s->nbcap, most);
+            cap[pass] = s->nbcap;
+            const size_t slots = (size_t)s->nbcap * NP;
+            cnt[pass] = malloc(NP * sizeof(int32_t));
+            nbj[pass] = calloc(slots, sizeof(int32_t));
+            w[pass] = calloc(slots, sizeof(double));
+            f[pass] = calloc(slots, sizeof(double));
+            psi[pass] = malloc(NP * sizeof(double));
+            assert_non_null(cnt[pass] && nbj[pass] && w[pass] && f[pass] && psi[pass]);
+            memcpy(cnt[pass], s->nnb, NP * sizeof(int32_t));
+            memcpy(psi[pass], s->a.psi, NP * sizeof(double));
+            for (int i = 0; i < NP; i++) {
+                const size_t o = (size_t)i * (size_t)s->nbcap;
+                memcpy(nbj[pass] + o, s->nbj + o, (size_t)s->nnb[i] * sizeof(int32_t));
+                memcpy(w[pass] + o, s->nbw + o, (size_t)s->nnb[i] * sizeof(double));
+                memcpy(f[pass] + o, s->nbf + o, (size_t)s->nnb[i] * sizeof(double));
+            }
+        }
+        assert_int_equal(cap[0], cap[1]);
+        const size_t slots = (size_t)cap[0] * NP;
+        assert_memory_equal(cnt[0], cnt[1], NP * sizeof(int32_t));
+        assert_memory_equal(nbj[0], nbj[1], slots * sizeof(int32_t));
+        assert_memory_equal(w[0], w[1], slots * sizeof(double));
+        assert_memory_equal(f[0], f[1], slots * sizeof(double));
+        assert_memory_equal(psi[0], psi[1], NP * sizeof(double));
+        for (int pass = 0; pass < 2; pass++)
+            free(cnt[pass]), free(nbj[pass]), free(w[pass]), free(f[pass]), free(psi[pass]);
+        khsph_destroy(s);
+    }
+}
+
 static void test_too_small(void **state)
 {
     (void)state;
@@ -162,6 +240,7 @@ int main(void)
         cmocka_unit_test(test_minimal_grid),
         cmocka_unit_test(test_too_small),
         cmocka_unit_test(test_interface_marking),
+        cmocka_unit_test(test_simd_walk),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
