@@ -136,8 +136,10 @@ KHSPH__CLONES static void kernel_eval_wendland2(double norm, double ih, double *
  * field: the lanes' mask picks a permutation from the tables below.  It does
  * the same correctly rounded operations in the same order as the scalar walk
  * and keeps the candidates' order, so the list it writes is the same, bit for
- * bit.  The three cells of a stencil row are contiguous in cell order and
- * walked as one range when they share an image (the interior).  Lanes beyond
+ * bit.  Two particles of a cell are walked together, so each candidate's
+ * coordinates are loaded once for both.  The three cells of a stencil row are
+ * contiguous in cell order and walked as one range when they share an image
+ * (the interior).  Lanes beyond
  * a range read the arrays' padding (KHSPH__PAD) and are masked off; stores
  * stay within the particle's cap entries, the last few go lane by lane. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(KHSPH_NO_CLONES)
@@ -158,46 +160,72 @@ static const int32_t walk_perm8[16][8] = {
     {4, 5, 6, 7, 0, 1, 0, 1}, {0, 1, 4, 5, 6, 7, 0, 1}, {2, 3, 4, 5, 6, 7, 0, 1},
     {0, 1, 2, 3, 4, 5, 6, 7}};
 
-__attribute__((target("avx2,popcnt"), noinline)) static int
-walk_avx2(const khsph__range *rg, int nr, const double *x, const double *y, double xi, double yi,
-          double sup2, int32_t *restrict nbj, double *restrict nbw, int cap)
+/* Store the accepted lanes (mask m) of the candidates j .. j+3 with their r^2
+ * at entry cnt of a particle's list of cap entries; returns the new count. */
+__attribute__((target("avx2,popcnt"), always_inline)) static inline int
+walk_store(int m, int j, __m128i vcode, __m256d r2, int32_t *restrict nbj, double *restrict nbw,
+           int cnt, int cap)
 {
-    const __m256d vxi = _mm256_set1_pd(xi), vyi = _mm256_set1_pd(yi), vs2 = _mm256_set1_pd(sup2);
-    int cnt = 0;
+    const __m128i lanes = _mm_loadu_si128((const __m128i *)walk_perm4[m]);
+    const __m128i codes =
+        _mm_or_si128(_mm_slli_epi32(_mm_add_epi32(_mm_set1_epi32(j), lanes), 4), vcode);
+    const __m256d packed = _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(
+        _mm256_castpd_si256(r2), _mm256_loadu_si256((const __m256i *)walk_perm8[m])));
+    const int got = _mm_popcnt_u32((unsigned)m);
+    if (cnt + 4 <= cap) {
+        _mm_storeu_si128((__m128i *)(nbj + cnt), codes);
+        _mm256_storeu_pd(nbw + cnt, packed);
+    } else { /* near the end of the particle's room */
+        int32_t cs[4];
+        double ws[4];
+        _mm_storeu_si128((__m128i *)cs, codes);
+        _mm256_storeu_pd(ws, packed);
+        for (int k = 0; k < got && cnt + k < cap; k++)
+            nbj[cnt + k] = cs[k], nbw[cnt + k] = ws[k];
+    }
+    return cnt + got;
+}
+
+/* r^2 of the candidates j .. j+3 (image vsx, vys, vyo) from (xi, yi), as the
+ * scalar walk computes it. */
+__attribute__((target("avx2"), always_inline)) static inline __m256d
+walk_r2(__m256d vxi, __m256d vyi, __m256d xj, __m256d yj, __m256d vsx, __m256d vys, __m256d vyo)
+{
+    const __m256d rx = _mm256_sub_pd(vxi, _mm256_add_pd(xj, vsx));
+    const __m256d ry = _mm256_sub_pd(vyi, _mm256_add_pd(_mm256_mul_pd(vys, yj), vyo));
+    return _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
+}
+
+/* The walk for particles a and b of one cell at once (their candidates are
+ * the same): each candidate's coordinates are loaded once for both.  Returns
+ * a's count, b's in *cnt_b. */
+__attribute__((target("avx2,popcnt"), noinline)) static int
+walk_avx2(const khsph__range *rg, int nr, const double *x, const double *y, int a, int b,
+          double sup2, int32_t *restrict nbj, double *restrict nbw, int cap, int *cnt_b)
+{
+    const __m256d vxa = _mm256_set1_pd(x[a]), vya = _mm256_set1_pd(y[a]);
+    const __m256d vxb = _mm256_set1_pd(x[b]), vyb = _mm256_set1_pd(y[b]);
+    const __m256d vs2 = _mm256_set1_pd(sup2);
+    const size_t oa = (size_t)a * (size_t)cap, ob = (size_t)b * (size_t)cap;
+    int ca = 0, cb = 0;
     for (int r = 0; r < nr; r++) {
         const __m256d vsx = _mm256_set1_pd(rg[r].sx), vys = _mm256_set1_pd(rg[r].ys);
         const __m256d vyo = _mm256_set1_pd(rg[r].yo);
         const __m128i vcode = _mm_set1_epi32(rg[r].code);
         const int j1 = rg[r].j1;
         for (int j = rg[r].j0; j < j1; j += 4) {
-            const __m256d rx = _mm256_sub_pd(vxi, _mm256_add_pd(_mm256_loadu_pd(x + j), vsx));
-            const __m256d ry = _mm256_sub_pd(
-                vyi, _mm256_add_pd(_mm256_mul_pd(vys, _mm256_loadu_pd(y + j)), vyo));
-            const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
-            int m = _mm256_movemask_pd(_mm256_cmp_pd(r2, vs2, _CMP_LT_OQ));
-            if (j1 - j < 4)
-                m &= (1 << (j1 - j)) - 1;
-            const __m128i lanes = _mm_loadu_si128((const __m128i *)walk_perm4[m]);
-            const __m128i codes = _mm_or_si128(
-                _mm_slli_epi32(_mm_add_epi32(_mm_set1_epi32(j), lanes), 4), vcode);
-            const __m256d packed = _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(
-                _mm256_castpd_si256(r2), _mm256_loadu_si256((const __m256i *)walk_perm8[m])));
-            const int got = _mm_popcnt_u32((unsigned)m);
-            if (cnt + 4 <= cap) {
-                _mm_storeu_si128((__m128i *)(nbj + cnt), codes);
-                _mm256_storeu_pd(nbw + cnt, packed);
-            } else { /* near the end of the particle's room */
-                int32_t cs[4];
-                double ws[4];
-                _mm_storeu_si128((__m128i *)cs, codes);
-                _mm256_storeu_pd(ws, packed);
-                for (int k = 0; k < got && cnt + k < cap; k++)
-                    nbj[cnt + k] = cs[k], nbw[cnt + k] = ws[k];
-            }
-            cnt += got;
+            const __m256d xj = _mm256_loadu_pd(x + j), yj = _mm256_loadu_pd(y + j);
+            const __m256d r2a = walk_r2(vxa, vya, xj, yj, vsx, vys, vyo);
+            const __m256d r2b = walk_r2(vxb, vyb, xj, yj, vsx, vys, vyo);
+            const int tail = j1 - j < 4 ? (1 << (j1 - j)) - 1 : 15;
+            const int ma = _mm256_movemask_pd(_mm256_cmp_pd(r2a, vs2, _CMP_LT_OQ)) & tail;
+            const int mb = _mm256_movemask_pd(_mm256_cmp_pd(r2b, vs2, _CMP_LT_OQ)) & tail;
+            ca = walk_store(ma, j, vcode, r2a, nbj + oa, nbw + oa, ca, cap);
+            cb = walk_store(mb, j, vcode, r2b, nbj + ob, nbw + ob, cb, cap);
         }
     }
-    return cnt;
+    *cnt_b = cb;
+    return ca;
 }
 
 /* The 3 x 3 cells as at most 9 ranges of particles, cells of one row merged
@@ -246,15 +274,23 @@ KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type,
         khsph__range rg[9];
         const int nr = avx2 ? walk_ranges(C, nb, rg) : 0;
 #endif
-        for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
+        const int iend = C->start[cell + 1];
+        int next = -1; /* the count of particle i, walked with i - 1 */
+        (void)next;
+        for (int i = C->start[cell]; i < iend; i++) {
             const double xi = x[i], yi = y[i];
             const size_t o = (size_t)i * (size_t)cap;
             plain[i] = interior;
             int cnt = 0;
 #if KHSPH__AVX2_WALK
-            if (avx2)
-                cnt = walk_avx2(rg, nr, x, y, xi, yi, sup2, nbj + o, nbw + o, cap);
-            else
+            if (avx2) { /* particles two by two; an odd last one with itself */
+                if (next >= 0)
+                    cnt = next, next = -1;
+                else if (i + 1 < iend)
+                    cnt = walk_avx2(rg, nr, x, y, i, i + 1, sup2, nbj, nbw, cap, &next);
+                else
+                    cnt = walk_avx2(rg, nr, x, y, i, i, sup2, nbj, nbw, cap, &next), next = -1;
+            } else
 #endif
             for (int k = 0; k < 9; k++) {
                 const double sx = nb[k].sx, ys = nb[k].ys, yo = nb[k].yo;
