@@ -115,6 +115,7 @@ struct khsph_system {
     double dt_first;      /* first time step (for collapse detection) */
     double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
     long flips;           /* reflections of the step being taken (counted once it succeeds) */
+    void *arena;          /* the block holding every per-particle array (system.c) */
     int scalar_walk;      /* tests only: 1 makes the density pass take the scalar walk */
 
     int32_t *nnb;         /* neighbours of each particle at the last density pass */

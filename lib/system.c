@@ -94,58 +94,39 @@ KHSPH_API const char *khsph_errmsg(const khsph_system *s)
 }
 
 /* ---- lifetime ---- */
-static void free_parts(khsph__parts *P)
-{
-    free(P->x);
-    free(P->y);
-    free(P->vx);
-    free(P->vy);
-    free(P->m);
-    free(P->colour);
-    free(P->psi);
-    free(P->rho);
-    free(P->p);
-    free(P->ax);
-    free(P->ay);
-    free(P->phase);
-    free(P->id);
-    memset(P, 0, sizeof *P);
-}
-
-static int alloc_parts(khsph__parts *P, size_t n)
-{
-    double **d[] = {&P->x, &P->y, &P->vx, &P->vy, &P->m, &P->colour,
-                    &P->psi, &P->rho, &P->p, &P->ax, &P->ay};
-    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++)
-        if (!(*d[k] = calloc(n + KHSPH__PAD, sizeof(double))))
-            return KHSPH_ERR_NOMEM;
-    if (!(P->phase = calloc(n, sizeof(int32_t))) || !(P->id = calloc(n, sizeof(int32_t))))
-        return KHSPH_ERR_NOMEM;
-    return KHSPH_OK;
-}
-
-/* The per-particle scratch arrays of the handle (n doubles each), listed once
- * for allocation and release. */
+/* The per-particle arrays of the handle: the committed state a and the work
+ * buffer b (13 each) and the scratch arrays, listed once for allocation and
+ * release. */
 #define KHSPH__NSCRATCH 13
-static void scratch_arrays(khsph_system *s, double **d[KHSPH__NSCRATCH])
+#define KHSPH__NARRAYS (2 * 13 + KHSPH__NSCRATCH)
+static void particle_arrays(khsph_system *s, void **d[KHSPH__NARRAYS])
 {
+    khsph__parts *P[2] = {&s->a, &s->b};
+    int k = 0;
+    for (int q = 0; q < 2; q++) {
+        double **f[] = {&P[q]->x,   &P[q]->y,   &P[q]->vx, &P[q]->vy, &P[q]->m,
+                        &P[q]->colour, &P[q]->psi, &P[q]->rho, &P[q]->p, &P[q]->ax,
+                        &P[q]->ay};
+        for (size_t l = 0; l < sizeof f / sizeof f[0]; l++)
+            d[k++] = (void **)f[l];
+        d[k++] = (void **)&P[q]->phase;
+        d[k++] = (void **)&P[q]->id;
+    }
     double **all[] = {&s->xh,  &s->yh,   &s->gx,    &s->gy,    &s->nxn,   &s->nyn, &s->nrel,
                       &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
     _Static_assert(sizeof all / sizeof all[0] == KHSPH__NSCRATCH, "KHSPH__NSCRATCH");
-    for (int k = 0; k < KHSPH__NSCRATCH; k++)
-        d[k] = all[k];
+    for (int l = 0; l < KHSPH__NSCRATCH; l++)
+        d[k++] = (void **)all[l];
 }
 
 void khsph__free_state(khsph_system *s)
 {
-    free_parts(&s->a);
-    free_parts(&s->b);
-    double **d[KHSPH__NSCRATCH];
-    scratch_arrays(s, d);
-    for (size_t k = 0; k < KHSPH__NSCRATCH; k++) {
-        free(*d[k]);
+    void **d[KHSPH__NARRAYS];
+    particle_arrays(s, d);
+    for (int k = 0; k < KHSPH__NARRAYS; k++)
         *d[k] = NULL;
-    }
+    free(s->arena);
+    s->arena = NULL;
     free(s->nnb);
     s->nnb = NULL;
     free(s->nbj);
@@ -159,16 +140,29 @@ void khsph__free_state(khsph_system *s)
     s->have_particles = 0;
 }
 
+/* All per-particle arrays in one zeroed block, each n + KHSPH__PAD doubles
+ * (the int32 arrays take as much room), array k at byte k * stride from a
+ * 64-byte boundary with stride = 192 modulo 4096: the arrays that one loop
+ * streams through together (up to 18 in the sort's copy) start in different
+ * cache sets.  Separate large callocs are page-aligned mmaps that all start at
+ * one offset in the page, so such a loop's streams evict each other from L1
+ * (the copy after the sort took 4 times as long in such a layout). */
 int khsph__alloc_particles(khsph_system *s, size_t n)
 {
-    int rc = alloc_parts(&s->a, n);
-    if (rc == KHSPH_OK)
-        rc = alloc_parts(&s->b, n);
-    double **d[KHSPH__NSCRATCH];
-    scratch_arrays(s, d);
-    for (size_t k = 0; rc == KHSPH_OK && k < KHSPH__NSCRATCH; k++)
-        if (!(*d[k] = calloc(n, sizeof(double))))
-            rc = KHSPH_ERR_NOMEM;
+    int rc = KHSPH_OK;
+    const size_t bytes = (n + KHSPH__PAD) * sizeof(double);
+    const size_t stride = (bytes + 4095) / 4096 * 4096 + 192;
+    if (n > SIZE_MAX / (KHSPH__NARRAYS * sizeof(double)) - 1024) /* the block's size overflows */
+        rc = KHSPH_ERR_NOMEM;
+    else if (!(s->arena = calloc(KHSPH__NARRAYS * stride + 64, 1)))
+        rc = KHSPH_ERR_NOMEM;
+    if (rc == KHSPH_OK) {
+        char *base = (char *)s->arena + (64 - (uintptr_t)s->arena % 64) % 64;
+        void **d[KHSPH__NARRAYS];
+        particle_arrays(s, d);
+        for (int k = 0; k < KHSPH__NARRAYS; k++)
+            *d[k] = base + (size_t)k * stride;
+    }
     if (rc == KHSPH_OK && !(s->nnb = calloc(n, sizeof *s->nnb)))
         rc = KHSPH_ERR_NOMEM;
     s->n = n;
