@@ -66,12 +66,12 @@ MODES = {
     # quick: every figure and table at nx = 40 (coarse Ri grids)
     "quick": dict(nx=40, ri=(0.0, 0.2, 0.3, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2),
                   ri_carriers=(0.3, 0.6), ri_alpha=(0.0, 0.3, 0.6),
-                  resolution=(40, 60, 80), components=40, fig2=40),
-    # full: the paper's resolution; resolution study up to the paper's 300 x 300
-    "full": dict(nx=150, ri=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95,
-                             1.0, 1.05, 1.1, 1.2),
-                 ri_carriers=(0.2, 0.4, 0.6, 0.8), ri_alpha=(0.0, 0.2, 0.4, 0.6, 0.8),
-                 resolution=(80, 150, 300), components=150, fig2=150),
+                  resolution=(40, 60, 80), components=40, fig2=40, bisect=0),
+    # full: the paper's resolution; resolution study up to the paper's 300 x 300; a coarse
+    # Ri grid refined near the border by bisection (2 rounds: 0.2 -> 0.05)
+    "full": dict(nx=150, ri=(0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2),
+                 ri_carriers=(0.2, 0.6), ri_alpha=(0.0, 0.2, 0.4, 0.6),
+                 resolution=(80, 150, 300), components=150, fig2=150, bisect=2),
 }
 ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
 COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
@@ -82,19 +82,27 @@ def khi(name, group, sets, case="base.ini", **meta):
     return dict(kind="khi", name=name, group=group, case=case, sets=sets, meta=meta)
 
 
+def gravity_run(ratio, ri, base, tail):
+    """A Fig. 3a run with Ri carried by gravity (also a point of the critical-Ri scan)."""
+    return khi(f"g_r{ratio}_ri{ri:g}", "fig3a",
+               base + [f"density_ratio={ratio}", "ri_carrier=gravity", f"richardson={ri}"] + tail,
+               ratio=ratio, ri=ri, carrier="gravity", alpha=1e-3)
+
+
+def khi_base(mode, scheme, nx_override=None):
+    """The settings every KHI run of the study shares, and the preset's (applied last)."""
+    nx = nx_override or MODES[mode]["nx"]
+    return ([f"nx={nx}", "alpha=0.001", f"t_star_end={T_END:g}", "stop_amplitude=0.11",
+             "snapshot_every=0", "sample_every=2"], scheme_sets(scheme, nx))
+
+
 def table(mode, scheme, nx_override=None):
     m = dict(MODES[mode])
-    nx = nx_override or m["nx"]
-    base = [f"nx={nx}", "alpha=0.001", f"t_star_end={T_END:g}", "stop_amplitude=0.11",
-            "snapshot_every=0", "sample_every=2"]
-    tail = scheme_sets(scheme, nx)
+    base, tail = khi_base(mode, scheme, nx_override)
     runs = []
     for r in RATIOS:  # Fig. 3a, gravity: also the critical-Ri scan
         for ri in m["ri"]:
-            runs.append(khi(f"g_r{r}_ri{ri:g}", "fig3a",
-                            base + [f"density_ratio={r}", "ri_carrier=gravity",
-                                    f"richardson={ri}"] + tail,
-                            ratio=r, ri=ri, carrier="gravity", alpha=1e-3))
+            runs.append(gravity_run(r, ri, base, tail))
         for carrier in ("sigma", "split"):
             for ri in m["ri_carriers"]:
                 runs.append(khi(f"{carrier}_r{r}_ri{ri:g}", "fig3a",
@@ -126,6 +134,44 @@ def table(mode, scheme, nx_override=None):
         runs.append(dict(kind="component", name=f"comp_{c}", group="components", check=c,
                          nx=nx_override or m["components"], sets=[], meta={}))
     return runs
+
+
+# ---- the critical-Ri bisection ----
+def bisection_runs(mode, scheme, nx_override, out):
+    """The bisection points already run: g_r{ratio}_ri{Ri} folders with an Ri off the grid."""
+    base, tail = khi_base(mode, scheme, nx_override)
+    grid = set(MODES[mode]["ri"])
+    runs = []
+    names = sorted(os.listdir(out)) if os.path.isdir(out) else []
+    for r in RATIOS:
+        prefix = f"g_r{r}_ri"
+        for name in names:
+            try:
+                ri = float(name[len(prefix):]) if name.startswith(prefix) else None
+            except ValueError:
+                ri = None
+            if ri is not None and ri not in grid:
+                runs.append(gravity_run(r, ri, base, tail))
+    return runs
+
+
+def next_bisection(ratio, runs, out, mode):
+    """The next Ri of the border's bisection for this density ratio, or None: the mid-point
+    between the largest unstable and the smallest stable Ri above it among the gravity runs,
+    once every grid point of the ratio has a result and while fewer than MODES[mode]["bisect"]
+    bisection points exist."""
+    grid = set(MODES[mode]["ri"])
+    pts = [r for r in runs if r["group"] == "fig3a" and r["meta"]["ratio"] == ratio
+           and r["meta"]["carrier"] == "gravity"]
+    have = [r for r in pts if os.path.exists(result_path(r, out)[1])]
+    if len(have) < len(pts) or sum(r["meta"]["ri"] not in grid for r in pts) >= MODES[mode]["bisect"]:
+        return None
+    c = critical([dict(khi_row(r, out), group="fig3a") for r in have], ratio)
+    lo, hi = c["largest_unstable"], c["smallest_stable"]
+    if not (lo == lo and hi == hi):  # no bracket (nan)
+        return None
+    mid = round(0.5 * (lo + hi), 4)
+    return None if any(abs(r["meta"]["ri"] - mid) < 1e-9 for r in pts) else mid
 
 
 # ---- running ----
@@ -468,6 +514,7 @@ def main():
     out = a.out or os.path.join(ROOT, "out", "reproduce", tag)
     docs = a.docs or os.path.join(ROOT, "docs", "validation", tag)
     runs = table(mode, a.scheme, a.nx)
+    runs += bisection_runs(mode, a.scheme, a.nx, out)
     def pick(rs, arg, key, what):
         """The runs whose `key` is listed in the comma-separated `arg` (all when None)."""
         if not arg:
@@ -494,15 +541,40 @@ def main():
     t0 = time.time()
     failed = 0
     if not a.no_run:
-        # longest first (resolution study, full-length runs) so the pool stays busy
-        order = sorted(todo, key=lambda r: -(r.get("meta", {}).get("nx") or 0))
+        # longest first (resolution study), then the scan's points near the border (the
+        # bisection starts from them), so the pool stays busy
+        def priority(r):
+            m = r.get("meta", {})
+            near = r["group"] == "fig3a" and m.get("carrier") == "gravity" and m["ri"] >= 0.6
+            return (-(m.get("nx") or 0), not near)
+        order = sorted(todo, key=priority)
+        # bisect the border when the whole scan runs (not for --runs or --only without fig3a)
+        bisect = MODES[mode]["bisect"] > 0 and not a.runs and (
+            not a.only or "fig3a" in a.only.split(","))
+        base, tail = khi_base(mode, a.scheme, a.nx)
         with cf.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
-            futs = [pool.submit(execute, r, out, a.threads) for r in order]
-            for k, f in enumerate(cf.as_completed(futs), 1):
-                name, state, sec = f.result()
-                failed += state.startswith("no result")
-                print(f"[{k}/{len(todo)}] {name}: {state}" + (f" ({sec:.0f} s)" if sec else ""),
-                      flush=True)
+            pending = {pool.submit(execute, r, out, a.threads): r for r in order}
+            inflight = {}  # density ratio -> its bisection run in flight
+            k = 0
+            while pending:
+                done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+                for f in done:
+                    run = pending.pop(f)
+                    inflight = {q: v for q, v in inflight.items() if v is not run}
+                    name, state, sec = f.result()
+                    k += 1
+                    failed += state.startswith("no result")
+                    print(f"[{k}/{len(todo)}] {name}: {state}" + (f" ({sec:.0f} s)" if sec else ""),
+                          flush=True)
+                for q in RATIOS if bisect else ():
+                    ri = None if q in inflight else next_bisection(q, runs, out, mode)
+                    if ri is not None:
+                        new = gravity_run(q, ri, base, tail)
+                        runs.append(new)
+                        todo.append(new)
+                        inflight[q] = new
+                        pending[pool.submit(execute, new, out, a.threads)] = new
+                        print(f"bisection: ratio {q}, Ri = {ri:g}", flush=True)
     summ = analyse(runs, out, docs, tag)
     print(json.dumps(summ, indent=1))
     print(f"reproduce: {len(todo)} of {len(runs)} runs asked for, {time.time() - t0:.0f} s; "
