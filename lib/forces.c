@@ -139,9 +139,10 @@ KHSPH__CLONES static void kernel_eval_wendland2(double norm, double ih, double *
  * bit.  Two particles of a cell are walked together, so each candidate's
  * coordinates are loaded once for both.  The three cells of a stencil row are
  * contiguous in cell order and walked as one range when they share an image
- * (the interior).  Lanes beyond
- * a range read the arrays' padding (KHSPH__PAD) and are masked off; stores
- * stay within the particle's cap entries, the last few go lane by lane. */
+ * (the interior).  Lanes beyond a range read the arrays' padding (KHSPH__PAD)
+ * and are masked off; stores stay within the particle's cap entries, the last
+ * few go lane by lane.  GCC on x86-64 only, chosen at run time where the CPU
+ * has AVX2; -DKHSPH_NO_CLONES turns it off with the kernel loop's clones. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(KHSPH_NO_CLONES)
 #define KHSPH__AVX2_WALK 1
 #include <immintrin.h>
