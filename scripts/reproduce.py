@@ -552,9 +552,17 @@ def main():
         bisect = MODES[mode]["bisect"] > 0 and not a.runs and (
             not a.only or "fig3a" in a.only.split(","))
         base, tail = khi_base(mode, a.scheme, a.nx)
-        with cf.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
-            pending = {pool.submit(execute, r, out, a.threads): r for r in order}
-            inflight = {}  # density ratio -> its bisection run in flight
+        jobs = max(1, a.jobs)
+        with cf.ThreadPoolExecutor(max_workers=jobs) as pool:
+            pending = {}  # future -> run; at most `jobs`, so a bisection point queued at the
+            queue = list(order)  # front starts next instead of after every other run
+
+            def fill():
+                while queue and len(pending) < jobs:
+                    r = queue.pop(0)
+                    pending[pool.submit(execute, r, out, a.threads)] = r
+            fill()
+            inflight = {}  # density ratio -> its bisection run, queued or running
             k = 0
             while pending:
                 done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
@@ -573,8 +581,9 @@ def main():
                         runs.append(new)
                         todo.append(new)
                         inflight[q] = new
-                        pending[pool.submit(execute, new, out, a.threads)] = new
+                        queue.insert(0, new)
                         print(f"bisection: ratio {q}, Ri = {ri:g}", flush=True)
+                fill()
     summ = analyse(runs, out, docs, tag)
     print(json.dumps(summ, indent=1))
     print(f"reproduce: {len(todo)} of {len(runs)} runs asked for, {time.time() - t0:.0f} s; "
