@@ -230,21 +230,25 @@ def khi_row(run, out):
     reached = bool(amp) and max(a for _, a in amp) >= s["runner"]["fit_hi"] * s["parameters"]["height"]
     if not reached:
         fit = fexp = None
+    # stopped by a failure (density bound, a particle through a wall) before the window: no
+    # measurement, neither a rate nor "no growth"
+    failed = s["status"] != "ok" and not reached
     # eq. 22's value for the linear response from this start: zeta0 cosh(G t*) for the
     # displacement start (1.245 G at zeta0 = 0.03 H, THEORY.md), zeta0 exp(G t*) for the mode
     z = s["runner"]["eq22_level"] * s["parameters"]["height"] / s["growth"]["zeta0"]
     eq22_factor = (z - 1) / (math.log(z) if eigen else math.acosh(z)) if z > 1 else float("nan")
     row = dict(run=run["name"], **run["meta"], status=s["status"],
                # no growth through the window counts as G = 0 (error -100 % where theory grows)
-               G_fit=fit["G"] if fit else (0.0 if not reached else float("nan")),
+               G_fit=fit["G"] if fit else (0.0 if not (reached or failed) else float("nan")),
                fit_model="exp" if eigen else "cosh",
                G_exp=fexp["G"] if fexp else float("nan"),
                G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=eq22_factor * ge,
                eq22_factor=eq22_factor,
-               error_fit=((fit["G"] if fit else 0.0) / ge - 1) if (fit or not reached) and ge > 0
-               else float("nan"),
+               error_fit=((fit["G"] if fit else 0.0) / ge - 1)
+               if (fit or not (reached or failed)) and ge > 0 else float("nan"),
                tstar_doubled=doubled if doubled is not None else float("nan"),
                unstable=int(doubled is not None), reached_fit_window=int(reached),
+               failed_before_window=int(failed),
                tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
                wall_reflections=s["quality"].get("wall_reflections", 0),
                wall_seconds=s["wall_seconds"], particles=s["particles"],
@@ -272,7 +276,8 @@ def write_csv(path, rows, keys=None):
 
 def critical(rows, ratio):
     pts = sorted((r for r in rows if r["ratio"] == ratio and r["carrier"] == "gravity"
-                  and r["alpha"] == 1e-3), key=lambda r: r["ri"])
+                  and r["alpha"] == 1e-3 and not r["failed_before_window"]),
+                 key=lambda r: r["ri"])
     unstable = [r["ri"] for r in pts if r["unstable"]]
     stable = [r["ri"] for r in pts if not r["unstable"]]
     lo = max(unstable) if unstable else float("nan")
@@ -340,8 +345,7 @@ def plots(rows, fig2runs, out, docs, label):
                           and x["carrier"] == carrier), key=lambda x: x["ri"])
             if not pts:
                 continue
-            axes[0].plot([p["ri"] for p in pts],
-                         [p["G_fit"] if p["reached_fit_window"] else 0.0 for p in pts], mk,
+            axes[0].plot([p["ri"] for p in pts], [p["G_fit"] for p in pts], mk,
                          color=colours[r], mfc="none" if carrier != "gravity" else colours[r],
                          label=f"ratio {r}, {carrier}")
             axes[1].plot([p["ri"] for p in pts], [p["G_eq22"] for p in pts], mk,
@@ -364,8 +368,7 @@ def plots(rows, fig2runs, out, docs, label):
         pts = sorted((x for x in rows if x["ratio"] == 10 and x["carrier"] == "gravity"
                       and x["alpha"] == al and x["group"] in ("fig3a", "fig3b")
                       and x["ri"] <= 0.8), key=lambda x: x["ri"])
-        ax.plot([p["ri"] for p in pts],
-                [p["G_fit"] if p["reached_fit_window"] else 0.0 for p in pts], "o-", color=f"C{k}",
+        ax.plot([p["ri"] for p in pts], [p["G_fit"] for p in pts], "o-", color=f"C{k}",
                 label=f"alpha = {al:g}")
     ax.set_xlabel("Ri")
     ax.set_ylabel("G (cosh fit)")
@@ -425,7 +428,7 @@ def analyse(runs, out, docs, label):
             and os.path.exists(result_path(r, out)[1])]
     os.makedirs(docs, exist_ok=True)
     keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "fit_model", "G_fit", "G_e",
-            "error_fit", "G_exp", "G_eq22", "eq22_expected", "eq22_factor", "unstable", "reached_fit_window", "tstar_doubled", "tstar_end",
+            "error_fit", "G_exp", "G_eq22", "eq22_expected", "eq22_factor", "unstable", "reached_fit_window", "failed_before_window", "tstar_doubled", "tstar_end",
             "max_density_deviation", "wall_reflections", "wall_seconds", "particles", "message"]
     f3a = [r for r in rows if r["group"] == "fig3a"]
     f3b = [r for r in rows if r["group"] in ("fig3a", "fig3b") and r["ratio"] == 10
@@ -472,8 +475,8 @@ def analyse(runs, out, docs, label):
             gs = {x["carrier"]: x["G_fit"] for x in f3a if x["ratio"] == r
                   and abs(x["ri"] - ri) < 1e-9}
             if "gravity" in gs and "sigma" in gs:
-                summ[f"ratio{r}_ri{ri:g}_sigma_over_gravity"] = (
-                    gs["sigma"] / gs["gravity"] if gs["gravity"] > 0 else None)
+                q = gs["sigma"] / gs["gravity"] if gs["gravity"] > 0 else float("nan")
+                summ[f"ratio{r}_ri{ri:g}_sigma_over_gravity"] = q if q == q else None
     summ["critical"] = crit
     summ["stable_side_first_minimum_over_theory"] = {
         f"ratio{x['ratio']}_ri{x['ri']:g}": x["ratio_to_theory"] for x in stab}
