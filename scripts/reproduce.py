@@ -531,7 +531,7 @@ def main():
     # --only and --runs choose what runs; the analysis always reads every result present,
     # so a partial run never replaces the tables and summary with a subset of them
     chosen = pick(runs, a.only, "group", "group(s)")
-    todo = pick(chosen, a.runs, "name", "run(s)")
+    todo = list(pick(chosen, a.runs, "name", "run(s)"))  # a copy: bisection points join both
     if a.list:
         for r in chosen:
             print(r["group"], r["name"], " ".join(r["sets"]))
