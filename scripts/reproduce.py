@@ -3,7 +3,7 @@
 Richardson number) and validate against linear theory, with one command.
 
     python3 scripts/reproduce.py --quick            # nx = 40, minutes on 2 cores
-    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (hours)
+    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (about 2.6 h)
     python3 scripts/reproduce.py --quick --scheme improved   # another preset (issue 8)
 
 Runs go through build/tools/khsph-run (KHI) and scripts/components.py (component scenes)
@@ -27,7 +27,8 @@ reaches 2 zeta(0) before t* = T_END (5); in linear theory that needs
 G_e > arccosh(2)/T_END = 0.263, i.e. Ri below the criterion's own border Ri_crit_theory
 (0.996, 0.994, 0.990 for density ratios 2, 5, 10).  The border is the mid-point between
 the largest unstable and the smallest stable Ri of the scan; the scan's step is its
-resolution.  A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
+resolution.  The full mode's coarse scan (step 0.2) is refined by bisection: as soon as a
+ratio's scan points have results, the mid-point of its bracket runs next, twice (step 0.05).  A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
 to zero.
 """
 import argparse
