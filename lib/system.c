@@ -98,8 +98,11 @@ KHSPH_API const char *khsph_errmsg(const khsph_system *s)
  * buffer b (13 each) and the scratch arrays, listed once for allocation and
  * release. */
 #define KHSPH__NSCRATCH 13
-#define KHSPH__NARRAYS (2 * 13 + KHSPH__NSCRATCH)
-static void particle_arrays(khsph_system *s, void **d[KHSPH__NARRAYS])
+#define KHSPH__NDOUBLE (2 * 11 + KHSPH__NSCRATCH) /* double arrays */
+#define KHSPH__NINT32 (2 * 2)                      /* int32 arrays: phase, id */
+#define KHSPH__NARRAYS (KHSPH__NDOUBLE + KHSPH__NINT32)
+static void particle_arrays(khsph_system *s, double **d[KHSPH__NDOUBLE],
+                            int32_t **e[KHSPH__NINT32])
 {
     khsph__parts *P[2] = {&s->a, &s->b};
     int k = 0;
@@ -107,24 +110,28 @@ static void particle_arrays(khsph_system *s, void **d[KHSPH__NARRAYS])
         double **f[] = {&P[q]->x,   &P[q]->y,   &P[q]->vx, &P[q]->vy, &P[q]->m,
                         &P[q]->colour, &P[q]->psi, &P[q]->rho, &P[q]->p, &P[q]->ax,
                         &P[q]->ay};
-        for (size_t l = 0; l < sizeof f / sizeof f[0]; l++)
-            d[k++] = (void **)f[l];
-        d[k++] = (void **)&P[q]->phase;
-        d[k++] = (void **)&P[q]->id;
+        _Static_assert(sizeof f / sizeof f[0] == 11, "khsph__parts' double arrays");
+        for (int l = 0; l < 11; l++)
+            d[k++] = f[l];
+        e[2 * q] = &P[q]->phase;
+        e[2 * q + 1] = &P[q]->id;
     }
     double **all[] = {&s->xh,  &s->yh,   &s->gx,    &s->gy,    &s->nxn,   &s->nyn, &s->nrel,
                       &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
     _Static_assert(sizeof all / sizeof all[0] == KHSPH__NSCRATCH, "KHSPH__NSCRATCH");
     for (int l = 0; l < KHSPH__NSCRATCH; l++)
-        d[k++] = (void **)all[l];
+        d[k++] = all[l];
 }
 
 void khsph__free_state(khsph_system *s)
 {
-    void **d[KHSPH__NARRAYS];
-    particle_arrays(s, d);
-    for (int k = 0; k < KHSPH__NARRAYS; k++)
+    double **d[KHSPH__NDOUBLE];
+    int32_t **e[KHSPH__NINT32];
+    particle_arrays(s, d, e);
+    for (int k = 0; k < KHSPH__NDOUBLE; k++)
         *d[k] = NULL;
+    for (int k = 0; k < KHSPH__NINT32; k++)
+        *e[k] = NULL;
     free(s->arena);
     s->arena = NULL;
     free(s->nnb);
@@ -158,10 +165,13 @@ int khsph__alloc_particles(khsph_system *s, size_t n)
         rc = KHSPH_ERR_NOMEM;
     if (rc == KHSPH_OK) {
         char *base = (char *)s->arena + (64 - (uintptr_t)s->arena % 64) % 64;
-        void **d[KHSPH__NARRAYS];
-        particle_arrays(s, d);
-        for (int k = 0; k < KHSPH__NARRAYS; k++)
-            *d[k] = base + (size_t)k * stride;
+        double **d[KHSPH__NDOUBLE];
+        int32_t **e[KHSPH__NINT32];
+        particle_arrays(s, d, e);
+        for (int k = 0; k < KHSPH__NDOUBLE; k++)
+            *d[k] = (double *)(void *)(base + (size_t)k * stride);
+        for (int k = 0; k < KHSPH__NINT32; k++)
+            *e[k] = (int32_t *)(void *)(base + (size_t)(KHSPH__NDOUBLE + k) * stride);
     }
     if (rc == KHSPH_OK && !(s->nnb = calloc(n, sizeof *s->nnb)))
         rc = KHSPH_ERR_NOMEM;
