@@ -147,6 +147,13 @@ KHSPH__CLONES static void kernel_eval_wendland2(double norm, double ih, double *
 #define KHSPH__AVX2_WALK 1
 #include <immintrin.h>
 
+/* A contiguous range of candidate particles [j0, j1) with one image. */
+typedef struct khsph__range {
+    int j0, j1;
+    double sx, ys, yo;
+    int32_t code;
+} khsph__range;
+
 /* perm4[m]: the set lanes of the 4-bit mask m in increasing order (then 0);
  * perm8[m]: the same lanes as pairs of 32-bit halves, for doubles. */
 static const int32_t walk_perm4[16][4] = {

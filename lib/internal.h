@@ -65,13 +65,6 @@ typedef struct khsph__nref {
  * AVX2 candidate walk (forces.c) reads up to three past a range's end. */
 #define KHSPH__PAD 4
 
-/* A contiguous range of candidate particles [j0, j1) with one image. */
-typedef struct khsph__range {
-    int j0, j1;
-    double sx, ys, yo;
-    int32_t code;
-} khsph__range;
-
 /* Image of a neighbour by its code (khsph__nref.code): x' = x + sx, y' = ys y + yo. */
 typedef struct khsph__images {
     double sx[9], ys[9], yo[9], mir[9];

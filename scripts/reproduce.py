@@ -25,10 +25,11 @@ Measures (THEORY.md, "Which growth rate"):
 Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
 reaches 2 zeta(0) before t* = T_END (5); in linear theory that needs
 G_e > arccosh(2)/T_END = 0.263, i.e. Ri below the criterion's own border Ri_crit_theory
-(0.996, 0.994, 0.990 for density ratios 2, 5, 10).  The border is the mid-point between
+(0.996, 0.991, 0.982 for density ratios 2, 5, 10).  The border is the mid-point between
 the largest unstable and the smallest stable Ri of the scan; the scan's step is its
 resolution.  The full mode's coarse scan (step 0.2) is refined by bisection: as soon as a
-ratio's scan points have results, the mid-point of its bracket runs next, twice (step 0.05).  A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
+ratio's scan points have results, the mid-point of its bracket runs next, twice (step 0.05).
+A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
 to zero.
 """
 import argparse
