@@ -18,9 +18,14 @@ KHSPH_API const char *khsph_diag_name(khsph_diag d)
 void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const double *volume,
                        double vdef, double k, double *re, double *im)
 {
+    /* Only heavy particles contribute; the light ones' terms were 0 * cos and
+     * adding them changed no bit (a + 0 = a), so skipping their cos and sin
+     * (half the cost of a sample in the runner) leaves the sum as it was. */
     double a = 0.0, b = 0.0;
     for (size_t i = 0; i < n; i++) {
-        double v = phase[i] == 2 ? (volume ? volume[i] : vdef) : 0.0;
+        if (phase[i] != 2)
+            continue;
+        double v = volume ? volume[i] : vdef;
         a += v * cos(k * x[i]);
         b -= v * sin(k * x[i]);
     }

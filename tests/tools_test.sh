@@ -97,6 +97,25 @@ z=$("$AMP" --csv --time 0 sine.csv --density-ratio 2 --richardson 0 | awk -F, 'N
 awk -v z="$z" 'BEGIN { exit !(z > 0.045 && z < 0.055) }' &&
     ok "CSV from another code: sine of amplitude 0.05 measures $z" || bad "CSV amplitude $z"
 
+# ---- stop_saturated: a run stops after its growth saturates, with the same fits ----
+# At nx = 20, Ri = 0.2 the amplitude passes fit_hi and twice its start, peaks and
+# falls back by t* = 1.7; the full run goes to t* = 8.  The fits read only samples
+# before the first one above fit_hi, so both runs must report the same bits.
+if "$RUN" case.ini --out sat0 --quiet --set snapshot_every=0 --set t_star_end=8 &&
+   "$RUN" case.ini --out sat1 --quiet --set snapshot_every=0 --set t_star_end=8 --set stop_saturated=0.05; then
+    f0=$(grep '"fit_cosh"\|"fit_exp"\|"eq22"' sat0/summary.json)
+    f1=$(grep '"fit_cosh"\|"fit_exp"\|"eq22"' sat1/summary.json)
+    ts1=$(sed -n 's/^  "tstar": \([0-9.e+-]*\),$/\1/p' sat1/summary.json)
+    if [ -n "$f0" ] && [ "$f0" = "$f1" ] && grep -q 'saturated: 0.05 below its peak' sat1/summary.json &&
+       grep -q '"status": "ok"' sat1/summary.json && awk -v t="$ts1" 'BEGIN { exit !(t > 0.5 && t < 4) }'; then
+        ok "stop_saturated stops at t* = $ts1 of 8 with the full run's fits, bit for bit"
+    else
+        bad "stop_saturated: t* '$ts1', fits '$f1' against '$f0'"
+    fi
+else bad "khsph-run with stop_saturated"; fi
+expect 2 "--set: key 'stop_saturated': 1 is out of range; allowed range [0, 0.99]" \
+    "stop_saturated range" "$RUN" case.ini --out x11 --set stop_saturated=1
+
 # ---- scheme presets: eigenmode sets the seed, zeta0 and the fit window; the case's keys win ----
 if "$RUN" case.ini --out sch1 --quiet --set nx=150 --set scheme=eigenmode --set t_star_end=0; then
     grep -q '"seed": 1' sch1/summary.json && grep -q '"zeta0": 0.01,' sch1/summary.json &&
@@ -131,7 +150,7 @@ expect 2 "--set: key 'kernel': kernel = 'cubic' is not one of: quintic, wendland
 expect 2 "--set: expected key=value" "--set without =" "$RUN" case.ini --set nx --out x9
 expect 2 "expected one case file" "no case file" "$RUN"
 expect 2 "richardson is derived" "derived key" bash -c "printf 'richardson = 0.3\n' > der.ini; '$RUN' der.ini --out x10"
-for d in x1 x2 x3 x4 x5 x6 x7 x8 x9 x10; do [ -e "$d" ] && bad "bad input left output folder $d"; done
+for d in x1 x2 x3 x4 x5 x6 x7 x8 x9 x10 x11; do [ -e "$d" ] && bad "bad input left output folder $d"; done
 ok "no output folder for rejected cases"
 
 expect 2 "cannot read 'missing.h5'" "missing snapshot" "$AMP" missing.h5

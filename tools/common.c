@@ -57,6 +57,9 @@ static const opt_def opt_defs[] = {
      "snapshot cadence in t* (0: first and last state only)"},
     {"stop_amplitude", offsetof(run_opts, stop_amplitude), 0.0, 0.0, 1.0,
      "stop once the amplitude exceeds this fraction of H (0: off)"},
+    {"stop_saturated", offsetof(run_opts, stop_saturated), 0.0, 0.0, 0.99,
+     "stop once the amplitude, past the fit window's top (fit_hi) and twice its start, has "
+     "fallen this fraction below its peak: the growth is over and measured (0: off)"},
     {"sample_every", offsetof(run_opts, sample_every), 5, 1, 1e6,
      "steps between rows of amplitude.csv (integer)"},
     {"fit_hi", offsetof(run_opts, fit_hi), 0.05, 1e-6, 1.0,

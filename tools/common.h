@@ -15,6 +15,7 @@ typedef struct run_opts {
     double t_star_end;     /* stop at this t* */
     double snapshot_every; /* snapshot cadence in t* (0: only the first and last) */
     double stop_amplitude; /* stop once the amplitude exceeds this fraction of H (0: off) */
+    double stop_saturated; /* stop once past fit_hi and 2 zeta(0) and this fraction below the peak (0: off) */
     double sample_every;   /* steps between amplitude samples */
     double fit_hi;         /* top of the growth-fit window, fraction of H */
     double eq22_level;     /* amplitude of the paper's eq. 22 measure, fraction of H */

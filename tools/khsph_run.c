@@ -81,6 +81,27 @@ typedef struct run {
     int64_t steps0;
 } run;
 
+/* The growth is over and measured (key stop_saturated): some sample reached
+ * `need` (the fit window's top and twice the start, so the fit window is
+ * complete and the amplitude has doubled), and the latest sample is `frac`
+ * below the largest so far.  The fits and the doubling time read only samples
+ * up to the first one above `need`, so stopping here leaves them unchanged;
+ * eq. 22 is taken at the first crossing of its level during the growth (a
+ * later crossing, after the saturation, is not a linear growth rate).  It
+ * reads the whole series (a few thousand samples), so a restarted run, whose
+ * series is read back, decides the same. */
+static int saturated(const double *amp, size_t n, double need, double frac, double *peak)
+{
+    double top = 0.0;
+    int reached = 0;
+    for (size_t i = 0; i < n; i++) {
+        top = fmax(top, amp[i]);
+        reached |= amp[i] >= need;
+    }
+    *peak = top;
+    return reached && n > 0 && amp[n - 1] <= (1.0 - frac) * top;
+}
+
 static int sample(run *r)
 {
     double t, ts, v[6];
@@ -287,10 +308,10 @@ static int write_summary(FILE *f, const void *ctx)
         json_number(f, v);
     }
     fprintf(f, "\n  },\n  \"runner\": {\"t_star_end\": %.17g, \"snapshot_every\": %.17g, "
-               "\"stop_amplitude\": %.17g, \"sample_every\": %.17g, \"fit_hi\": %.17g, "
-               "\"eq22_level\": %.17g, \"scheme\": \"%s\"},\n",
-            r->o.t_star_end, r->o.snapshot_every, r->o.stop_amplitude, r->o.sample_every,
-            r->o.fit_hi, r->o.eq22_level, run_scheme_name(r->o.scheme));
+               "\"stop_amplitude\": %.17g, \"stop_saturated\": %.17g, \"sample_every\": %.17g, "
+               "\"fit_hi\": %.17g, \"eq22_level\": %.17g, \"scheme\": \"%s\"},\n",
+            r->o.t_star_end, r->o.snapshot_every, r->o.stop_amplitude, r->o.stop_saturated,
+            r->o.sample_every, r->o.fit_hi, r->o.eq22_level, run_scheme_name(r->o.scheme));
     khsph_get(r->sys, KHSPH_P_RICHARDSON, &v);
     json_key(f, "richardson");
     json_number(f, v);
@@ -564,6 +585,16 @@ int main(int argc, char **argv)
         if (r.o.stop_amplitude > 0 && r.amp[r.nsamp - 1] > r.o.stop_amplitude * H) {
             snprintf(r.message, sizeof r.message, "amplitude %.4g reached stop_amplitude = %g H",
                      r.amp[r.nsamp - 1], r.o.stop_amplitude);
+            break;
+        }
+        double peak;
+        if (r.o.stop_saturated > 0 &&
+            saturated(r.amp, r.nsamp, fmax(r.o.fit_hi * H, 2.0 * r.amp[0]), r.o.stop_saturated,
+                      &peak)) {
+            snprintf(r.message, sizeof r.message,
+                     "amplitude %.4g saturated: %g below its peak %.4g after passing fit_hi = %g H "
+                     "and twice its start (stop_saturated)",
+                     r.amp[r.nsamp - 1], r.o.stop_saturated, peak, r.o.fit_hi);
             break;
         }
         if (show && now() - last_print > 0.5) {
