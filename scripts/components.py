@@ -87,9 +87,16 @@ def _wave(nx, threads, g, sigma):
                       threads=threads) as s:
         s.setup_khi()
         ts, amp = [], []
+        dipped = False  # fell below half its start: the first minimum is near
         while s.time < 0.6 * T:
             ts.append(s.time)
             amp.append(s.diag("amplitude"))
+            # past the minimum: back above half the start (t = T/3 in theory, where
+            # |cos w t| = 1/2 again); the rest of the run up to 0.6 T cannot hold a
+            # smaller sample of a standing wave, so stopping leaves the result unchanged
+            dipped = dipped or amp[-1] < 0.5 * amp[0]
+            if dipped and amp[-1] >= 0.5 * amp[0]:
+                break
             s.step(5)
     tq, depth = _first_zero(np.array(ts), amp)
     return dict(measured=4 * tq, theory=T, unit="s", min_over_initial=depth,
@@ -153,6 +160,12 @@ def drop(nx, threads):
             xc, yc = x[d].mean(), y[d].mean()
             ts.append(s.time)
             q.append(np.mean((x[d] - xc) ** 2 - (y[d] - yc) ** 2))
+            # back to its start after its maximum (half a period, t = T/2 in theory): what
+            # the measure below reads is complete, and later samples up to 0.75 T (q < 0
+            # there) cannot move it
+            top = int(np.argmax(q))
+            if top > 0 and len(q) - 1 > top and q[-1] - q[0] <= 0.0:
+                break
             s.step(4)
     ts, q = np.array(ts), np.array(q) - q[0]
     top = int(np.argmax(q))

@@ -3,8 +3,8 @@
 Richardson number) and validate against linear theory, with one command.
 
     python3 scripts/reproduce.py --quick            # nx = 40, minutes on 2 cores
-    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (about 2.6 h)
-    python3 scripts/reproduce.py --quick --scheme improved   # another preset (issue 8)
+    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (about 1.7 h)
+    python3 scripts/reproduce.py --quick --scheme eigenmode  # the other preset (issue 8)
 
 Runs go through build/tools/khsph-run (KHI) and scripts/components.py (component scenes)
 in parallel processes (--jobs, default: the number of cores), each with --threads OpenMP
@@ -23,9 +23,10 @@ Measures (THEORY.md, "Which growth rate"):
           start (zeta0 cosh(G_e t*); 1.245 G_e at zeta0 = 0.03 H), G_e (z - 1)/ln(z) for the
           eigenmode start, z = 0.1 H / zeta(0).
 Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
-reaches 2 zeta(0) before t* = T_END (5); in linear theory that needs
-G_e > arccosh(2)/T_END = 0.263, i.e. Ri below the criterion's own border Ri_crit_theory
-(0.996, 0.991, 0.982 for density ratios 2, 5, 10).  The border is the mid-point between
+reaches 2 zeta(0) before t* = T_END (the mode's t_end: 5 quick, 4 full); in linear theory
+that needs G_e > arccosh(2)/T_END (0.263 at 5, 0.329 at 4), i.e. Ri below the criterion's own
+border Ri_crit_theory (density ratios 2, 5, 10: 0.996, 0.991, 0.982 at T_END = 5; 0.991,
+0.984, 0.970 at 4; critical.csv, column tstar_limit).  The border is the mid-point between
 the largest unstable and the smallest stable Ri of the scan; the scan's step is its
 resolution.  The full mode's coarse scan (step 0.2) is refined by bisection: as soon as a
 ratio's scan points have results, the mid-point of its bracket runs next, twice (step 0.05).
@@ -46,7 +47,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
 CASES = os.path.join(ROOT, "examples", "cases")
-T_END = 5.0
 RATIOS = (2, 5, 10)
 
 
@@ -66,14 +66,21 @@ SCHEMES = ("paper", "eigenmode")
 
 MODES = {
     # quick: every figure and table at nx = 40 (coarse Ri grids)
+    # (runs to t* = 5, a sample every 2 steps)
     "quick": dict(nx=40, ri=(0.0, 0.2, 0.3, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2),
                   ri_carriers=(0.3, 0.6), ri_alpha=(0.0, 0.3, 0.6),
-                  resolution=(40, 60, 80), components=40, fig2=40, bisect=0),
+                  resolution=(40, 60, 80), components=40, fig2=40, bisect=0,
+                  t_end=5.0, sample_every=2, stop_saturated=0.0),
     # full: the paper's resolution; resolution study up to the paper's 300 x 300; a coarse
-    # Ri grid refined near the border by bisection (2 rounds: 0.2 -> 0.05)
-    "full": dict(nx=150, ri=(0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2),
+    # Ri grid refined near the border by bisection (2 rounds: 0.2 -> 0.05).  Cost (about
+    # 1.7 h on 2 cores, docs/VALIDATION.md "Cost of the full study"): runs to t* = 4 (in the
+    # earlier study to t* = 5 no scan run doubled after t* = 2.2), a sample every 5 steps
+    # (6e-4 in t*), and a run whose growth has saturated below 0.11 H stops (stop_saturated:
+    # its fit, doubling time and eq. 22 are already taken; see the runner's README entry)
+    "full": dict(nx=150, ri=(0.0, 0.2, 0.4, 0.6, 0.8, 1.2),
                  ri_carriers=(0.2, 0.6), ri_alpha=(0.0, 0.2, 0.4, 0.6),
-                 resolution=(80, 150, 300), components=150, fig2=150, bisect=2),
+                 resolution=(80, 150, 300), components=150, fig2=150, bisect=2,
+                 t_end=4.0, sample_every=5, stop_saturated=0.05),
 }
 ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
 COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
@@ -93,9 +100,13 @@ def gravity_run(ratio, ri, base, tail):
 
 def khi_base(mode, scheme, nx_override=None):
     """The settings every KHI run of the study shares, and the preset's (applied last)."""
-    nx = nx_override or MODES[mode]["nx"]
-    return ([f"nx={nx}", "alpha=0.001", f"t_star_end={T_END:g}", "stop_amplitude=0.11",
-             "snapshot_every=0", "sample_every=2"], scheme_sets(scheme, nx))
+    m = MODES[mode]
+    nx = nx_override or m["nx"]
+    base = [f"nx={nx}", "alpha=0.001", f"t_star_end={m['t_end']:g}", "stop_amplitude=0.11",
+            "snapshot_every=0", f"sample_every={m['sample_every']}"]
+    if m["stop_saturated"] > 0:
+        base.append(f"stop_saturated={m['stop_saturated']:g}")
+    return base, scheme_sets(scheme, nx)
 
 
 def table(mode, scheme, nx_override=None):
@@ -139,22 +150,23 @@ def table(mode, scheme, nx_override=None):
 
 
 # ---- the critical-Ri bisection ----
-def bisection_runs(mode, scheme, nx_override, out):
-    """The bisection points already run: g_r{ratio}_ri{Ri} folders with an Ri off the grid."""
+def bisection_runs(runs, mode, scheme, nx_override, out):
+    """The bisection points already run, in the order the bisection asks for them: for each
+    ratio, the next point (next_bisection) as long as its result exists with this study's
+    settings.  So a folder left by another design (another grid, other settings) is not
+    taken for one."""
     base, tail = khi_base(mode, scheme, nx_override)
-    grid = set(MODES[mode]["ri"])
-    runs = []
-    names = sorted(os.listdir(out)) if os.path.isdir(out) else []
+    runs = list(runs)
+    found = []
     for r in RATIOS:
-        prefix = f"g_r{r}_ri"
-        for name in names:
-            try:
-                ri = float(name[len(prefix):]) if name.startswith(prefix) else None
-            except ValueError:
-                ri = None
-            if ri is not None and ri not in grid:
-                runs.append(gravity_run(r, ri, base, tail))
-    return runs
+        while True:
+            ri = next_bisection(r, runs, out, mode)
+            new = None if ri is None else gravity_run(r, ri, base, tail)
+            if new is None or not is_cached(new, out):
+                break
+            runs.append(new)
+            found.append(new)
+    return found
 
 
 def next_bisection(ratio, runs, out, mode):
@@ -165,10 +177,10 @@ def next_bisection(ratio, runs, out, mode):
     grid = set(MODES[mode]["ri"])
     pts = [r for r in runs if r["group"] == "fig3a" and r["meta"]["ratio"] == ratio
            and r["meta"]["carrier"] == "gravity"]
-    have = [r for r in pts if os.path.exists(result_path(r, out)[1])]
+    have = [r for r in pts if is_cached(r, out)]
     if len(have) < len(pts) or sum(r["meta"]["ri"] not in grid for r in pts) >= MODES[mode]["bisect"]:
         return None
-    c = critical([dict(khi_row(r, out), group="fig3a") for r in have], ratio)
+    c = critical([dict(khi_row(r, out), group="fig3a") for r in have], ratio, MODES[mode]["t_end"])
     lo, hi = c["largest_unstable"], c["smallest_stable"]
     if not (lo == lo and hi == hi):  # no bracket (nan)
         return None
@@ -182,12 +194,24 @@ def result_path(run, out):
     return d, os.path.join(d, "summary.json" if run["kind"] == "khi" else "result.json")
 
 
+def run_key(run):
+    return dict(kind=run["kind"], case=run.get("case"), sets=run["sets"], check=run.get("check"),
+                nx=run.get("nx"))
+
+
+def is_cached(run, out):
+    """The run's result exists and was made with the same settings."""
+    d, res = result_path(run, out)
+    keyfile = os.path.join(d, "run.json")
+    return (os.path.exists(res) and os.path.exists(keyfile)
+            and json.load(open(keyfile)) == run_key(run))
+
+
 def execute(run, out, threads):
     d, res = result_path(run, out)
-    key = dict(kind=run["kind"], case=run.get("case"), sets=run["sets"], check=run.get("check"),
-               nx=run.get("nx"))
+    key = run_key(run)
     keyfile = os.path.join(d, "run.json")
-    if os.path.exists(res) and os.path.exists(keyfile) and json.load(open(keyfile)) == key:
+    if is_cached(run, out):
         return run["name"], "cached", 0.0
     t0 = time.time()
     env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE",
@@ -276,7 +300,7 @@ def write_csv(path, rows, keys=None):
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
-def critical(rows, ratio):
+def critical(rows, ratio, t_end):
     pts = sorted((r for r in rows if r["ratio"] == ratio and r["carrier"] == "gravity"
                   and r["alpha"] == 1e-3 and not r["failed_before_window"]),
                  key=lambda r: r["ri"])
@@ -296,10 +320,10 @@ def critical(rows, ratio):
             b = sum((p[0] - mx) * (p[1] - my) for p in g2) / sxx
             a = my - b * mx
             ri_g2 = -a / b if b < 0 else float("nan")
-    g_need = math.acosh(2.0) / T_END
+    g_need = math.acosh(2.0) / t_end
     g0 = g_theory(ratio, 0.0)
     ri_theory = (1 - (g_need / g0) ** 2) / math.tanh(math.pi)
-    return dict(density_ratio=ratio, largest_unstable=lo, smallest_stable=hi,
+    return dict(density_ratio=ratio, tstar_limit=t_end, largest_unstable=lo, smallest_stable=hi,
                 Ri_crit=0.5 * (lo + hi), scan_step=hi - lo, Ri_G2=ri_g2,
                 Ri_crit_theory_criterion=ri_theory, Ri_crit_theory=1 / math.tanh(math.pi))
 
@@ -307,8 +331,8 @@ def critical(rows, ratio):
 def stable_side(row):
     """Beyond the critical Ri the displacement start oscillates as |zeta0 cos(Omega t*)|, with
     Omega = G0 sqrt(Ri tanh(pi) - 1) (walls at H/2; THEORY.md, "Stable side"): the first
-    minimum of the amplitude (the first sample below zeta(0)/2, then the smallest of the next
-    200) falls at T/4 = pi / (2 Omega)."""
+    minimum of the amplitude (the smallest sample from the first one below zeta(0)/2 to the
+    next one back above it, or to the run's end) falls at T/4 = pi / (2 Omega)."""
     name, ratio, ri, amp = row["run"], row["ratio"], row["ri"], row["amplitude"]
     g0 = g_theory(ratio, 0.0)
     om = g0 * math.sqrt(ri * math.tanh(math.pi) - 1.0)
@@ -318,7 +342,8 @@ def stable_side(row):
         return dict(run=name, ratio=ratio, ri=ri, theory_quarter_period=tq,
                     first_minimum=float("nan"), ratio_to_theory=float("nan"),
                     note="amplitude never fell below half its start")
-    seg = amp[first:first + 200]
+    back = next((k for k in range(first, len(amp)) if amp[k][1] >= 0.5 * amp[0][1]), len(amp))
+    seg = amp[first:back]
     t, a = min(seg, key=lambda p: p[1])
     return dict(run=name, ratio=ratio, ri=ri, theory_quarter_period=tq, first_minimum=t,
                 ratio_to_theory=t / tq, note=f"amplitude {a:.4g} H at the minimum")
@@ -424,7 +449,7 @@ def plots(rows, fig2runs, out, docs, label):
         plt.close(fig)
 
 
-def analyse(runs, out, docs, label):
+def analyse(runs, out, docs, label, t_end):
     rows = [dict(khi_row(r, out), group=r["group"]) for r in runs
             if r["kind"] == "khi" and r["group"] != "fig2"
             and os.path.exists(result_path(r, out)[1])]
@@ -447,7 +472,7 @@ def analyse(runs, out, docs, label):
             b["observed_order"] = (math.log(ea / eb) / math.log(b["nx"] / a["nx"])
                                    if ea > 0 and eb > 0 else float("nan"))
         write_csv(os.path.join(docs, "resolution.csv"), res, ["nx"] + keys + ["observed_order"])
-    crit = [critical(rows, r) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
+    crit = [critical(rows, r, t_end) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
     # the standing-wave measure needs the displacement start (cosh fit; the eigenmode seed is
     # the neutral travelling wave there, whose amplitude stays constant)
     stab = [stable_side(x) for x in f3a
@@ -519,7 +544,7 @@ def main():
     out = a.out or os.path.join(ROOT, "out", "reproduce", tag)
     docs = a.docs or os.path.join(ROOT, "docs", "validation", tag)
     runs = table(mode, a.scheme, a.nx)
-    runs += bisection_runs(mode, a.scheme, a.nx, out)
+    runs += bisection_runs(runs, mode, a.scheme, a.nx, out)
     def pick(rs, arg, key, what):
         """The runs whose `key` is listed in the comma-separated `arg` (all when None)."""
         if not arg:
@@ -589,7 +614,7 @@ def main():
                         queue.insert(0, new)
                         print(f"bisection: ratio {q}, Ri = {ri:g}", flush=True)
                 fill()
-    summ = analyse(runs, out, docs, tag)
+    summ = analyse(runs, out, docs, tag, MODES[mode]["t_end"])
     print(json.dumps(summ, indent=1))
     print(f"reproduce: {len(todo)} of {len(runs)} runs asked for, {time.time() - t0:.0f} s; "
           f"tables and figures in {docs}")
