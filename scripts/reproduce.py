@@ -331,8 +331,9 @@ def critical(rows, ratio, t_end):
 def stable_side(row):
     """Beyond the critical Ri the displacement start oscillates as |zeta0 cos(Omega t*)|, with
     Omega = G0 sqrt(Ri tanh(pi) - 1) (walls at H/2; THEORY.md, "Stable side"): the first
-    minimum of the amplitude (the smallest sample from the first one below zeta(0)/2 to the
-    next one back above it, or to the run's end) falls at T/4 = pi / (2 Omega)."""
+    minimum of the amplitude falls at T/4 = pi / (2 Omega).  The first minimum: from the first
+    sample below zeta(0)/2, the smallest sample before the amplitude has risen 0.1 zeta(0)
+    above it (a fixed count of samples would be a resolution-dependent span of t*)."""
     name, ratio, ri, amp = row["run"], row["ratio"], row["ri"], row["amplitude"]
     g0 = g_theory(ratio, 0.0)
     om = g0 * math.sqrt(ri * math.tanh(math.pi) - 1.0)
@@ -342,9 +343,13 @@ def stable_side(row):
         return dict(run=name, ratio=ratio, ri=ri, theory_quarter_period=tq,
                     first_minimum=float("nan"), ratio_to_theory=float("nan"),
                     note="amplitude never fell below half its start")
-    back = next((k for k in range(first, len(amp)) if amp[k][1] >= 0.5 * amp[0][1]), len(amp))
-    seg = amp[first:back]
-    t, a = min(seg, key=lambda p: p[1])
+    lo = first
+    for k in range(first, len(amp)):
+        if amp[k][1] < amp[lo][1]:
+            lo = k
+        elif amp[k][1] >= amp[lo][1] + 0.1 * amp[0][1]:
+            break
+    t, a = amp[lo]
     return dict(run=name, ratio=ratio, ri=ri, theory_quarter_period=tq, first_minimum=t,
                 ratio_to_theory=t / tq, note=f"amplitude {a:.4g} H at the minimum")
 
