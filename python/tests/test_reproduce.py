@@ -71,3 +71,50 @@ def test_driver_preset_is_the_runners(tmp_path, nx):
     assert math.isclose(s["parameters"]["zeta0"], float(want["zeta0"]), rel_tol=1e-3)
     assert math.isclose(s["runner"]["fit_hi"], float(want["fit_hi"]), rel_tol=1e-3)
     assert reproduce.scheme_sets("paper", nx) == []
+
+
+def _standing_wave(omega, dt, t_end, zeta0=0.03, floor=0.004, dip=None):
+    """floor + |zeta0 cos(omega t)| sampled every dt (its minimum, floor, at T/4); dip =
+    (t0, t1) replaces [t0, t1) by a second dip down to floor / 4, below half the start."""
+    t, amp = 0.0, []
+    while t < t_end:
+        a = floor + abs(zeta0 * math.cos(omega * t))
+        if dip and dip[0] <= t < dip[1]:
+            a = 0.25 * floor + 0.3 * zeta0 * abs(math.cos(math.pi * (t - dip[0]) / (dip[1] - dip[0])))
+        amp.append((t, a))
+        t += dt
+    return amp
+
+
+@pytest.mark.parametrize("dt", [1e-3, 4e-3])
+def test_stable_side_first_minimum(dt):
+    """The stable side's measure (THEORY.md, "Stable side"): the first minimum of
+    |zeta0 cos(Omega t*)| is at T/4 = pi / (2 Omega), whatever the sampling; with Omega from
+    ratio 2 at Ri = 1.2 (G0 = 2.962) the quarter period is 1.199.  Sampled every dt, the
+    minimum is within dt of it (ratio_to_theory 1 within dt / T/4); a later, deeper dip
+    (a second minimum while the amplitude stays below half its start, as ratio 2 at Ri = 1.1
+    shows at nx = 40) must not be taken for the first."""
+    g0 = reproduce.g_theory(2, 0.0)
+    om = g0 * math.sqrt(1.2 * math.tanh(math.pi) - 1.0)
+    tq = math.pi / (2 * om)
+    assert tq == pytest.approx(1.199, abs=1e-3)
+    row = dict(run="x", ratio=2, ri=1.2, amplitude=_standing_wave(om, dt, 4.0))
+    res = reproduce.stable_side(row)
+    assert abs(res["first_minimum"] - tq) <= dt, res
+    # a second, deeper dip right after the first minimum, before the amplitude is back at half
+    row = dict(run="x", ratio=2, ri=1.2,
+               amplitude=_standing_wave(om, dt, 4.0, dip=(tq + 0.25, tq + 0.45)))
+    res = reproduce.stable_side(row)
+    assert abs(res["first_minimum"] - tq) <= dt, res
+
+
+def test_bisection_ignores_folders_of_another_design(tmp_path):
+    """A g_r{ratio}_ri{Ri} folder off the grid is a bisection point only if the bisection asks
+    for that Ri (from this study's own cached results): an empty study with an old Ri = 1.0
+    folder (the full grid no longer has 1.0) has no bisection points."""
+    d = tmp_path / "g_r2_ri1"
+    d.mkdir()
+    (d / "summary.json").write_text("{}")
+    (d / "run.json").write_text("{}")
+    runs = reproduce.table("full", "paper")
+    assert reproduce.bisection_runs(runs, "full", "paper", None, str(tmp_path)) == []
