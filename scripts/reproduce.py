@@ -3,7 +3,7 @@
 Richardson number) and validate against linear theory, with one command.
 
     python3 scripts/reproduce.py --quick            # nx = 40, minutes on 2 cores
-    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (about 1.7 h)
+    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (1 h 45 min on 2 cores)
     python3 scripts/reproduce.py --quick --scheme eigenmode  # the other preset (issue 8)
 
 Runs go through build/tools/khsph-run (KHI) and scripts/components.py (component scenes)
@@ -72,8 +72,8 @@ MODES = {
                   resolution=(40, 60, 80), components=40, fig2=40, bisect=0,
                   t_end=5.0, sample_every=2, stop_saturated=0.0),
     # full: the paper's resolution; resolution study up to the paper's 300 x 300; a coarse
-    # Ri grid refined near the border by bisection (2 rounds: 0.2 -> 0.05).  Cost (about
-    # 1.7 h on 2 cores, docs/VALIDATION.md "Cost of the full study"): runs to t* = 4 (in the
+    # Ri grid refined near the border by bisection (2 rounds: 0.2 -> 0.05).  Cost (1 h 45 min
+    # on 2 cores from nothing, docs/VALIDATION.md "Cost of the full study"): runs to t* = 4 (in the
     # earlier study to t* = 5 no scan run doubled after t* = 2.2), a sample every 5 steps
     # (6e-4 in t*), and a run whose growth has saturated below 0.11 H stops (stop_saturated:
     # its fit, doubling time and eq. 22 are already taken; see the runner's README entry)
