@@ -79,6 +79,11 @@ typedef struct run {
     const char *status;
     char message[1200];
     int64_t steps0;
+    /* stop_saturated's scan of the series: largest amplitude and whether
+     * `need` was reached over the first sat_seen samples */
+    double sat_top;
+    int sat_reached;
+    size_t sat_seen;
 } run;
 
 /* The growth is over and measured (key stop_saturated): some sample reached
@@ -87,19 +92,16 @@ typedef struct run {
  * below the largest so far.  The fits and the doubling time read only samples
  * up to the first one above `need`, so stopping here leaves them unchanged;
  * eq. 22 is taken at the first crossing of its level during the growth (a
- * later crossing, after the saturation, is not a linear growth rate).  It
- * reads the whole series (a few thousand samples), so a restarted run, whose
- * series is read back, decides the same. */
-static int saturated(const double *amp, size_t n, double need, double frac, double *peak)
+ * later crossing, after the saturation, is not a linear growth rate).  Each
+ * call reads the samples added since the last one; a restarted run, whose
+ * series is read back before its first call, decides the same. */
+static int saturated(run *r, double need, double frac)
 {
-    double top = 0.0;
-    int reached = 0;
-    for (size_t i = 0; i < n; i++) {
-        top = fmax(top, amp[i]);
-        reached |= amp[i] >= need;
+    for (; r->sat_seen < r->nsamp; r->sat_seen++) {
+        r->sat_top = fmax(r->sat_top, r->amp[r->sat_seen]);
+        r->sat_reached |= r->amp[r->sat_seen] >= need;
     }
-    *peak = top;
-    return reached && n > 0 && amp[n - 1] <= (1.0 - frac) * top;
+    return r->sat_reached && r->nsamp > 0 && r->amp[r->nsamp - 1] <= (1.0 - frac) * r->sat_top;
 }
 
 static int sample(run *r)
@@ -587,14 +589,12 @@ int main(int argc, char **argv)
                      r.amp[r.nsamp - 1], r.o.stop_amplitude);
             break;
         }
-        double peak;
         if (r.o.stop_saturated > 0 &&
-            saturated(r.amp, r.nsamp, fmax(r.o.fit_hi * H, 2.0 * r.amp[0]), r.o.stop_saturated,
-                      &peak)) {
+            saturated(&r, fmax(r.o.fit_hi * H, 2.0 * r.amp[0]), r.o.stop_saturated)) {
             snprintf(r.message, sizeof r.message,
                      "amplitude %.4g saturated: %g below its peak %.4g after passing fit_hi = %g H "
                      "and twice its start (stop_saturated)",
-                     r.amp[r.nsamp - 1], r.o.stop_saturated, peak, r.o.fit_hi);
+                     r.amp[r.nsamp - 1], r.o.stop_saturated, r.sat_top, r.o.fit_hi);
             break;
         }
         if (show && now() - last_print > 0.5) {
