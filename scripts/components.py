@@ -153,6 +153,7 @@ def drop(nx, threads):
     T = 2 * math.pi / w
     s = _drop_system(nx, threads, R, sigma, 0.1, 0.02)
     ts, q = [], []
+    top = 0  # index of the largest q so far (the first, as np.argmax below)
     with s:
         while s.time < 0.75 * T:
             x, y, ph = (s.field(k, copy=True) for k in ("x", "y", "phase"))
@@ -163,7 +164,8 @@ def drop(nx, threads):
             # back to its start after its maximum (half a period, t = T/2 in theory): what
             # the measure below reads is complete, and later samples up to 0.75 T (q < 0
             # there) cannot move it
-            top = int(np.argmax(q))
+            if q[-1] > q[top]:
+                top = len(q) - 1
             if top > 0 and len(q) - 1 > top and q[-1] - q[0] <= 0.0:
                 break
             s.step(4)

@@ -199,18 +199,20 @@ def run_key(run):
                 nx=run.get("nx"))
 
 
+def key_path(run, out):
+    """Where the settings of the run's result are recorded."""
+    return os.path.join(result_path(run, out)[0], "run.json")
+
+
 def is_cached(run, out):
     """The run's result exists and was made with the same settings."""
-    d, res = result_path(run, out)
-    keyfile = os.path.join(d, "run.json")
+    res, keyfile = result_path(run, out)[1], key_path(run, out)
     return (os.path.exists(res) and os.path.exists(keyfile)
             and json.load(open(keyfile)) == run_key(run))
 
 
 def execute(run, out, threads):
     d, res = result_path(run, out)
-    key = run_key(run)
-    keyfile = os.path.join(d, "run.json")
     if is_cached(run, out):
         return run["name"], "cached", 0.0
     t0 = time.time()
@@ -229,8 +231,8 @@ def execute(run, out, threads):
     p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if not os.path.exists(res):
         return run["name"], f"no result (exit {p.returncode}): {p.stderr.strip()[-300:]}", 0.0
-    with open(keyfile, "w") as f:
-        json.dump(key, f)
+    with open(key_path(run, out), "w") as f:
+        json.dump(run_key(run), f)
     return run["name"], "done" if p.returncode == 0 else f"exit {p.returncode}", time.time() - t0
 
 
