@@ -170,7 +170,8 @@ typedef enum khsph_walls {
  * grows as zeta0 exp(G t*) from the start. */
 typedef enum khsph_seed {
     KHSPH_SEED_DISPLACEMENT = 0,
-    KHSPH_SEED_EIGENMODE = 1
+    KHSPH_SEED_EIGENMODE = 1,
+    KHSPH_SEED_FLOW = 2
 } khsph_seed;
 
 typedef enum khsph_ri_carrier {
@@ -434,14 +435,16 @@ KHSPH_API int khsph_linear_growth(const khsph_system *sys, double *g_inf, double
 
 typedef enum khsph_fit_model {
     KHSPH_FIT_EXP = 0,   /* zeta = a exp(G t*), least squares on log(zeta)   */
-    KHSPH_FIT_COSH = 1   /* zeta = a exp(G t*) + b exp(-G t*), least squares */
+    KHSPH_FIT_COSH = 1,  /* zeta = a exp(G t*) + b exp(-G t*), least squares */
+    KHSPH_FIT_SINH = 2   /* zeta = a sinh(G t*), t* from 0 (seed = flow), least squares */
 } khsph_fit_model;
 
 /**
  * Fit a growth rate to an amplitude history over the samples whose amplitude
  * lies in [amp_lo, amp_hi], up to the first sample above amp_hi.  Writes G in
- * the units of 1/t (pass t* for the paper's G) and the window used.  Fewer
- * than 4 samples in the window: KHSPH_ERR_NODATA.
+ * the units of 1/t (pass t* for the paper's G) and the window used.  The
+ * cosh and sinh fits minimise the relative residual sum ((model - amp)/amp)^2.
+ * Fewer than 4 samples in the window: KHSPH_ERR_NODATA.
  */
 KHSPH_API int khsph_fit_growth(const double *t, const double *amp, size_t n, double amp_lo,
                                double amp_hi, khsph_fit_model model, double *rate,

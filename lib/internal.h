@@ -175,6 +175,11 @@ double khsph__now(void);
         }                                                       \
     } while (0)
 
+/* theory.c: the two roots of the linear dispersion relation, wc +- lam
+ * (neutral) or wc +- i lam (*growing = 1) */
+int khsph__theory_roots(double rho1, double rho2, double u1, double u2, double g, double sigma,
+                        double k, double h1, double h2, double *wc, double *lam, int *growing);
+
 /* diagnostics (diagnostics.c): sum over heavy (phase 2) particles of
  * V_i e^{-i k x_i} as (re, im), V_i = volume[i], or vdef when volume is NULL;
  * (2/L) times it is the interface's first Fourier mode. */

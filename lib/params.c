@@ -16,7 +16,7 @@ typedef struct param_def {
 
 static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
 static const char *const walls_choices[] = {"ghost", "reflect", NULL};
-static const char *const seed_choices[] = {"displacement", "eigenmode", NULL};
+static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
@@ -90,9 +90,10 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                        "reflected (free slip) and counted",
                        KHSPH_WALLS_REFLECT, 0, 1, I | C, walls_choices},
     [KHSPH_P_SEED] = {"seed", "1",
-                      "KHI perturbation: displacement (phases along the sine, the paper's) or "
-                      "eigenmode (plus the growing linear mode's velocity)",
-                      KHSPH_SEED_DISPLACEMENT, 0, 1, S | I | C, seed_choices},
+                      "KHI perturbation: displacement (phases along the sine, the paper's), "
+                      "eigenmode (plus the growing linear mode's velocity) or flow (a flat "
+                      "interface and the velocity that grows it as zeta0 sinh(G t))",
+                      KHSPH_SEED_DISPLACEMENT, 0, 2, S | I | C, seed_choices},
 };
 
 #undef S

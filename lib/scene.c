@@ -52,37 +52,67 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
     return rc;
 }
 
-/* The growing linear mode's velocity, added to the KHI lattice (seed =
- * eigenmode).  Interface zeta = Re[Z e^{ikx}] (Z measured from the lattice,
- * below; -i zeta0 for zeta0 sin kx); potentials phi1 = Re[A1 cosh(k(H - y))/sinh(k h1) e^{ikx}] above,
- * phi2 = Re[A2 cosh(k y)/sinh(k h2) e^{ikx}] below, h1 = h2 = H/2, with the
- * kinematic conditions A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k and
- * w the root of the dispersion relation with Im w >= 0 (theory.c).  The
- * mode's pressure p' = rho Re[i (w - k U) A f e^{ikx}] (linearised Bernoulli)
- * goes into the target density (rho' = p'/c^2), so the weakly compressible
- * start is the mode and not an acoustic transient. */
-static int seed_eigenmode(khsph_system *s, double dx, double U)
+/* The linear perturbation's velocity and pressure, added to the KHI lattice.
+ * Interface zeta = Re[Z e^{ikx}], Z(t) a sum of the linear modes e^{-i w t}
+ * (w = wc +- i lam growing and decaying, or wc +- lam neutral: the roots of
+ * the dispersion relation, theory.c); potentials
+ * phi1 = Re[A1 cosh(k(H - y))/sinh(k h1) e^{ikx}] above and
+ * phi2 = Re[A2 cosh(k y)/sinh(k h2) e^{ikx}] below, h1 = h2 = H/2.  The
+ * kinematic conditions phi_y = zeta_t + U zeta_x give A1 = -(Z' + i k U1 Z)/k,
+ * A2 = (Z' + i k U2 Z)/k, and linearised Bernoulli the pressure
+ * p' = -rho (phi_t + U phi_x) = rho Re[M A f e^{ikx}], with M per layer as
+ * below; p' goes into the target density (rho' = p'/c^2), so the weakly
+ * compressible start is the mode and not an acoustic transient.
+ *
+ * seed = eigenmode: the growing mode alone (the neutral wave wc + lam on the
+ * stable side), Z' = -i w Z, so A1 = i (w - k U1) Z / k,
+ * A2 = -i (w - k U2) Z / k and M = i (w - k U).  Z is the interface that the
+ * lattice actually holds: the first Fourier mode of the heavy volume,
+ * (2/L) sum_heavy dx^2 e^{-ikx} (-i zeta0 for an exact sine; the staircase of
+ * switched particles holds less, 0.81 zeta0 for zeta0 = 0.01 H at
+ * nx = 150).  Seeding the velocity of zeta0 instead would make the interface
+ * catch up, faster than the mode, at first.
+ *
+ * seed = flow: a flat interface, Z(0) = 0, and the two modes in equal and
+ * opposite parts: zeta = zeta0 sinh(lam t) sin(k x - wc t) (growing side) or
+ * zeta0 sin(lam t) sin(k x - wc t) (stable side).  Then Z' = -i lam zeta0,
+ * Z'' = -2 wc lam zeta0, A1 = i lam zeta0 / k = -A2 and M = 2 i (wc - k U).
+ * The particles deform the interface themselves, so it has no staircase of
+ * switched phases. */
+static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat)
 {
     const double H = s->H, k = 2.0 * KHSPH__PI / s->L, h = 0.5 * H;
-    double wr, wi;
-    int rc = khsph_theory_omega(s->rho1, s->rho2, U, -U, s->g, s->sigma, k, h, h, &wr, &wi);
-    if (rc)
-        return khsph__fail(s, rc, "no linear mode for these parameters");
+    double a1r, a1i, a2r, a2i, m1r, m1i, m2r, m2i;
+    if (flat) {
+        double wc, lam;
+        int growing;
+        int rc = khsph__theory_roots(s->rho1, s->rho2, U, -U, s->g, s->sigma, k, h, h, &wc,
+                                     &lam, &growing);
+        if (rc)
+            return khsph__fail(s, rc, "no linear mode for these parameters");
+        (void)growing; /* the same start on both sides */
+        a1r = 0.0, a1i = lam * zeta / k;
+        a2r = 0.0, a2i = -lam * zeta / k;
+        m1r = 0.0, m1i = 2.0 * (wc - k * U);
+        m2r = 0.0, m2i = 2.0 * (wc + k * U);
+    } else {
+        double wr, wi;
+        int rc = khsph_theory_omega(s->rho1, s->rho2, U, -U, s->g, s->sigma, k, h, h, &wr, &wi);
+        if (rc)
+            return khsph__fail(s, rc, "no linear mode for these parameters");
+        double zr, zi;
+        khsph__heavy_mode(s->n, s->a.x, s->a.phase, NULL, 1.0, k, &zr, &zi);
+        zr *= 2.0 * dx * dx / s->L;
+        zi *= 2.0 * dx * dx / s->L;
+        /* A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k, as (real, imaginary) */
+        const double p1r = -wi / k, p1i = (wr - k * U) / k;  /* i (w - k U1) / k */
+        const double p2r = wi / k, p2i = -(wr + k * U) / k;  /* -i (w - k U2) / k */
+        a1r = p1r * zr - p1i * zi, a1i = p1r * zi + p1i * zr;
+        a2r = p2r * zr - p2i * zi, a2i = p2r * zi + p2i * zr;
+        m1r = -wi, m1i = wr - k * U; /* i (w - k U1) */
+        m2r = -wi, m2i = wr + k * U; /* i (w - k U2) */
+    }
     khsph__parts *A = &s->a;
-    /* Z is the interface the lattice actually holds: the first Fourier mode of
-     * the heavy volume, (2/L) sum_heavy dx^2 e^{-ikx} (-i zeta0 for an exact
-     * sine; the staircase of switched particles holds less, 0.81 zeta0 for
-     * zeta0 = 0.01 H at nx = 150).  Seeding the velocity of zeta0 instead
-     * would make the interface catch up, faster than the mode, at first. */
-    double zr, zi;
-    khsph__heavy_mode(s->n, A->x, A->phase, NULL, 1.0, k, &zr, &zi);
-    zr *= 2.0 * dx * dx / s->L;
-    zi *= 2.0 * dx * dx / s->L;
-    /* A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k, as (real, imaginary) */
-    const double p1r = -wi / k, p1i = (wr - k * U) / k;  /* i (w - k U1) / k */
-    const double p2r = wi / k, p2i = -(wr + k * U) / k;  /* -i (w - k U2) / k */
-    const double a1r = p1r * zr - p1i * zi, a1i = p1r * zi + p1i * zr;
-    const double a2r = p2r * zr - p2i * zi, a2i = p2r * zi + p2i * zr;
     const double sh = sinh(k * h), c2 = s->c * s->c;
     for (size_t q = 0; q < s->n; q++) {
         const double x = A->x[q], y = A->y[q], c = cos(k * x), sn = sin(k * x);
@@ -93,8 +123,7 @@ static int seed_eigenmode(khsph_system *s, double dx, double U)
         const double er = ar * c - ai * sn, ei = ar * sn + ai * c; /* A e^{ikx} */
         A->vx[q] += -k * f * ei; /* Re[i k A f e^{ikx}] */
         A->vy[q] += fp * er;     /* Re[A f' e^{ikx}] */
-        /* i (w - k U) = (-wi, wr - k U) */
-        const double br = -wi, bi = wr - k * (up ? U : -U);
+        const double br = up ? m1r : m2r, bi = up ? m1i : m2i;
         const double rho = up ? s->rho1 : s->rho2;
         A->rho[q] += rho * f * (br * er - bi * ei) / c2;
     }
@@ -141,7 +170,10 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
                            "height / (length / nx) = %.9g must be an integer >= 4 for the KHI "
                            "lattice (length %g, height %g, nx %d)",
                            ny_real, L, H, nx);
-    const double zeta = P[KHSPH_P_ZETA0] * H, k = 2.0 * KHSPH__PI / L;
+    const int seed = (int)P[KHSPH_P_SEED];
+    const double zeta_seed = P[KHSPH_P_ZETA0] * H, k = 2.0 * KHSPH__PI / L;
+    /* seed = flow starts from a flat interface; zeta0 scales the velocity */
+    const double zeta = seed == KHSPH_SEED_FLOW ? 0.0 : zeta_seed;
     /* Switching phases on the lattice must leave a perturbation: some column
      * needs a different number of heavy particles than another. */
     if (zeta > 0.0) {
@@ -185,8 +217,8 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
             A->id[q] = (int32_t)q;
             A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / c2; /* target density */
         }
-    if (P[KHSPH_P_SEED] == KHSPH_SEED_EIGENMODE && zeta > 0.0 && U != 0.0) {
-        rc = seed_eigenmode(s, dx, U);
+    if (seed != KHSPH_SEED_DISPLACEMENT && zeta_seed > 0.0 && U != 0.0) {
+        rc = seed_mode(s, dx, U, zeta_seed, seed == KHSPH_SEED_FLOW);
         if (rc) {
             khsph__free_state(s);
             return rc;

@@ -24,23 +24,39 @@ static double coth_or_one(double kh)
     return (kh > 0.0 && isfinite(kh)) ? 1.0 / tanh(kh) : 1.0;
 }
 
+/* The two roots w = wc +- lam (D >= 0, neutral) or wc +- i lam (D < 0,
+ * growing and decaying) of
+ * rho1 coth(k h1) (w - k U1)^2 + rho2 coth(k h2) (w - k U2)^2 = K. */
+int khsph__theory_roots(double rho1, double rho2, double u1, double u2, double g, double sigma,
+                        double k, double h1, double h2, double *wc, double *lam, int *growing)
+{
+    if (bad(rho1) || bad(rho2) || bad(u1) || bad(u2) || bad(g) || bad(sigma) || bad(k) ||
+        isnan(h1) || isnan(h2) || !(rho1 > 0.0) || !(rho2 > 0.0) || !(k > 0.0))
+        return KHSPH_ERR_RANGE;
+    double c1 = rho1 * coth_or_one(k * h1), c2 = rho2 * coth_or_one(k * h2);
+    double K = k * g * (rho2 - rho1) + sigma * k * k * k;
+    double A = c1 + c2, B = -2.0 * k * (c1 * u1 + c2 * u2);
+    double C = k * k * (c1 * u1 * u1 + c2 * u2 * u2) - K;
+    double D = B * B - 4.0 * A * C;
+    *wc = -B / (2.0 * A);
+    *lam = sqrt(fabs(D)) / (2.0 * A);
+    *growing = D < 0.0;
+    return KHSPH_OK;
+}
+
 KHSPH_API int khsph_theory_omega(double rho1, double rho2, double u1, double u2, double g,
                                  double sigma, double k, double h1, double h2, double *omega_re,
                                  double *omega_im)
 {
     if (!omega_re || !omega_im)
         return KHSPH_ERR_NULL_ARG;
-    if (bad(rho1) || bad(rho2) || bad(u1) || bad(u2) || bad(g) || bad(sigma) || bad(k) ||
-        isnan(h1) || isnan(h2) || !(rho1 > 0.0) || !(rho2 > 0.0) || !(k > 0.0))
-        return KHSPH_ERR_RANGE;
-    /* rho1 coth(k h1) (w - k U1)^2 + rho2 coth(k h2) (w - k U2)^2 = K */
-    double c1 = rho1 * coth_or_one(k * h1), c2 = rho2 * coth_or_one(k * h2);
-    double K = k * g * (rho2 - rho1) + sigma * k * k * k;
-    double A = c1 + c2, B = -2.0 * k * (c1 * u1 + c2 * u2);
-    double C = k * k * (c1 * u1 * u1 + c2 * u2 * u2) - K;
-    double D = B * B - 4.0 * A * C;
-    *omega_re = D < 0.0 ? -B / (2.0 * A) : (-B + sqrt(D)) / (2.0 * A);
-    *omega_im = D < 0.0 ? sqrt(-D) / (2.0 * A) : 0.0;
+    double wc, lam;
+    int growing;
+    int rc = khsph__theory_roots(rho1, rho2, u1, u2, g, sigma, k, h1, h2, &wc, &lam, &growing);
+    if (rc)
+        return rc;
+    *omega_re = growing ? wc : wc + lam;
+    *omega_im = growing ? lam : 0.0;
     return KHSPH_OK;
 }
 
@@ -125,13 +141,41 @@ static double cosh_residual(const double *t, const double *amp, size_t i0, size_
     return res;
 }
 
+/* Relative least squares of amp ~ a sinh(G t), t from 0 (the flow seed's
+ * start, zeta(0) = 0); the best a for this G is implicit. */
+static double sinh_residual(const double *t, const double *amp, size_t i0, size_t i1, double G)
+{
+    double ss = 0, sz = 0;
+    for (size_t i = i0; i < i1; i++) {
+        double w = 1.0 / (amp[i] * amp[i]), e = sinh(G * t[i]);
+        ss += w * e * e;
+        sz += w * e * amp[i];
+    }
+    if (!(ss > 0.0))
+        return INFINITY;
+    double a = sz / ss, res = 0.0;
+    for (size_t i = i0; i < i1; i++) {
+        double m = a * sinh(G * t[i]);
+        res += (m - amp[i]) * (m - amp[i]) / (amp[i] * amp[i]);
+    }
+    return res;
+}
+
+/* residual of the model at G, over the window */
+static double model_residual(khsph_fit_model model, const double *t, const double *amp, size_t i0,
+                             size_t i1, double G)
+{
+    return model == KHSPH_FIT_COSH ? cosh_residual(t, amp, i0, i1, t[i0], G)
+                                   : sinh_residual(t, amp, i0, i1, G);
+}
+
 KHSPH_API int khsph_fit_growth(const double *t, const double *amp, size_t n, double lo, double hi,
                                khsph_fit_model model, double *rate, double *t_from, double *t_to)
 {
     if (!t || !amp || !rate)
         return KHSPH_ERR_NULL_ARG;
     if (bad(lo) || bad(hi) || !(lo > 0.0) || !(hi > lo) ||
-        (model != KHSPH_FIT_EXP && model != KHSPH_FIT_COSH))
+        (model != KHSPH_FIT_EXP && model != KHSPH_FIT_COSH && model != KHSPH_FIT_SINH))
         return KHSPH_ERR_RANGE;
     for (size_t i = 0; i < n; i++)
         if (bad(t[i]) || bad(amp[i]))
@@ -154,29 +198,34 @@ KHSPH_API int khsph_fit_growth(const double *t, const double *amp, size_t n, dou
         return KHSPH_ERR_NODATA;
     double gexp = (m * stl - st * sl) / den;
     double G = gexp;
-    if (model == KHSPH_FIT_COSH) {
+    if (model != KHSPH_FIT_EXP) {
         /* scan then golden-section refinement of the 1-D residual in G */
-        double t0 = t[i0], span = t[i1 - 1] - t0;
+        double span = t[i1 - 1] - t[i0];
+        if (model == KHSPH_FIT_SINH)
+            span = t[i1 - 1]; /* the model's clock starts at t = 0 */
+        if (!(span > 0.0))
+            return KHSPH_ERR_NODATA;
         double gmax = fmax(4.0 * fabs(gexp), 20.0 / span), best = INFINITY, gb = 0.0;
         const int nscan = 400;
         for (int k = 1; k <= nscan; k++) {
-            double g = gmax * k / nscan, r = cosh_residual(t, amp, i0, i1, t0, g);
+            double g = gmax * k / nscan, r = model_residual(model, t, amp, i0, i1, g);
             if (r < best)
                 best = r, gb = g;
         }
         double a = fmax(gb - gmax / nscan, 1e-9), b = gb + gmax / nscan;
         const double phi = 0.6180339887498949;
         double c = b - phi * (b - a), d = a + phi * (b - a);
-        double fc = cosh_residual(t, amp, i0, i1, t0, c), fd = cosh_residual(t, amp, i0, i1, t0, d);
+        double fc = model_residual(model, t, amp, i0, i1, c);
+        double fd = model_residual(model, t, amp, i0, i1, d);
         for (int it = 0; it < 100 && b - a > 1e-12 * b; it++) {
             if (fc < fd) {
                 b = d, d = c, fd = fc;
                 c = b - phi * (b - a);
-                fc = cosh_residual(t, amp, i0, i1, t0, c);
+                fc = model_residual(model, t, amp, i0, i1, c);
             } else {
                 a = c, c = d, fc = fd;
                 d = a + phi * (b - a);
-                fd = cosh_residual(t, amp, i0, i1, t0, d);
+                fd = model_residual(model, t, amp, i0, i1, d);
             }
         }
         G = 0.5 * (a + b);

@@ -478,11 +478,12 @@ static void test_fits(void **state)
 {
     (void)state;
     enum { N = 60 };
-    double t[N], a[N], b[N], G, t0, t1;
+    double t[N], a[N], b[N], c[N], G, t0, t1;
     for (int i = 0; i < N; i++) {
         t[i] = 0.02 * i;
         a[i] = 0.01 * exp(2.0 * t[i]);
         b[i] = 0.03 * cosh(1.5 * t[i]);
+        c[i] = 0.01 * sinh(1.2 * t[i]);
     }
     assert_int_equal(khsph_fit_growth(t, a, N, 0.01, 0.05, KHSPH_FIT_EXP, &G, &t0, &t1), KHSPH_OK);
     assert_true(fabs(G - 2.0) < 1e-9);
@@ -494,6 +495,18 @@ static void test_fits(void **state)
     assert_int_equal(khsph_fit_growth(t, b, N, 0.03, 0.09, KHSPH_FIT_EXP, &G, NULL, NULL),
                      KHSPH_OK);
     assert_true(G < 1.2);
+    /* the flow seed's start, zeta0 sinh(G t) from zeta = 0: the sinh model
+     * from 0.2 zeta0 recovers G; the cosh model's clock starts at the
+     * window, where a free b must take the place of the known start */
+    assert_int_equal(khsph_fit_growth(t, c, N, 0.002, 0.02, KHSPH_FIT_SINH, &G, &t0, &t1),
+                     KHSPH_OK);
+    assert_true(fabs(G - 1.2) < 1e-6);
+    assert_true(c[(int)lround(t0 / 0.02)] >= 0.002 && c[(int)lround(t1 / 0.02)] <= 0.02);
+    assert_int_equal(khsph_fit_growth(t, c, N, 0.002, 0.02, KHSPH_FIT_COSH, &G, NULL, NULL),
+                     KHSPH_OK);
+    assert_true(fabs(G - 1.2) < 1e-3);
+    assert_int_equal(khsph_fit_growth(t, c, N, 0.002, 0.02, (khsph_fit_model)3, &G, NULL, NULL),
+                     KHSPH_ERR_RANGE);
     assert_int_equal(khsph_fit_growth(t, a, 3, 0.01, 0.05, KHSPH_FIT_EXP, &G, NULL, NULL),
                      KHSPH_ERR_NODATA);
     assert_int_equal(khsph_fit_growth(t, a, N, 0.05, 0.01, KHSPH_FIT_EXP, &G, NULL, NULL),

@@ -215,6 +215,43 @@ static void test_eigenmode_seed(void **state)
     assert_true(g_disp < 0.75 * g_mode);
 }
 
+/* seed = flow: a flat interface (amplitude 0 at t = 0, no switched phase
+ * off the mid-line) and the velocity of the two linear modes that make
+ * zeta = zeta0 sinh(G t*) (THEORY.md's growth rate; density ratio 2, Ri = 0.3
+ * by gravity: G_e = 2.480 with the walls).  The sinh fit over
+ * 0.2 zeta0 .. 2 zeta0 (t* < 0.6, k zeta < 0.13) must be within 10 % of G_e
+ * at nx = 40 (measured -4.9 %; the eigenmode seed's rate is 19 % low at this
+ * resolution, docs/VALIDATION.md), and the amplitude at t* = 0.2 within 5 %
+ * of zeta0 sinh(0.2 G_e), so the seed's velocity has the mode's size. */
+static void test_flow_seed(void **state)
+{
+    (void)state;
+    khsph_system *s = khi(40, 2.0, "gravity", 0.3);
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_set(s, KHSPH_P_SEED, KHSPH_SEED_FLOW));
+    OK(khsph_set(s, KHSPH_P_ZETA0, 0.01));
+    OK(khsph_setup_khi(s));
+    enum { MAXS = 2000 };
+    static double ts[MAXS], amp[MAXS];
+    size_t k = sample_amplitude(s, 0.7, 2, ts, amp, MAXS);
+    double ge, G, t0, t1;
+    OK(khsph_linear_growth(s, NULL, &ge));
+    assert_true(fabs(ge - 2.480) < 1e-3);
+    assert_true(amp[0] < 1e-12);
+    size_t i = 0;
+    while (i < k && ts[i] < 0.2)
+        i++;
+    assert_true(i < k);
+    const double lin = 0.01 * sinh(ge * ts[i]);
+    OK(khsph_fit_growth(ts, amp, k, 0.002, 0.02, KHSPH_FIT_SINH, &G, &t0, &t1));
+    printf("# flow seed nx=40 r=2 Ri=0.3: amplitude %.3g at t* = 0, %.5f at t* %.3f (linear "
+           "%.5f); sinh fit G = %.4f, theory %.4f, error %+.1f%% (t* %.3f..%.3f)\n",
+           amp[0], amp[i], ts[i], lin, G, ge, 100 * (G / ge - 1), t0, t1);
+    assert_true(fabs(amp[i] / lin - 1.0) < 0.05);
+    assert_true(fabs(G / ge - 1.0) < 0.10);
+    khsph_destroy(s);
+}
+
 /* Every pass on (gravity, surface tension, viscosity, XSPH): 1 and 2
  * threads must give bitwise identical particle data. */
 static void test_threads(void **state)
@@ -446,6 +483,7 @@ int main(void)
         cmocka_unit_test_setup(test_rest, trap_fpe),
         cmocka_unit_test_setup(test_khi_growth, trap_fpe),
         cmocka_unit_test_setup(test_eigenmode_seed, trap_fpe),
+        cmocka_unit_test_setup(test_flow_seed, trap_fpe),
         cmocka_unit_test_setup(test_threads, trap_fpe),
         cmocka_unit_test(test_failure_keeps_state),
         cmocka_unit_test(test_restart_bitwise),

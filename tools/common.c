@@ -69,11 +69,11 @@ static const opt_def opt_defs[] = {
 };
 #define NOPT (sizeof opt_defs / sizeof opt_defs[0])
 
-static const char *const scheme_names[] = {"paper", "eigenmode"};
+static const char *const scheme_names[] = {"paper", "eigenmode", "flow"};
 
 const char *run_scheme_name(int scheme)
 {
-    return scheme >= 0 && scheme < 2 ? scheme_names[scheme] : "?";
+    return scheme >= 0 && scheme < 3 ? scheme_names[scheme] : "?";
 }
 
 void run_opts_defaults(run_opts *o)
@@ -88,10 +88,12 @@ void run_opts_help(FILE *f)
     for (size_t k = 0; k < NOPT; k++)
         fprintf(f, "  %-16s %s (default %g, range [%g, %g])\n", opt_defs[k].name,
                 opt_defs[k].help, opt_defs[k].def, opt_defs[k].min, opt_defs[k].max);
-    fprintf(f, "  %-16s preset: paper (the library's defaults, cosh fit) or eigenmode (seed =\n"
+    fprintf(f, "  %-16s preset: paper (the library's defaults, cosh fit), eigenmode (seed =\n"
                "  %-16s eigenmode, zeta0 = max(0.01, 1.2/nx), fit_hi = min(3 zeta0, 0.05),\n"
-               "  %-16s exponential fit); keys the case sets itself win (default paper)\n",
-            "scheme", "", "");
+               "  %-16s exponential fit) or flow (seed = flow, zeta0 = 0.01, fit_hi =\n"
+               "  %-16s 2 zeta0, sinh fit from 0.2 zeta0); keys the case sets itself win\n"
+               "  %-16s (default paper)\n",
+            "scheme", "", "", "", "");
 }
 
 /* ---- case files ---- */
@@ -199,12 +201,12 @@ static int apply_entry(const entry *e, const char *path, khsph_system *sys, run_
     char at[300];
     where(at, sizeof at, path, e);
     if (strcmp(e->key, "scheme") == 0) {
-        for (int k = 0; k < 2; k++)
+        for (int k = 0; k < 3; k++)
             if (strcmp(e->value, scheme_names[k]) == 0) {
                 o->scheme = k;
                 return 0;
             }
-        fmt_err(err, errlen, "%s: key 'scheme': '%s' is not a preset; allowed: paper, eigenmode",
+        fmt_err(err, errlen, "%s: key 'scheme': '%s' is not a preset; allowed: paper, eigenmode, flow",
                 at, e->value);
         return EXIT_BAD_INPUT;
     }
@@ -308,7 +310,8 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
         for (int i = 0; i < c.n && rc == 0; i++)
             if ((strcmp(c.e[i].key, "ri_carrier") == 0) == (pass == 0))
                 rc = apply_entry(&c.e[i], path, sys, o, err, errlen);
-    if (rc == 0 && o->scheme == RUN_SCHEME_EIGENMODE) {
+    if (rc == 0 && o->scheme != RUN_SCHEME_PAPER) {
+        const int flow = o->scheme == RUN_SCHEME_FLOW;
         int has_seed = 0, has_zeta = 0, has_fit = 0;
         for (int i = 0; i < c.n; i++) {
             has_seed |= strcmp(c.e[i].key, "seed") == 0;
@@ -318,12 +321,13 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
         double nx, z0;
         khsph_get(sys, KHSPH_P_NX, &nx);
         if (!has_seed)
-            khsph_set(sys, KHSPH_P_SEED, KHSPH_SEED_EIGENMODE);
+            khsph_set(sys, KHSPH_P_SEED, flow ? KHSPH_SEED_FLOW : KHSPH_SEED_EIGENMODE);
+        /* the flow seed's interface is flat: no lattice row to reach across */
         if (!has_zeta)
-            khsph_set(sys, KHSPH_P_ZETA0, fmax(0.01, 1.2 / nx));
+            khsph_set(sys, KHSPH_P_ZETA0, flow ? 0.01 : fmax(0.01, 1.2 / nx));
         khsph_get(sys, KHSPH_P_ZETA0, &z0);
         if (!has_fit)
-            o->fit_hi = fmin(3.0 * z0, 0.05);
+            o->fit_hi = flow ? 2.0 * z0 : fmin(3.0 * z0, 0.05);
     }
     free(c.e);
     return rc;

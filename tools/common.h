@@ -25,8 +25,11 @@ typedef struct run_opts {
 /* Presets (case key 'scheme'); keys the case sets itself win over the preset.
  *   paper      the library's defaults: the paper's scheme and start (cosh fit).
  *   eigenmode  seed = eigenmode, zeta0 = max(0.01, 1.2 / nx), fit_hi =
- *              min(3 zeta0, 0.05); the growth rate is the exponential fit. */
-enum { RUN_SCHEME_PAPER = 0, RUN_SCHEME_EIGENMODE = 1 };
+ *              min(3 zeta0, 0.05); the growth rate is the exponential fit.
+ *   flow       seed = flow (flat interface, the velocity of zeta0 sinh(G t*)),
+ *              zeta0 = 0.01, fit_hi = 2 zeta0; the growth rate is the sinh
+ *              fit from 0.2 zeta0. */
+enum { RUN_SCHEME_PAPER = 0, RUN_SCHEME_EIGENMODE = 1, RUN_SCHEME_FLOW = 2 };
 const char *run_scheme_name(int scheme);
 
 void run_opts_defaults(run_opts *o);

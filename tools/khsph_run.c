@@ -104,6 +104,21 @@ static int saturated(run *r, double need, double frac)
     return r->sat_reached && r->nsamp > 0 && r->amp[r->nsamp - 1] <= (1.0 - frac) * r->sat_top;
 }
 
+/* seed = flow starts from a flat interface (amplitude 0) and grows as
+ * zeta0 sinh(G t*): the fits start at 0.2 zeta0 H, and amplitude jumps count
+ * from there (before, a doubling between samples is the start, not noise).
+ * The other seeds start at their amplitude, and fits from it. */
+static double flow_floor(const run *r)
+{
+    double seed = 0.0, z0 = 0.0, H = 0.0;
+    khsph_get(r->sys, KHSPH_P_SEED, &seed);
+    if (seed != KHSPH_SEED_FLOW)
+        return 0.0;
+    khsph_get(r->sys, KHSPH_P_ZETA0, &z0);
+    khsph_get(r->sys, KHSPH_P_HEIGHT, &H);
+    return 0.2 * z0 * H;
+}
+
 static int sample(run *r)
 {
     double t, ts, v[6];
@@ -140,7 +155,7 @@ static int sample(run *r)
             r->nb0 = nb;
         r->nb_max = fmax(r->nb_max, nb);
     }
-    if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0)
+    if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0 && r->amp[r->nsamp - 2] >= flow_floor(r))
         r->amp_jump = fmax(r->amp_jump, fabs(v[0] / r->amp[r->nsamp - 2] - 1.0));
     return 0;
 }
@@ -250,7 +265,7 @@ static int resume_outputs(run *r, const char *csvpath, char *err, size_t errlen)
         r->ts[r->nsamp] = t.data[i * 9 + 2];
         r->amp[r->nsamp++] = t.data[i * 9 + 3];
         r->max_dev = fmax(r->max_dev, t.data[i * 9 + 8]);
-        if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0)
+        if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0 && r->amp[r->nsamp - 2] >= flow_floor(r))
             r->amp_jump = fmax(r->amp_jump, fabs(r->amp[r->nsamp - 1] / r->amp[r->nsamp - 2] - 1.0));
     }
     csv_free(&t);
@@ -324,17 +339,23 @@ static int write_summary(FILE *f, const void *ctx)
     fprintf(f, ", \"note\": \"G = Im(omega) H / |U1-U2|; G_e for unbounded layers (eq. 20), "
                "G_e_walls with walls at H/2\"},\n");
     /* growth rates */
-    double g22 = NAN, t22 = NAN, gc = NAN, ge = NAN, c0 = NAN, c1 = NAN;
+    double g22 = NAN, t22 = NAN, gc = NAN, ge = NAN, gs = NAN, c0 = NAN, c1 = NAN, s0 = NAN,
+           s1 = NAN;
+    const double floor = flow_floor(r), lo = floor > 0.0 ? floor : zeta0;
     int ok22 = r->nsamp > 1 && khsph_growth_eq22(r->ts, r->amp, r->nsamp, zeta0,
                                                  r->o.eq22_level * H, &g22, &t22) == KHSPH_OK;
-    int okc = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, zeta0, r->o.fit_hi * H,
+    int okc = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, lo, r->o.fit_hi * H,
                                                KHSPH_FIT_COSH, &gc, &c0, &c1) == KHSPH_OK;
-    int oke = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, zeta0, r->o.fit_hi * H,
+    int oke = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, lo, r->o.fit_hi * H,
                                                KHSPH_FIT_EXP, &ge, NULL, NULL) == KHSPH_OK;
-    /* the rate that matches the start: cosh for the displacement seed, exp for the mode */
+    int oks = floor > 0.0 && r->nsamp > 1 &&
+              khsph_fit_growth(r->ts, r->amp, r->nsamp, lo, r->o.fit_hi * H, KHSPH_FIT_SINH, &gs,
+                               &s0, &s1) == KHSPH_OK;
+    /* the rate that matches the start: cosh for the displacement seed, exp for
+     * the mode, sinh for the flow seed */
     double seed = 0.0;
     khsph_get(r->sys, KHSPH_P_SEED, &seed);
-    const int use_exp = seed == KHSPH_SEED_EIGENMODE;
+    const int use = seed == KHSPH_SEED_EIGENMODE ? 1 : seed == KHSPH_SEED_FLOW ? 2 : 0;
     fprintf(f, "  \"growth\": {\n    \"zeta0\": ");
     json_number(f, zeta0);
     fprintf(f, ",\n    \"eq22\": ");
@@ -348,7 +369,7 @@ static int write_summary(FILE *f, const void *ctx)
     if (okc)
         fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"amp_from\": "
                    "%.17g, \"amp_to\": %.17g, \"model\": \"a exp(G t*) + b exp(-G t*)\"}",
-                gc, c0, c1, zeta0, r->o.fit_hi * H);
+                gc, c0, c1, lo, r->o.fit_hi * H);
     else
         fprintf(f, "null");
     fprintf(f, ",\n    \"fit_exp\": ");
@@ -357,18 +378,25 @@ static int write_summary(FILE *f, const void *ctx)
                    "\"a exp(G t*)\"}", ge, c0, c1);
     else
         fprintf(f, "null");
+    fprintf(f, ",\n    \"fit_sinh\": ");
+    if (oks)
+        fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"amp_from\": "
+                   "%.17g, \"amp_to\": %.17g, \"model\": \"a sinh(G t*)\"}",
+                gs, s0, s1, lo, r->o.fit_hi * H);
+    else
+        fprintf(f, "null");
+    const int okr = use == 1 ? oke : use == 2 ? oks : okc;
+    const double gref = okr ? (use == 1 ? ge : use == 2 ? gs : gc) : NAN;
+    static const char *const from[] = {"fit_cosh", "fit_exp", "fit_sinh"};
     fprintf(f, ",\n    \"rate\": ");
-    if (use_exp ? oke : okc)
-        fprintf(f, "{\"G\": %.17g, \"from\": \"%s\"}", use_exp ? ge : gc,
-                use_exp ? "fit_exp" : "fit_cosh");
+    if (okr)
+        fprintf(f, "{\"G\": %.17g, \"from\": \"%s\"}", gref, from[use]);
     else
         fprintf(f, "null");
     fprintf(f, "\n  },\n");
     /* stable but wrong?  indicators a user can check */
     int compressible = r->max_dev > 0.01, jumpy = r->amp_jump > 0.05;
     int clumped = r->nb0 > 0 && r->nb_max > 1.5 * r->nb0;
-    int okr = use_exp ? oke : okc;
-    double gref = okr ? (use_exp ? ge : gc) : NAN;
     int off = okr && isfinite(gw) && gw > 0 && fabs(gref / gw - 1.0) > 0.2;
     fprintf(f, "  \"quality\": {\"max_density_deviation\": ");
     json_number(f, r->max_dev);
