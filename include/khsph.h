@@ -295,7 +295,14 @@ typedef enum khsph_diag {
                                             last evaluation: clumping raises it   */
     KHSPH_DIAG_WALL_REFLECTIONS = 10,    /* particles reflected at a wall since t = 0
                                           * (walls = reflect)                     */
-    KHSPH_DIAG_COUNT_ = 11
+    KHSPH_DIAG_ROUGHNESS = 11,           /* interface roughness at the grid scale
+                                          * [m]: (2/L) sqrt(sum_m |sum_heavy V_i
+                                          * e^{-i m k x_i}|^2) over the Fourier
+                                          * modes m = max(2, nx/16) .. max(2, nx/4)
+                                          * (wavelengths 4 .. 16 dx); 0 to
+                                          * round-off for a flat or smooth
+                                          * interface on the lattice            */
+    KHSPH_DIAG_COUNT_ = 12
 } khsph_diag;
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d);
@@ -436,7 +443,9 @@ KHSPH_API int khsph_linear_growth(const khsph_system *sys, double *g_inf, double
 typedef enum khsph_fit_model {
     KHSPH_FIT_EXP = 0,   /* zeta = a exp(G t*), least squares on log(zeta)   */
     KHSPH_FIT_COSH = 1,  /* zeta = a exp(G t*) + b exp(-G t*), least squares */
-    KHSPH_FIT_SINH = 2   /* zeta = a sinh(G t*), t* from 0 (seed = flow), least squares */
+    KHSPH_FIT_SINH = 2   /* zeta = a sinh(G t*), t* from 0 (seed = flow), least squares;
+                            signed: G < 0 is a sin(-G t*), the stable side's
+                            oscillation at Omega = -G                           */
 } khsph_fit_model;
 
 /**

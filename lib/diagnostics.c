@@ -8,7 +8,8 @@
 
 static const char *const diag_names[KHSPH_DIAG_COUNT_] = {
     "amplitude", "amplitude_halfheight", "kinetic_energy", "potential_energy",
-    "momentum_x", "momentum_y", "density_deviation", "mass", "pairs", "max_neighbours", "wall_reflections"};
+    "momentum_x", "momentum_y", "density_deviation", "mass", "pairs", "max_neighbours", "wall_reflections",
+    "roughness"};
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d)
 {
@@ -88,6 +89,43 @@ static int amplitudes(const khsph_system *s, double *zeta, double *hh)
     return rc;
 }
 
+/* The grid-scale roughness of the interface (KHSPH_DIAG_ROUGHNESS): the
+ * heavy volume's Fourier modes m1..m2, e^{-i m k x} by recurrence from
+ * e^{-i m1 k x}.  A square lattice, flat or bent by a smooth flow, has none
+ * (each row's sum over an exact period vanishes), so it starts at round-off
+ * and measures the grid-scale modes that the vortex sheet amplifies. */
+static int roughness(const khsph_system *s, double *value)
+{
+    const int nx = (int)lround(s->L / s->dx);
+    const int m1 = nx / 16 > 2 ? nx / 16 : 2, m2 = nx / 4 > m1 ? nx / 4 : m1;
+    const int nm = m2 - m1 + 1;
+    double *re = calloc(2 * (size_t)nm, sizeof *re);
+    if (!re)
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for %d Fourier modes", nm);
+    double *im = re + nm;
+    const double k = 2.0 * KHSPH__PI / s->L;
+    for (size_t i = 0; i < s->n; i++) {
+        if (s->a.phase[i] != 2)
+            continue;
+        const double v = 1.0 / s->a.psi[i], x = s->a.x[i];
+        const double c1 = cos(k * x), s1 = -sin(k * x);
+        double c = v * cos(m1 * k * x), sn = -v * sin(m1 * k * x);
+        for (int m = 0; m < nm; m++) {
+            re[m] += c;
+            im[m] += sn;
+            const double cn = c * c1 - sn * s1;
+            sn = c * s1 + sn * c1;
+            c = cn;
+        }
+    }
+    double sum = 0.0;
+    for (int m = 0; m < nm; m++)
+        sum += re[m] * re[m] + im[m] * im[m];
+    free(re);
+    *value = 2.0 / s->L * sqrt(sum);
+    return KHSPH_OK;
+}
+
 KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
 {
     if (!s || !value)
@@ -103,6 +141,8 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
         return amplitudes(s, value, NULL);
     case KHSPH_DIAG_AMPLITUDE_HALFHEIGHT:
         return amplitudes(s, NULL, value);
+    case KHSPH_DIAG_ROUGHNESS:
+        return roughness(s, value);
     case KHSPH_DIAG_KINETIC_ENERGY:
         for (size_t i = 0; i < s->n; i++)
             sum += 0.5 * A->m[i] * (A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i]);

@@ -141,13 +141,20 @@ static double cosh_residual(const double *t, const double *amp, size_t i0, size_
     return res;
 }
 
-/* Relative least squares of amp ~ a sinh(G t), t from 0 (the flow seed's
- * start, zeta(0) = 0); the best a for this G is implicit. */
+/* The flow seed's linear response with signed rate G: sinh(G t) for G > 0,
+ * sin(-G t) for G < 0 (the stable side, Omega = -G), t at G = 0. */
+static double sinh_signed(double G, double t)
+{
+    return G > 0.0 ? sinh(G * t) : G < 0.0 ? sin(-G * t) : t;
+}
+
+/* Relative least squares of amp ~ a sinh_signed(G, t), t from 0 (the flow
+ * seed's start, zeta(0) = 0); the best a for this G is implicit. */
 static double sinh_residual(const double *t, const double *amp, size_t i0, size_t i1, double G)
 {
     double ss = 0, sz = 0;
     for (size_t i = i0; i < i1; i++) {
-        double w = 1.0 / (amp[i] * amp[i]), e = sinh(G * t[i]);
+        double w = 1.0 / (amp[i] * amp[i]), e = sinh_signed(G, t[i]);
         ss += w * e * e;
         sz += w * e * amp[i];
     }
@@ -155,7 +162,7 @@ static double sinh_residual(const double *t, const double *amp, size_t i0, size_
         return INFINITY;
     double a = sz / ss, res = 0.0;
     for (size_t i = i0; i < i1; i++) {
-        double m = a * sinh(G * t[i]);
+        double m = a * sinh_signed(G, t[i]);
         res += (m - amp[i]) * (m - amp[i]) / (amp[i] * amp[i]);
     }
     return res;
@@ -207,17 +214,21 @@ KHSPH_API int khsph_fit_growth(const double *t, const double *amp, size_t n, dou
             return KHSPH_ERR_NODATA;
         double gmax = fmax(4.0 * fabs(gexp), 20.0 / span), best = INFINITY, gb = 0.0;
         const int nscan = 400;
-        for (int k = 1; k <= nscan; k++) {
+        /* the sinh model's rate is signed (negative: the stable side's sin) */
+        const int k0 = model == KHSPH_FIT_SINH ? -nscan : 1;
+        for (int k = k0; k <= nscan; k++) {
             double g = gmax * k / nscan, r = model_residual(model, t, amp, i0, i1, g);
             if (r < best)
                 best = r, gb = g;
         }
-        double a = fmax(gb - gmax / nscan, 1e-9), b = gb + gmax / nscan;
+        double a = gb - gmax / nscan, b = gb + gmax / nscan;
+        if (model == KHSPH_FIT_COSH)
+            a = fmax(a, 1e-9);
         const double phi = 0.6180339887498949;
         double c = b - phi * (b - a), d = a + phi * (b - a);
         double fc = model_residual(model, t, amp, i0, i1, c);
         double fd = model_residual(model, t, amp, i0, i1, d);
-        for (int it = 0; it < 100 && b - a > 1e-12 * b; it++) {
+        for (int it = 0; it < 100 && b - a > 1e-12 * fmax(fabs(a), fabs(b)); it++) {
             if (fc < fd) {
                 b = d, d = c, fd = fc;
                 c = b - phi * (b - a);

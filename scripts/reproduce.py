@@ -23,8 +23,10 @@ Measures (THEORY.md, "Which growth rate"):
           start (zeta0 cosh(G_e t*); 1.245 G_e at zeta0 = 0.03 H), G_e (z - 1)/ln(z) for the
           eigenmode start, z = 0.1 H / zeta(0).
 Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
-reaches 2 zeta(0) before t* = T_END (the mode's t_end: 5 quick, 4 full); in linear theory
-that needs G_e > arccosh(2)/T_END (0.263 at 5, 0.329 at 4), i.e. Ri below the criterion's own
+reaches 2 zeta(0) (2 zeta0 for the flow seed, which starts at 0) before t* = T_END (the mode's
+t_end: 5 quick, 4 full) and before it has first fallen 10 % below its running peak; in linear
+theory that needs G_e > arccosh(2)/T_END (0.263 at 5, 0.329 at 4; asinh(2) for the flow seed,
+ln 2 for the eigenmode seed), i.e. Ri below the criterion's own
 border Ri_crit_theory (density ratios 2, 5, 10: 0.996, 0.991, 0.982 at T_END = 5; 0.991,
 0.984, 0.970 at 4; critical.csv, column tstar_limit).  The border is the mid-point between
 the largest unstable and the smallest stable Ri of the scan; the scan's step is its
@@ -54,15 +56,27 @@ RATIOS = (2, 5, 10)
 # 'paper': the library's defaults, the paper's scheme with our choices where it gives none
 # (docs/VALIDATION.md).  'eigenmode' (issue 8): the growing mode's velocity seeded, a
 # smaller start (zeta0 = 0.01 H, or 1.2 dx where the lattice cannot resolve that) and the
-# exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.
+# exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.  'flow'
+# (issue 8): a flat interface and the velocity that grows it as zeta0 sinh(G t*), zeta0 =
+# 0.01 H at every nx, the sinh fit over 0.2 zeta0..2 zeta0.
+def stop_sets(scheme):
+    """The flow preset's fits end where the sheet's grid-scale roughness passes 0.01 dx; its
+    measurement runs stop at 0.5 dx, when the interface is broken (the Fig. 2 runs go on)."""
+    return ["stop_roughness=0.5"] if scheme == "flow" else []
+
+
 def scheme_sets(scheme, nx):
     if scheme == "paper":
         return []
+    if scheme == "flow":
+        return ["seed=flow", "zeta0=0.01", "fit_hi=0.02", "fit_roughness=0.01"]
     z0 = max(0.01, 1.2 / nx)
     return ["seed=eigenmode", f"zeta0={z0:.4g}", f"fit_hi={min(3 * z0, 0.05):.4g}"]
 
 
-SCHEMES = ("paper", "eigenmode")
+SCHEMES = ("paper", "eigenmode", "flow")
+# the fit that matches each seed's linear response (summary.json's growth.fit_*), by seed
+FIT_OF_SEED = {0: "cosh", 1: "exp", 2: "sinh"}
 
 MODES = {
     # quick: every figure and table at nx = 40 (coarse Ri grids)
@@ -106,7 +120,7 @@ def khi_base(mode, scheme, nx_override=None):
             "snapshot_every=0", f"sample_every={m['sample_every']}"]
     if m["stop_saturated"] > 0:
         base.append(f"stop_saturated={m['stop_saturated']:g}")
-    return base, scheme_sets(scheme, nx)
+    return base, scheme_sets(scheme, nx) + stop_sets(scheme)
 
 
 def table(mode, scheme, nx_override=None):
@@ -135,7 +149,7 @@ def table(mode, scheme, nx_override=None):
         # only the fitted rate is needed: stop past the fit window (0.05 H)
         sets = [s for s in base if not s.startswith(("nx=", "stop_amplitude=", "t_star_end="))] + [
             f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3",
-            "stop_amplitude=0.06", "t_star_end=2"] + scheme_sets(scheme, n)
+            "stop_amplitude=0.06", "t_star_end=2"] + scheme_sets(scheme, n) + stop_sets(scheme)
         runs.append(khi(f"res_nx{n}", "resolution", sets, ratio=2, ri=0.3, carrier="gravity",
                         alpha=1e-3, nx=n))
     f2 = nx_override or m["fig2"]
@@ -245,17 +259,24 @@ def g_theory(ratio, ri):
 def khi_row(run, out):
     s = json.load(open(result_path(run, out)[1]))
     # the cosh model is the linear response to the displacement-only start; with the
-    # eigenmode seed the response is a pure exponential
-    eigen = s["parameters"].get("seed", 0) == 1
-    fit = s["growth"]["fit_exp" if eigen else "fit_cosh"]
+    # eigenmode seed the response is a pure exponential, with the flow seed zeta0 sinh(G t*)
+    model = FIT_OF_SEED[int(s["parameters"].get("seed", 0))]
+    eigen = model == "exp"
+    fit = s["growth"]["fit_" + model]
     fexp = s["growth"]["fit_exp"]
     eq = s["growth"]["eq22"]
     ge = s["theory"]["G_e_walls"]
     amp = read_amplitude(os.path.join(out, run["name"], "amplitude.csv"))
-    z0 = amp[0][1] if amp else float("nan")
-    doubled = next((t for t, a in amp if a >= 2 * z0), None)
-    # a fit is a growth rate only if the amplitude crossed the window (not on the stable side)
+    # the start: the measured amplitude, or for the flow seed (flat, 0) its scale zeta0
+    z0 = (s["parameters"]["zeta0"] * s["parameters"]["height"] if model == "sinh"
+          else amp[0][1] if amp else float("nan"))
+    doubled = first_doubling(amp, z0)
+    # a fit is a growth rate only if the amplitude crossed the window (not on the stable side);
+    # the flow seed's signed sinh fit is one on both sides (G < 0: the stable side's
+    # oscillation at Omega = -G) wherever its window, ended by the roughness limit, has samples
     reached = bool(amp) and max(a for _, a in amp) >= s["runner"]["fit_hi"] * s["parameters"]["height"]
+    if model == "sinh":
+        reached = fit is not None
     if not reached:
         fit = fexp = None
     # stopped by a failure (density bound, a particle through a wall) before the window: no
@@ -263,19 +284,26 @@ def khi_row(run, out):
     failed = s["status"] != "ok" and not reached
     # eq. 22's value for the linear response from this start: zeta0 cosh(G t*) for the
     # displacement start (1.245 G at zeta0 = 0.03 H, THEORY.md), zeta0 exp(G t*) for the mode
-    z = s["runner"]["eq22_level"] * s["parameters"]["height"] / s["growth"]["zeta0"]
+    # (no value for the flow seed: eq. 22 divides by zeta(0) = 0)
+    z = (s["runner"]["eq22_level"] * s["parameters"]["height"] / s["growth"]["zeta0"]
+         if model != "sinh" else float("nan"))
     eq22_factor = (z - 1) / (math.log(z) if eigen else math.acosh(z)) if z > 1 else float("nan")
     row = dict(run=run["name"], **run["meta"], status=s["status"],
                # no growth through the window counts as G = 0 (error -100 % where theory grows)
                G_fit=fit["G"] if fit else (0.0 if not (reached or failed) else float("nan")),
-               fit_model="exp" if eigen else "cosh",
+               fit_model=model,
                G_exp=fexp["G"] if fexp else float("nan"),
                G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=eq22_factor * ge,
                eq22_factor=eq22_factor,
                error_fit=((fit["G"] if fit else 0.0) / ge - 1)
                if (fit or not (reached or failed)) and ge > 0 else float("nan"),
+               omega_fit=-fit["G"] if fit and model == "sinh" and fit["G"] < 0 else float("nan"),
                tstar_doubled=doubled if doubled is not None else float("nan"),
-               unstable=int(doubled is not None), reached_fit_window=int(reached),
+               # the flow seed: unstable when its signed rate is positive
+               unstable=int(fit["G"] > 0 if model == "sinh" and fit else doubled is not None),
+               reached_fit_window=int(reached),
+               tstar_rough=((s["growth"].get("roughness_limit") or {}).get("tstar")
+                            or float("nan")),
                failed_before_window=int(failed),
                tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
                wall_reflections=s["quality"].get("wall_reflections", 0),
@@ -283,6 +311,21 @@ def khi_row(run, out):
                message=s["message"].split(";")[0] if s["status"] != "ok" else "",
                amplitude=amp)  # (t*, zeta) samples, for the stable-side table; not a CSV column
     return row
+
+
+def first_doubling(amp, z0):
+    """t* at which the amplitude first reaches 2 z0 during its first rise: before it has fallen
+    10 % below its running peak (None if it never does).  A later doubling, after the growth has
+    stopped and the amplitude fallen back, is not the linear mode's (with the flow seed the
+    stable side rises to z0 |sin| and falls; the broken-down sheet can then swell again)."""
+    peak = 0.0
+    for t, a in amp:
+        if a >= 2 * z0:
+            return t
+        peak = max(peak, a)
+        if a < 0.9 * peak:
+            return None
+    return None
 
 
 def read_amplitude(path):
@@ -310,8 +353,14 @@ def critical(rows, ratio, t_end):
     stable = [r["ri"] for r in pts if not r["unstable"]]
     lo = max(unstable) if unstable else float("nan")
     hi = min((s for s in stable if s > lo), default=float("nan"))
-    g2 = [(r["ri"], r["G_fit"] ** 2) for r in pts
-          if r["unstable"] and r["G_fit"] == r["G_fit"] and r["ri"] <= 0.8]
+    model = pts[0]["fit_model"] if pts else "cosh"
+    if model == "sinh":
+        # the signed rate: G^2 = G0^2 (1 - Ri tanh(pi)) on both sides, -Omega^2 beyond
+        g2 = [(r["ri"], math.copysign(r["G_fit"] ** 2, r["G_fit"])) for r in pts
+              if r["G_fit"] == r["G_fit"] and r["reached_fit_window"] and r["ri"] <= 1.2]
+    else:
+        g2 = [(r["ri"], r["G_fit"] ** 2) for r in pts
+              if r["unstable"] and r["G_fit"] == r["G_fit"] and r["ri"] <= 0.8]
     ri_g2 = float("nan")
     if len(g2) >= 2:
         n = len(g2)
@@ -322,7 +371,9 @@ def critical(rows, ratio, t_end):
             b = sum((p[0] - mx) * (p[1] - my) for p in g2) / sxx
             a = my - b * mx
             ri_g2 = -a / b if b < 0 else float("nan")
-    g_need = math.acosh(2.0) / t_end
+    # doubling in linear theory: cosh(G t) = 2 for the displacement start, e^{G t} = 2 for the
+    # mode; the flow seed's sign criterion has no time limit (coth(pi))
+    g_need = {"cosh": math.acosh(2.0), "sinh": 0.0, "exp": math.log(2.0)}[model] / t_end
     g0 = g_theory(ratio, 0.0)
     ri_theory = (1 - (g_need / g0) ** 2) / math.tanh(math.pi)
     return dict(density_ratio=ratio, tstar_limit=t_end, largest_unstable=lo, smallest_stable=hi,
@@ -354,6 +405,18 @@ def stable_side(row):
     t, a = amp[lo]
     return dict(run=name, ratio=ratio, ri=ri, theory_quarter_period=tq, first_minimum=t,
                 ratio_to_theory=t / tq, note=f"amplitude {a:.4g} H at the minimum")
+
+
+def stable_side_flow(row):
+    """Beyond the critical Ri the flow seed's response is zeta0 sin(Omega t*) sin(kx - w t),
+    Omega = G0 sqrt(Ri tanh(pi) - 1): the signed sinh fit's negative rate is -Omega."""
+    ratio, ri = row["ratio"], row["ri"]
+    om = g_theory(ratio, 0.0) * math.sqrt(ri * math.tanh(math.pi) - 1.0)
+    fit = row["omega_fit"]
+    return dict(run=row["run"], ratio=ratio, ri=ri, omega_theory=om, omega_fit=fit,
+                ratio_to_theory=fit / om if fit == fit else float("nan"),
+                note="signed sinh fit" if fit == fit else
+                f"no oscillation fitted (signed rate {row['G_fit']:.4g})")
 
 
 def plots(rows, fig2runs, out, docs, label):
@@ -464,6 +527,8 @@ def analyse(runs, out, docs, label, t_end):
     keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "fit_model", "G_fit", "G_e",
             "error_fit", "G_exp", "G_eq22", "eq22_expected", "eq22_factor", "unstable", "reached_fit_window", "failed_before_window", "tstar_doubled", "tstar_end",
             "max_density_deviation", "wall_reflections", "wall_seconds", "particles", "message"]
+    if any(r["fit_model"] == "sinh" for r in rows):  # the flow preset's signed fit and its end
+        keys[keys.index("error_fit") + 1:keys.index("error_fit") + 1] = ["omega_fit", "tstar_rough"]
     f3a = [r for r in rows if r["group"] == "fig3a"]
     f3b = [r for r in rows if r["group"] in ("fig3a", "fig3b") and r["ratio"] == 10
            and r["carrier"] == "gravity"]
@@ -482,8 +547,9 @@ def analyse(runs, out, docs, label, t_end):
     crit = [critical(rows, r, t_end) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
     # the standing-wave measure needs the displacement start (cosh fit; the eigenmode seed is
     # the neutral travelling wave there, whose amplitude stays constant)
-    stab = [stable_side(x) for x in f3a
-            if x["carrier"] == "gravity" and x["fit_model"] == "cosh"
+    # (the flow seed's stable side is its signed fit: zeta0 sin(Omega t*), stable_side_flow)
+    stab = [stable_side(x) if x["fit_model"] == "cosh" else stable_side_flow(x) for x in f3a
+            if x["carrier"] == "gravity" and x["fit_model"] in ("cosh", "sinh")
             and x["ri"] * math.tanh(math.pi) > 1.0]
     if stab:
         write_csv(os.path.join(docs, "stable.csv"), stab)

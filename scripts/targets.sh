@@ -1,18 +1,26 @@
 #!/usr/bin/env bash
-# Targeted runs of the eigenmode preset at the paper's 150 x 150 for the accuracy targets of
-# issues 5 and 8 (a subset of reproduce.py --full --scheme eigenmode that stops once the fit
-# window, zeta0..0.03 H, is passed; the full study runs each case on to 0.11 H for eq. 22).
-#   bash scripts/targets.sh RATIO:RI [RATIO:RI ...]     e.g. bash scripts/targets.sh 2:0.8 10:0.3
-# Results: out/targets/rRATIO_riRI/summary.json (growth.rate against theory.G_e_walls);
-# a finished run is not repeated.  Prints one line per case.
+# Targeted runs of a preset at the paper's 150 x 150 for the accuracy targets of issues 5 and 8
+# (a subset of reproduce.py --full --scheme SCHEME that stops once the fit window is passed; the
+# full study runs each case on for eq. 22).
+#   bash scripts/targets.sh RATIO:RI [RATIO:RI ...]       e.g. bash scripts/targets.sh 2:0.8 10:0.3
+#   SCHEME=flow bash scripts/targets.sh RATIO:RI ...
+# SCHEME: eigenmode (default; window zeta0..0.03 H, stopped at 0.035 H or t* = 3) or flow
+# (window 0.002..0.02 H, stopped at 0.025 H or t* = 2).  Results: out/targets/[flow-]rRATIO_riRI/summary.json
+# (growth.rate against theory.G_e_walls); a finished run is not repeated.  Prints one line per case.
 set -eu
 cd "$(dirname "$0")/.."
+scheme=${SCHEME:-eigenmode}
+case $scheme in
+    eigenmode) prefix="" stop=0.035 tend=3 ;;
+    flow) prefix="flow-" stop=0.025 tend=2 ;;
+    *) echo "targets.sh: SCHEME '$scheme' is not eigenmode or flow" >&2; exit 2 ;;
+esac
 for c in "$@"; do
-    r=${c%%:*} ri=${c##*:} d=out/targets/r${r}_ri${ri}
+    r=${c%%:*} ri=${c##*:} d=out/targets/${prefix}r${r}_ri${ri}
     if [ ! -f "$d/summary.json" ]; then
         OMP_WAIT_POLICY=PASSIVE build/tools/khsph-run examples/cases/base.ini --quiet --out "$d" \
-            --set scheme=eigenmode --set density_ratio="$r" --set richardson="$ri" \
-            --set stop_amplitude=0.035 --set t_star_end=3 --set snapshot_every=0 \
+            --set scheme="$scheme" --set density_ratio="$r" --set richardson="$ri" \
+            --set stop_amplitude="$stop" --set t_star_end="$tend" --set snapshot_every=0 \
             --set sample_every=2 || true
     fi
     python3 - "$d/summary.json" "$r" "$ri" <<'PY'

@@ -505,6 +505,13 @@ static void test_fits(void **state)
     assert_int_equal(khsph_fit_growth(t, c, N, 0.002, 0.02, KHSPH_FIT_COSH, &G, NULL, NULL),
                      KHSPH_OK);
     assert_true(fabs(G - 1.2) < 1e-3);
+    /* its stable side, zeta0 sin(Omega t): the signed rate is -Omega */
+    double d[N];
+    for (int i = 0; i < N; i++)
+        d[i] = 0.01 * sin(0.9 * t[i]);
+    assert_int_equal(khsph_fit_growth(t, d, 40, 0.002, 0.02, KHSPH_FIT_SINH, &G, NULL, NULL),
+                     KHSPH_OK);
+    assert_true(fabs(G + 0.9) < 1e-6);
     assert_int_equal(khsph_fit_growth(t, c, N, 0.002, 0.02, (khsph_fit_model)3, &G, NULL, NULL),
                      KHSPH_ERR_RANGE);
     assert_int_equal(khsph_fit_growth(t, a, 3, 0.01, 0.05, KHSPH_FIT_EXP, &G, NULL, NULL),

@@ -222,7 +222,10 @@ static void test_eigenmode_seed(void **state)
  * 0.2 zeta0 .. 2 zeta0 (t* < 0.6, k zeta < 0.13) must be within 10 % of G_e
  * at nx = 40 (measured -4.9 %; the eigenmode seed's rate is 19 % low at this
  * resolution, docs/VALIDATION.md), and the amplitude at t* = 0.2 within 5 %
- * of zeta0 sinh(0.2 G_e), so the seed's velocity has the mode's size. */
+ * of zeta0 sinh(0.2 G_e), so the seed's velocity has the mode's size.  The
+ * grid-scale roughness (KHSPH_DIAG_ROUGHNESS) of the flat start is round-off
+ * (below 1e-12 dx), that of the displacement seed's staircase above 0.01 dx
+ * (measured 2.5e-14 and 0.28 dx). */
 static void test_flow_seed(void **state)
 {
     (void)state;
@@ -231,6 +234,17 @@ static void test_flow_seed(void **state)
     OK(khsph_set(s, KHSPH_P_SEED, KHSPH_SEED_FLOW));
     OK(khsph_set(s, KHSPH_P_ZETA0, 0.01));
     OK(khsph_setup_khi(s));
+    /* the flat lattice has no grid-scale roughness (round-off), the staircase
+     * of the displacement seed has: its switched columns are steps of one dx */
+    const double dx = 1.0 / 40, r_flat = diag(s, KHSPH_DIAG_ROUGHNESS);
+    khsph_system *st = khi(40, 2.0, "gravity", 0.3);
+    OK(khsph_setup_khi(st));
+    const double r_stair = diag(st, KHSPH_DIAG_ROUGHNESS);
+    khsph_destroy(st);
+    printf("# roughness at t = 0: flow seed %.3g dx, displacement staircase %.3g dx\n",
+           r_flat / dx, r_stair / dx);
+    assert_true(r_flat < 1e-12 * dx);
+    assert_true(r_stair > 0.01 * dx);
     enum { MAXS = 2000 };
     static double ts[MAXS], amp[MAXS];
     size_t k = sample_amplitude(s, 0.7, 2, ts, amp, MAXS);

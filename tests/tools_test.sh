@@ -129,8 +129,39 @@ if "$RUN" case.ini --out sch2 --quiet --set scheme=eigenmode --set nx=40 --set z
         bad "scheme = eigenmode with explicit zeta0"
 else bad "khsph-run scheme with zeta0"; fi
 grep -q '"from": "fit_cosh"' run/summary.json && ok "paper scheme reports the cosh rate" || bad "paper rate"
-expect 2 "key 'scheme': 'eigen' is not a preset; allowed: paper, eigenmode" "unknown scheme" \
+expect 2 "key 'scheme': 'eigen' is not a preset; allowed: paper, eigenmode, flow" "unknown scheme" \
     "$RUN" case.ini --out x0 --set scheme=eigen
+
+# ---- scheme = flow: flat start, signed sinh rate, and the roughness limit of the fits ----
+# The flow seed starts flat (amplitude 0 in the first row of amplitude.csv, whose last
+# column is the roughness).  With fit_roughness tiny the window must end at the first
+# sample above it (roughness_limit.tstar), before the unlimited run's window ends.
+if "$RUN" case.ini --out fl0 --quiet --set scheme=flow --set t_star_end=1 --set snapshot_every=0 &&
+   "$RUN" case.ini --out fl1 --quiet --set scheme=flow --set t_star_end=1 --set snapshot_every=0 \
+       --set fit_roughness=1e-9 &&
+   "$RUN" case.ini --out fl2 --quiet --set scheme=flow --set t_star_end=1 --set snapshot_every=0 \
+       --set stop_roughness=1e-9; then
+    grep -q '"seed": 2' fl0/summary.json && grep -Eq '"zeta0": 0\.01(,|0000)' fl0/summary.json &&
+        grep -Eq '"fit_hi": 0\.02(,|0000)' fl0/summary.json &&
+        grep -Eq '"fit_roughness": 0\.01(,|0000)' fl0/summary.json &&
+        grep -q '"from": "fit_sinh"' fl0/summary.json &&
+        ok "scheme = flow: seed, zeta0 = 0.01, fit_hi = 0.02, fit_roughness = 0.01, sinh rate" ||
+        bad "scheme = flow keys"
+    head -1 fl0/amplitude.csv | grep -q ',density_deviation,roughness$' &&
+        awk -F, 'NR == 2 { exit !($4 < 1e-12 && $10 < 1e-12) }' fl0/amplitude.csv &&
+        ok "flow seed: amplitude and roughness 0 at t = 0, roughness column logged" ||
+        bad "flow seed first row: $(sed -n 2p fl0/amplitude.csv)"
+    tr=$(python3 -c 'import json,sys; g=json.load(open(sys.argv[1]))["growth"]; print(g["roughness_limit"]["tstar"], g["fit_sinh"]["tstar_to"] if g["fit_sinh"] else "null")' fl1/summary.json)
+    t0=$(python3 -c 'import json,sys; g=json.load(open(sys.argv[1]))["growth"]; print(g["fit_sinh"]["tstar_to"])' fl0/summary.json)
+    if awk -v a="${tr% *}" -v b="${tr#* }" -v c="$t0" 'BEGIN { exit !(a + 0 > 0 && (b == "null" || b + 0 < a + 0) && a + 0 < c + 0) }'; then
+        ok "fit_roughness ends the fit window before t* = ${tr% *} (unlimited window to $t0)"
+    else bad "fit_roughness window: limit/fit end '$tr', unlimited $t0"; fi
+    grep -q 'reached stop_roughness = 1e-09 dx' fl2/summary.json &&
+        ok "stop_roughness stops the run" || bad "stop_roughness"
+else bad "khsph-run scheme = flow"; fi
+printf 'step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,potential_energy,momentum_x,density_deviation\n0,0,0,0.03,0.03,1,1,0,0\n' > fl0/amplitude.csv
+expect 2 "a run of an older version cannot be continued" "restart refuses a 9-column amplitude.csv" \
+    "$RUN" case.ini --out fl0 --restart fl0/checkpoint.h5
 
 # ---- bad input: one message, exit 2 ----
 expect 2 "cannot open case file" "missing case file" "$RUN" nosuch.ini --out x1

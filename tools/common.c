@@ -66,6 +66,11 @@ static const opt_def opt_defs[] = {
      "top of the growth-rate fit window, fraction of H"},
     {"eq22_level", offsetof(run_opts, eq22_level), 0.1, 1e-6, 1.0,
      "amplitude (fraction of H) at which the paper's eq. 22 is evaluated"},
+    {"fit_roughness", offsetof(run_opts, fit_roughness), 0.0, 0.0, 10.0,
+     "the growth fits end before the first sample whose interface roughness (grid-scale "
+     "modes, diagnostic 'roughness') exceeds this many dx (0: off)"},
+    {"stop_roughness", offsetof(run_opts, stop_roughness), 0.0, 0.0, 10.0,
+     "stop once the interface roughness exceeds this many dx (0: off)"},
 };
 #define NOPT (sizeof opt_defs / sizeof opt_defs[0])
 
@@ -91,8 +96,8 @@ void run_opts_help(FILE *f)
     fprintf(f, "  %-16s preset: paper (the library's defaults, cosh fit), eigenmode (seed =\n"
                "  %-16s eigenmode, zeta0 = max(0.01, 1.2/nx), fit_hi = min(3 zeta0, 0.05),\n"
                "  %-16s exponential fit) or flow (seed = flow, zeta0 = 0.01, fit_hi =\n"
-               "  %-16s 2 zeta0, sinh fit from 0.2 zeta0); keys the case sets itself win\n"
-               "  %-16s (default paper)\n",
+               "  %-16s 2 zeta0, fit_roughness = 0.01, signed sinh fit from 0.2 zeta0);\n"
+               "  %-16s keys the case sets itself win (default paper)\n",
             "scheme", "", "", "", "");
 }
 
@@ -312,11 +317,12 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
                 rc = apply_entry(&c.e[i], path, sys, o, err, errlen);
     if (rc == 0 && o->scheme != RUN_SCHEME_PAPER) {
         const int flow = o->scheme == RUN_SCHEME_FLOW;
-        int has_seed = 0, has_zeta = 0, has_fit = 0;
+        int has_seed = 0, has_zeta = 0, has_fit = 0, has_rough = 0;
         for (int i = 0; i < c.n; i++) {
             has_seed |= strcmp(c.e[i].key, "seed") == 0;
             has_zeta |= strcmp(c.e[i].key, "zeta0") == 0;
             has_fit |= strcmp(c.e[i].key, "fit_hi") == 0;
+            has_rough |= strcmp(c.e[i].key, "fit_roughness") == 0;
         }
         double nx, z0;
         khsph_get(sys, KHSPH_P_NX, &nx);
@@ -328,6 +334,8 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
         khsph_get(sys, KHSPH_P_ZETA0, &z0);
         if (!has_fit)
             o->fit_hi = flow ? 2.0 * z0 : fmin(3.0 * z0, 0.05);
+        if (flow && !has_rough)
+            o->fit_roughness = 0.01;
     }
     free(c.e);
     return rc;

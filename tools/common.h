@@ -19,6 +19,8 @@ typedef struct run_opts {
     double sample_every;   /* steps between amplitude samples */
     double fit_hi;         /* top of the growth-fit window, fraction of H */
     double eq22_level;     /* amplitude of the paper's eq. 22 measure, fraction of H */
+    double fit_roughness;  /* fits end where the roughness exceeds this times dx (0: off) */
+    double stop_roughness; /* stop once the roughness exceeds this times dx (0: off) */
     int scheme;            /* RUN_SCHEME_*: a preset of library and runner keys */
 } run_opts;
 
@@ -27,8 +29,8 @@ typedef struct run_opts {
  *   eigenmode  seed = eigenmode, zeta0 = max(0.01, 1.2 / nx), fit_hi =
  *              min(3 zeta0, 0.05); the growth rate is the exponential fit.
  *   flow       seed = flow (flat interface, the velocity of zeta0 sinh(G t*)),
- *              zeta0 = 0.01, fit_hi = 2 zeta0; the growth rate is the sinh
- *              fit from 0.2 zeta0. */
+ *              zeta0 = 0.01, fit_hi = 2 zeta0, fit_roughness = 0.01; the
+ *              growth rate is the signed sinh fit from 0.2 zeta0. */
 enum { RUN_SCHEME_PAPER = 0, RUN_SCHEME_EIGENMODE = 1, RUN_SCHEME_FLOW = 2 };
 const char *run_scheme_name(int scheme);
 

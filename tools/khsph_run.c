@@ -84,6 +84,10 @@ typedef struct run {
     double sat_top;
     int sat_reached;
     size_t sat_seen;
+    /* fit_roughness: samples before the first whose roughness exceeded it
+     * (nsamp until then), and that sample's t* (NAN: not yet) */
+    size_t n_smooth;
+    double t_rough, dx, rough_last;
 } run;
 
 /* The growth is over and measured (key stop_saturated): some sample reached
@@ -119,21 +123,40 @@ static double flow_floor(const run *r)
     return 0.2 * z0 * H;
 }
 
+/* fit_roughness: the growth fits end before the first sample whose
+ * grid-scale roughness (KHSPH_DIAG_ROUGHNESS) exceeds fit_roughness dx; from
+ * there the vortex sheet's grid-scale modes, grown from round-off, break the
+ * interface, and the first mode no longer follows linear theory.  Called
+ * after the sample is appended. */
+static void note_roughness(run *r, double rough)
+{
+    r->rough_last = rough;
+    if (!isnan(r->t_rough))
+        return;
+    if (r->o.fit_roughness > 0 && rough > r->o.fit_roughness * r->dx) {
+        r->t_rough = r->ts[r->nsamp - 1];
+        r->n_smooth = r->nsamp - 1;
+    } else {
+        r->n_smooth = r->nsamp;
+    }
+}
+
 static int sample(run *r)
 {
-    double t, ts, v[6];
+    double t, ts, v[7];
     int64_t step;
     khsph_time(r->sys, &t);
     khsph_tstar(r->sys, &ts);
     khsph_step_count(r->sys, &step);
-    const khsph_diag d[6] = {KHSPH_DIAG_AMPLITUDE, KHSPH_DIAG_AMPLITUDE_HALFHEIGHT,
+    const khsph_diag d[7] = {KHSPH_DIAG_AMPLITUDE, KHSPH_DIAG_AMPLITUDE_HALFHEIGHT,
                              KHSPH_DIAG_KINETIC_ENERGY, KHSPH_DIAG_POTENTIAL_ENERGY,
-                             KHSPH_DIAG_MOMENTUM_X, KHSPH_DIAG_DENSITY_DEVIATION};
-    for (int k = 0; k < 6; k++)
+                             KHSPH_DIAG_MOMENTUM_X, KHSPH_DIAG_DENSITY_DEVIATION,
+                             KHSPH_DIAG_ROUGHNESS};
+    for (int k = 0; k < 7; k++)
         if (khsph_get_diag(r->sys, d[k], &v[k]) != KHSPH_OK)
             return -1;
-    fprintf(r->csv, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", (long long)step, t,
-            ts, v[0], v[1], v[2], v[3], v[4], v[5]);
+    fprintf(r->csv, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+            (long long)step, t, ts, v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
     if (fflush(r->csv) != 0 || ferror(r->csv))
         return -1;
     if (r->nsamp == r->capsamp) {
@@ -149,6 +172,7 @@ static int sample(run *r)
     r->ts[r->nsamp] = ts;
     r->amp[r->nsamp++] = v[0];
     r->max_dev = fmax(r->max_dev, v[5]);
+    note_roughness(r, v[6]);
     double nb;
     if (khsph_get_diag(r->sys, KHSPH_DIAG_MAX_NEIGHBOURS, &nb) == KHSPH_OK) {
         if (r->nb0 <= 0)
@@ -222,7 +246,7 @@ static int fill_rows(FILE *f, const void *ctx)
 {
     const rows_ctx *c = ctx;
     fprintf(f, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
-               "potential_energy,momentum_x,density_deviation\n");
+               "potential_energy,momentum_x,density_deviation,roughness\n");
     for (size_t i = 0; i < c->keep; i++) {
         const double *d = c->t->data + i * (size_t)c->t->ncol;
         fprintf(f, "%lld", (long long)d[0]);
@@ -242,13 +266,17 @@ static int resume_outputs(run *r, const char *csvpath, char *err, size_t errlen)
     csv_table t;
     if (csv_read(csvpath, &t, err, errlen) != 0)
         return -1;
-    if (t.ncol != 9 || csv_column(&t, "tstar") != 2 || csv_column(&t, "amplitude") != 3) {
+    enum { NC = 10 };
+    if (t.ncol != NC || csv_column(&t, "tstar") != 2 || csv_column(&t, "amplitude") != 3 ||
+        csv_column(&t, "roughness") != 9) {
         csv_free(&t);
-        snprintf(err, errlen, "%.900s: not an amplitude.csv of khsph-run", csvpath);
+        snprintf(err, errlen, "%.900s: not an amplitude.csv of this khsph-run (%d columns, "
+                 "the last 'roughness'; a run of an older version cannot be continued)",
+                 csvpath, NC);
         return -1;
     }
     rows_ctx c = {&t, 0};
-    while (c.keep < t.nrow && t.data[c.keep * 9] <= (double)step0)
+    while (c.keep < t.nrow && t.data[c.keep * NC] <= (double)step0)
         c.keep++;
     int rc = write_atomic(csvpath, fill_rows, &c, err, errlen);
     for (size_t i = 0; rc == 0 && i < c.keep; i++) {
@@ -262,9 +290,10 @@ static int resume_outputs(run *r, const char *csvpath, char *err, size_t errlen)
                 break;
             }
         }
-        r->ts[r->nsamp] = t.data[i * 9 + 2];
-        r->amp[r->nsamp++] = t.data[i * 9 + 3];
-        r->max_dev = fmax(r->max_dev, t.data[i * 9 + 8]);
+        r->ts[r->nsamp] = t.data[i * NC + 2];
+        r->amp[r->nsamp++] = t.data[i * NC + 3];
+        r->max_dev = fmax(r->max_dev, t.data[i * NC + 8]);
+        note_roughness(r, t.data[i * NC + 9]);
         if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0 && r->amp[r->nsamp - 2] >= flow_floor(r))
             r->amp_jump = fmax(r->amp_jump, fabs(r->amp[r->nsamp - 1] / r->amp[r->nsamp - 2] - 1.0));
     }
@@ -326,9 +355,11 @@ static int write_summary(FILE *f, const void *ctx)
     }
     fprintf(f, "\n  },\n  \"runner\": {\"t_star_end\": %.17g, \"snapshot_every\": %.17g, "
                "\"stop_amplitude\": %.17g, \"stop_saturated\": %.17g, \"sample_every\": %.17g, "
-               "\"fit_hi\": %.17g, \"eq22_level\": %.17g, \"scheme\": \"%s\"},\n",
+               "\"fit_hi\": %.17g, \"eq22_level\": %.17g, \"fit_roughness\": %.17g, "
+               "\"stop_roughness\": %.17g, \"scheme\": \"%s\"},\n",
             r->o.t_star_end, r->o.snapshot_every, r->o.stop_amplitude, r->o.stop_saturated,
-            r->o.sample_every, r->o.fit_hi, r->o.eq22_level, run_scheme_name(r->o.scheme));
+            r->o.sample_every, r->o.fit_hi, r->o.eq22_level, r->o.fit_roughness,
+            r->o.stop_roughness, run_scheme_name(r->o.scheme));
     khsph_get(r->sys, KHSPH_P_RICHARDSON, &v);
     json_key(f, "richardson");
     json_number(f, v);
@@ -342,14 +373,16 @@ static int write_summary(FILE *f, const void *ctx)
     double g22 = NAN, t22 = NAN, gc = NAN, ge = NAN, gs = NAN, c0 = NAN, c1 = NAN, s0 = NAN,
            s1 = NAN;
     const double floor = flow_floor(r), lo = floor > 0.0 ? floor : zeta0;
+    /* the fits read the samples before the roughness limit (all without one) */
+    const size_t nf = r->n_smooth;
     int ok22 = r->nsamp > 1 && khsph_growth_eq22(r->ts, r->amp, r->nsamp, zeta0,
                                                  r->o.eq22_level * H, &g22, &t22) == KHSPH_OK;
-    int okc = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, lo, r->o.fit_hi * H,
+    int okc = nf > 1 && khsph_fit_growth(r->ts, r->amp, nf, lo, r->o.fit_hi * H,
                                                KHSPH_FIT_COSH, &gc, &c0, &c1) == KHSPH_OK;
-    int oke = r->nsamp > 1 && khsph_fit_growth(r->ts, r->amp, r->nsamp, lo, r->o.fit_hi * H,
+    int oke = nf > 1 && khsph_fit_growth(r->ts, r->amp, nf, lo, r->o.fit_hi * H,
                                                KHSPH_FIT_EXP, &ge, NULL, NULL) == KHSPH_OK;
-    int oks = floor > 0.0 && r->nsamp > 1 &&
-              khsph_fit_growth(r->ts, r->amp, r->nsamp, lo, r->o.fit_hi * H, KHSPH_FIT_SINH, &gs,
+    int oks = floor > 0.0 && nf > 1 &&
+              khsph_fit_growth(r->ts, r->amp, nf, lo, r->o.fit_hi * H, KHSPH_FIT_SINH, &gs,
                                &s0, &s1) == KHSPH_OK;
     /* the rate that matches the start: cosh for the displacement seed, exp for
      * the mode, sinh for the flow seed */
@@ -385,6 +418,14 @@ static int write_summary(FILE *f, const void *ctx)
                 gs, s0, s1, lo, r->o.fit_hi * H);
     else
         fprintf(f, "null");
+    fprintf(f, ",\n    \"roughness_limit\": ");
+    if (r->o.fit_roughness > 0) {
+        fprintf(f, "{\"level\": %.17g, \"tstar\": ", r->o.fit_roughness * r->dx);
+        json_number(f, r->t_rough);
+        fprintf(f, ", \"note\": \"the fits read only samples before t*\"}");
+    } else {
+        fprintf(f, "null");
+    }
     const int okr = use == 1 ? oke : use == 2 ? oks : okc;
     const double gref = okr ? (use == 1 ? ge : use == 2 ? gs : gc) : NAN;
     static const char *const from[] = {"fit_cosh", "fit_exp", "fit_sinh"};
@@ -514,6 +555,11 @@ int main(int argc, char **argv)
         khsph_destroy(r.sys);
         return EXIT_BAD_INPUT;
     }
+    double nx_, L_;
+    khsph_get(r.sys, KHSPH_P_NX, &nx_);
+    khsph_get(r.sys, KHSPH_P_LENGTH, &L_);
+    r.dx = L_ / nx_;
+    r.t_rough = NAN;
     char snapdir[4200], csvpath[4200], sumpath[4200];
     snprintf(snapdir, sizeof snapdir, "%s/snapshots", r.out);
     snprintf(csvpath, sizeof csvpath, "%s/amplitude.csv", r.out);
@@ -531,7 +577,7 @@ int main(int argc, char **argv)
     }
     if (!restart)
         fprintf(r.csv, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
-                       "potential_energy,momentum_x,density_deviation\n");
+                       "potential_energy,momentum_x,density_deviation,roughness\n");
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     /* a write past a file-size limit fails with EFBIG and is reported,
@@ -615,6 +661,12 @@ int main(int argc, char **argv)
         if (r.o.stop_amplitude > 0 && r.amp[r.nsamp - 1] > r.o.stop_amplitude * H) {
             snprintf(r.message, sizeof r.message, "amplitude %.4g reached stop_amplitude = %g H",
                      r.amp[r.nsamp - 1], r.o.stop_amplitude);
+            break;
+        }
+        if (r.o.stop_roughness > 0 && r.rough_last > r.o.stop_roughness * r.dx) {
+            snprintf(r.message, sizeof r.message,
+                     "interface roughness %.3g dx reached stop_roughness = %g dx",
+                     r.rough_last / r.dx, r.o.stop_roughness);
             break;
         }
         if (r.o.stop_saturated > 0 &&
