@@ -298,8 +298,8 @@ typedef enum khsph_diag {
     KHSPH_DIAG_ROUGHNESS = 11,           /* interface roughness at the grid scale
                                           * [m]: (2/L) sqrt(sum_m |sum_heavy V_i
                                           * e^{-i m k x_i}|^2) over the Fourier
-                                          * modes m = max(2, nx/16) .. max(2, nx/4)
-                                          * (wavelengths 4 .. 16 dx); 0 to
+                                          * modes m = max(2, nx/8) .. max(2, nx/4)
+                                          * (wavelengths 4 .. 8 dx); 0 to
                                           * round-off for a flat or smooth
                                           * interface on the lattice            */
     KHSPH_DIAG_COUNT_ = 12

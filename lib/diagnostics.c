@@ -97,7 +97,7 @@ static int amplitudes(const khsph_system *s, double *zeta, double *hh)
 static int roughness(const khsph_system *s, double *value)
 {
     const int nx = (int)lround(s->L / s->dx);
-    const int m1 = nx / 16 > 2 ? nx / 16 : 2, m2 = nx / 4 > m1 ? nx / 4 : m1;
+    const int m1 = nx / 8 > 2 ? nx / 8 : 2, m2 = nx / 4 > m1 ? nx / 4 : m1;
     const int nm = m2 - m1 + 1;
     double *re = calloc(2 * (size_t)nm, sizeof *re);
     if (!re)

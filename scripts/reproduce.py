@@ -4,7 +4,8 @@ Richardson number) and validate against linear theory, with one command.
 
     python3 scripts/reproduce.py --quick            # nx = 40, minutes on 2 cores
     python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (1 h 45 min on 2 cores)
-    python3 scripts/reproduce.py --quick --scheme eigenmode  # the other preset (issue 8)
+    python3 scripts/reproduce.py --quick --scheme eigenmode  # the other presets (issue 8)
+    python3 scripts/reproduce.py --quick --scheme flow
 
 Runs go through build/tools/khsph-run (KHI) and scripts/components.py (component scenes)
 in parallel processes (--jobs, default: the number of cores), each with --threads OpenMP
@@ -22,6 +23,11 @@ Measures (THEORY.md, "Which growth rate"):
           the linear response from the run's start: G_e (z - 1)/arccosh(z) for the displacement
           start (zeta0 cosh(G_e t*); 1.245 G_e at zeta0 = 0.03 H), G_e (z - 1)/ln(z) for the
           eigenmode start, z = 0.1 H / zeta(0).
+  flow    the flow preset's G_fit is the signed sinh fit zeta = a sinh(G t*) over
+          0.2 zeta0..2 zeta0 and before the interface's grid-scale roughness passes 0.01 dx
+          (the runner's fit_roughness); G < 0 is the stable side's a sin(Omega t*),
+          Omega = -G (stable.csv compares it with G0 sqrt(Ri tanh(pi) - 1)); no eq. 22
+          (its zeta(0) is 0).  Its runs stop once the roughness passes 0.5 dx.
 Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
 reaches 2 zeta(0) (2 zeta0 for the flow seed, which starts at 0) before t* = T_END (the mode's
 t_end: 5 quick, 4 full) and before it has first fallen 10 % below its running peak; in linear
@@ -33,7 +39,9 @@ the largest unstable and the smallest stable Ri of the scan; the scan's step is 
 resolution.  The full mode's coarse scan (step 0.2) is refined by bisection: as soon as a
 ratio's scan points have results, the mid-point of its bracket runs next, twice (step 0.05).
 A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
-to zero.
+to zero.  For the flow preset a run is unstable when its signed rate is positive (no time
+limit: the criterion's border is coth(pi)), and Ri_G2 fits the signed G^2 (-Omega^2 beyond)
+of every fitted run up to Ri = 1.2.
 """
 import argparse
 import concurrent.futures as cf
@@ -282,6 +290,19 @@ def khi_row(run, out):
     # stopped by a failure (density bound, a particle through a wall) before the window: no
     # measurement, neither a rate nor "no growth"
     failed = s["status"] != "ok" and not reached
+    # the flow preset's rate comes from the curvature of zeta0 sinh(G t*) over a short window:
+    # the same fit over the first 3/4 of that window shows how much the rate depends on its end
+    g_short = float("nan")
+    lim = (s["growth"].get("roughness_limit") or {}).get("tstar")
+    if model == "sinh" and fit and lim:
+        import khsph
+        pts = [(t, a) for t, a in amp if t < 0.75 * lim]
+        try:
+            g_short = khsph.fit_growth([p[0] for p in pts], [p[1] for p in pts], 0.2 * z0,
+                                       s["runner"]["fit_hi"] * s["parameters"]["height"],
+                                       model="sinh")[0]
+        except khsph.Error:
+            pass
     # eq. 22's value for the linear response from this start: zeta0 cosh(G t*) for the
     # displacement start (1.245 G at zeta0 = 0.03 H, THEORY.md), zeta0 exp(G t*) for the mode
     # (no value for the flow seed: eq. 22 divides by zeta(0) = 0)
@@ -298,6 +319,7 @@ def khi_row(run, out):
                error_fit=((fit["G"] if fit else 0.0) / ge - 1)
                if (fit or not (reached or failed)) and ge > 0 else float("nan"),
                omega_fit=-fit["G"] if fit and model == "sinh" and fit["G"] < 0 else float("nan"),
+               G_fit_short=g_short,
                tstar_doubled=doubled if doubled is not None else float("nan"),
                # the flow seed: unstable when its signed rate is positive
                unstable=int(fit["G"] > 0 if model == "sinh" and fit else doubled is not None),
@@ -528,7 +550,8 @@ def analyse(runs, out, docs, label, t_end):
             "error_fit", "G_exp", "G_eq22", "eq22_expected", "eq22_factor", "unstable", "reached_fit_window", "failed_before_window", "tstar_doubled", "tstar_end",
             "max_density_deviation", "wall_reflections", "wall_seconds", "particles", "message"]
     if any(r["fit_model"] == "sinh" for r in rows):  # the flow preset's signed fit and its end
-        keys[keys.index("error_fit") + 1:keys.index("error_fit") + 1] = ["omega_fit", "tstar_rough"]
+        keys[keys.index("error_fit") + 1:keys.index("error_fit") + 1] = ["omega_fit", "tstar_rough",
+                                                                          "G_fit_short"]
     f3a = [r for r in rows if r["group"] == "fig3a"]
     f3b = [r for r in rows if r["group"] in ("fig3a", "fig3b") and r["ratio"] == 10
            and r["carrier"] == "gravity"]

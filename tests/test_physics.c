@@ -225,7 +225,7 @@ static void test_eigenmode_seed(void **state)
  * of zeta0 sinh(0.2 G_e), so the seed's velocity has the mode's size.  The
  * grid-scale roughness (KHSPH_DIAG_ROUGHNESS) of the flat start is round-off
  * (below 1e-12 dx), that of the displacement seed's staircase above 0.01 dx
- * (measured 2.5e-14 and 0.28 dx). */
+ * (measured 1.7e-14 and 0.27 dx). */
 static void test_flow_seed(void **state)
 {
     (void)state;

@@ -295,8 +295,9 @@ class System:
         return view
 
     def diag(self, name):
-        """A diagnostic: amplitude, amplitude_halfheight, kinetic_energy,
-        potential_energy, momentum_x, momentum_y, density_deviation, mass."""
+        """A diagnostic by name (khsph.DIAGNOSTICS): amplitude, amplitude_halfheight,
+        kinetic_energy, potential_energy, momentum_x, momentum_y, density_deviation, mass,
+        pairs, max_neighbours, wall_reflections, roughness."""
         if name not in DIAGNOSTICS:
             raise Error(-3, "KHSPH_ERR_PARAM", "unknown parameter, field or diagnostic",
                         f"unknown diagnostic '{name}' (diagnostics: {', '.join(DIAGNOSTICS)})")
@@ -448,11 +449,12 @@ def richardson(rho1, rho2, du, g, sigma, k=2 * math.pi):
 
 def fit_growth(t_star, amplitude, lo, hi, model="cosh"):
     """Fitted growth rate over amplitudes in [lo, hi]: model 'cosh'
-    (a e^{Gt} + b e^{-Gt}) or 'exp'.  Returns (G, t_from, t_to)."""
+    (a e^{Gt} + b e^{-Gt}), 'exp', or 'sinh' (a sinh(G t) from t = 0, the flow seed's
+    response; signed: G < 0 is a sin(-G t)).  Returns (G, t_from, t_to)."""
     t = np.ascontiguousarray(t_star, dtype=np.float64)
     a = np.ascontiguousarray(amplitude, dtype=np.float64)
     g, t0, t1 = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
-    _lib.fit_growth(t, a, t.size, lo, hi, {"exp": 0, "cosh": 1}[model], ctypes.byref(g),
+    _lib.fit_growth(t, a, t.size, lo, hi, {"exp": 0, "cosh": 1, "sinh": 2}[model], ctypes.byref(g),
                     ctypes.byref(t0), ctypes.byref(t1))
     return g.value, t0.value, t1.value
 

@@ -169,6 +169,11 @@ def test_theory_helpers():
     t = np.linspace(0, 1, 50)
     g, _, _ = khsph.fit_growth(t, 0.01 * np.exp(2 * t), 0.01, 0.05, model="exp")
     assert math.isclose(g, 2.0, rel_tol=1e-9)
+    # the flow seed's response and its stable side, through the binding's model names
+    g, _, _ = khsph.fit_growth(t, 0.01 * np.sinh(1.5 * t), 0.002, 0.05, model="sinh")
+    assert math.isclose(g, 1.5, rel_tol=1e-6)
+    g, _, _ = khsph.fit_growth(t, 0.01 * np.sin(1.2 * t), 0.002, 0.05, model="sinh")
+    assert math.isclose(g, -1.2, rel_tol=1e-6)
     gn, ta = khsph.growth_eq22(t, 0.03 * (1 + 3 * t), 0.03, 0.1)
     assert math.isclose(gn, 3.0, rel_tol=1e-9)
     with pytest.raises(khsph.Error) as e:
