@@ -324,6 +324,19 @@ static int resume_outputs(run *r, const char *csvpath, char *err, size_t errlen)
 
 static void json_key(FILE *f, const char *k) { fprintf(f, "  \"%s\": ", k); }
 
+/* One fit of summary.json's "growth": its rate, window and model, or null. */
+static void json_fit(FILE *f, const char *name, int ok, double G, double t0, double t1,
+                     double lo, double hi, const char *model)
+{
+    fprintf(f, ",\n    \"%s\": ", name);
+    if (ok)
+        fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"amp_from\": "
+                   "%.17g, \"amp_to\": %.17g, \"model\": \"%s\"}",
+                G, t0, t1, lo, hi, model);
+    else
+        fprintf(f, "null");
+}
+
 static int write_summary(FILE *f, const void *ctx)
 {
     const run *r = ctx;
@@ -398,26 +411,14 @@ static int write_summary(FILE *f, const void *ctx)
     } else {
         fprintf(f, "null");
     }
-    fprintf(f, ",\n    \"fit_cosh\": ");
-    if (okc)
-        fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"amp_from\": "
-                   "%.17g, \"amp_to\": %.17g, \"model\": \"a exp(G t*) + b exp(-G t*)\"}",
-                gc, c0, c1, lo, r->o.fit_hi * H);
-    else
-        fprintf(f, "null");
+    json_fit(f, "fit_cosh", okc, gc, c0, c1, lo, r->o.fit_hi * H, "a exp(G t*) + b exp(-G t*)");
     fprintf(f, ",\n    \"fit_exp\": ");
     if (oke)
         fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"model\": "
                    "\"a exp(G t*)\"}", ge, c0, c1);
     else
         fprintf(f, "null");
-    fprintf(f, ",\n    \"fit_sinh\": ");
-    if (oks)
-        fprintf(f, "{\"G\": %.17g, \"tstar_from\": %.17g, \"tstar_to\": %.17g, \"amp_from\": "
-                   "%.17g, \"amp_to\": %.17g, \"model\": \"a sinh(G t*)\"}",
-                gs, s0, s1, lo, r->o.fit_hi * H);
-    else
-        fprintf(f, "null");
+    json_fit(f, "fit_sinh", oks, gs, s0, s1, lo, r->o.fit_hi * H, "a sinh(G t*)");
     fprintf(f, ",\n    \"roughness_limit\": ");
     if (r->o.fit_roughness > 0) {
         fprintf(f, "{\"level\": %.17g, \"tstar\": ", r->o.fit_roughness * r->dx);
