@@ -118,3 +118,45 @@ def test_bisection_ignores_folders_of_another_design(tmp_path):
     (d / "run.json").write_text("{}")
     runs = reproduce.table("full", "paper")
     assert reproduce.bisection_runs(runs, "full", "paper", None, str(tmp_path)) == []
+
+
+def test_first_doubling_is_the_first_rise():
+    """The critical-Ri criterion counts a doubling only during the amplitude's first rise: a
+    stable-side response that rises to z0 |sin|, falls, and later swells past 2 z0 (the broken
+    sheet, seen with the flow seed at nx = 40) is not a growing mode; a monotone rise is."""
+    z0 = 0.01
+    stable = [(0.1 * i, z0 * abs(math.sin(0.1 * i))) for i in range(40)]
+    stable += [(4.0 + 0.1 * i, 0.005 + 0.003 * i) for i in range(20)]  # later swell to 0.062
+    assert max(a for _, a in stable) > 2 * z0
+    assert reproduce.first_doubling(stable, z0) is None
+    growing = [(0.1 * i, z0 * math.sinh(0.1 * i)) for i in range(30)]
+    t = reproduce.first_doubling(growing, z0)
+    assert t is not None and abs(t - math.asinh(2.0)) < 0.1
+
+
+def test_flow_criterion_is_the_sign_and_signed_g2():
+    """For the flow preset (signed sinh fit) a run is unstable when its rate is positive, and
+    Ri_G2 fits the signed G^2 (-Omega^2 beyond the border) over every fitted run: fed linear
+    theory's own G^2 = G0^2 (1 - Ri tanh pi) it must return coth(pi) = 1.0037, and the sign
+    bracket must hold the border."""
+    g0 = reproduce.g_theory(2, 0.0)
+    rows = []
+    for ri in (0.0, 0.4, 0.8, 0.9, 1.0, 1.2):
+        g2 = g0 ** 2 * (1 - ri * math.tanh(math.pi))
+        rows.append(dict(ratio=2, carrier="gravity", alpha=1e-3, failed_before_window=0,
+                         ri=ri, fit_model="sinh", reached_fit_window=1,
+                         G_fit=math.copysign(math.sqrt(abs(g2)), g2), unstable=int(g2 > 0)))
+    c = reproduce.critical(rows, 2, 4.0)
+    assert c["largest_unstable"] == 1.0 and c["smallest_stable"] == 1.2
+    assert abs(c["Ri_G2"] - 1 / math.tanh(math.pi)) < 1e-9
+    assert abs(c["Ri_crit_theory_criterion"] - 1 / math.tanh(math.pi)) < 1e-12
+    # the stable side enters the line: with its Omega doubled the zero moves to that of the
+    # least-squares line through all six signed points, not of the unstable ones alone
+    rows[-1]["G_fit"] *= 2
+    x = [r["ri"] for r in rows]
+    y = [math.copysign(r["G_fit"] ** 2, r["G_fit"]) for r in rows]
+    mx, my = sum(x) / len(x), sum(y) / len(y)
+    b = sum((u - mx) * (v - my) for u, v in zip(x, y)) / sum((u - mx) ** 2 for u in x)
+    expect = -(my - b * mx) / b
+    c = reproduce.critical(rows, 2, 4.0)
+    assert abs(c["Ri_G2"] - expect) < 1e-9 and abs(expect - 1 / math.tanh(math.pi)) > 0.01
