@@ -61,6 +61,10 @@ static void usage(FILE *f)
     fprintf(f, "\nExit status: 0 ok, 1 simulation failed, 2 bad input, 130 interrupted.\n");
 }
 
+/* amplitude.csv's columns (resume_outputs checks the count and names) */
+static const char CSV_HEADER[] = "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
+                                 "potential_energy,momentum_x,density_deviation,roughness\n";
+
 typedef struct run {
     const char *case_path, *out;
     run_opts o;
@@ -88,6 +92,7 @@ typedef struct run {
      * (nsamp until then), and that sample's t* (NAN: not yet) */
     size_t n_smooth;
     double t_rough, dx, rough_last;
+    double amp_floor; /* flow_floor(), fixed at set-up */
 } run;
 
 /* The growth is over and measured (key stop_saturated): some sample reached
@@ -141,6 +146,32 @@ static void note_roughness(run *r, double rough)
     }
 }
 
+/* Append one sample (t*, amplitude) to the series and update what is
+ * tracked along it: the largest density deviation, the largest relative
+ * amplitude jump (counted from the flow seed's floor up) and the roughness
+ * limit.  Used by a new sample and by the rows read back on --restart. */
+static int push_sample(run *r, double ts, double amp, double dev, double rough)
+{
+    if (r->nsamp == r->capsamp) {
+        size_t cap = r->capsamp ? 2 * r->capsamp : 1024;
+        double *a = realloc(r->ts, cap * sizeof *a);
+        if (!a)
+            return -1;
+        r->ts = a;
+        if (!(a = realloc(r->amp, cap * sizeof *a)))
+            return -1;
+        r->amp = a;
+        r->capsamp = cap;
+    }
+    r->ts[r->nsamp] = ts;
+    r->amp[r->nsamp++] = amp;
+    r->max_dev = fmax(r->max_dev, dev);
+    note_roughness(r, rough);
+    if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0 && r->amp[r->nsamp - 2] >= r->amp_floor)
+        r->amp_jump = fmax(r->amp_jump, fabs(amp / r->amp[r->nsamp - 2] - 1.0));
+    return 0;
+}
+
 static int sample(run *r)
 {
     double t, ts, v[7];
@@ -159,28 +190,14 @@ static int sample(run *r)
             (long long)step, t, ts, v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
     if (fflush(r->csv) != 0 || ferror(r->csv))
         return -1;
-    if (r->nsamp == r->capsamp) {
-        r->capsamp = r->capsamp ? 2 * r->capsamp : 1024;
-        double *a = realloc(r->ts, r->capsamp * sizeof *a), *b;
-        if (!a)
-            return -1;
-        r->ts = a;
-        if (!(b = realloc(r->amp, r->capsamp * sizeof *b)))
-            return -1;
-        r->amp = b;
-    }
-    r->ts[r->nsamp] = ts;
-    r->amp[r->nsamp++] = v[0];
-    r->max_dev = fmax(r->max_dev, v[5]);
-    note_roughness(r, v[6]);
+    if (push_sample(r, ts, v[0], v[5], v[6]) != 0)
+        return -1;
     double nb;
     if (khsph_get_diag(r->sys, KHSPH_DIAG_MAX_NEIGHBOURS, &nb) == KHSPH_OK) {
         if (r->nb0 <= 0)
             r->nb0 = nb;
         r->nb_max = fmax(r->nb_max, nb);
     }
-    if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0 && r->amp[r->nsamp - 2] >= flow_floor(r))
-        r->amp_jump = fmax(r->amp_jump, fabs(v[0] / r->amp[r->nsamp - 2] - 1.0));
     return 0;
 }
 
@@ -245,8 +262,7 @@ typedef struct rows_ctx {
 static int fill_rows(FILE *f, const void *ctx)
 {
     const rows_ctx *c = ctx;
-    fprintf(f, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
-               "potential_energy,momentum_x,density_deviation,roughness\n");
+    fputs(CSV_HEADER, f);
     for (size_t i = 0; i < c->keep; i++) {
         const double *d = c->t->data + i * (size_t)c->t->ncol;
         fprintf(f, "%lld", (long long)d[0]);
@@ -280,22 +296,11 @@ static int resume_outputs(run *r, const char *csvpath, char *err, size_t errlen)
         c.keep++;
     int rc = write_atomic(csvpath, fill_rows, &c, err, errlen);
     for (size_t i = 0; rc == 0 && i < c.keep; i++) {
-        if (r->nsamp == r->capsamp) {
-            r->capsamp = r->capsamp ? 2 * r->capsamp : 1024;
-            r->ts = realloc(r->ts, r->capsamp * sizeof *r->ts);
-            r->amp = realloc(r->amp, r->capsamp * sizeof *r->amp);
-            if (!r->ts || !r->amp) {
-                snprintf(err, errlen, "out of memory");
-                rc = -1;
-                break;
-            }
+        const double *d = t.data + i * NC;
+        if (push_sample(r, d[2], d[3], d[8], d[9]) != 0) {
+            snprintf(err, errlen, "out of memory");
+            rc = -1;
         }
-        r->ts[r->nsamp] = t.data[i * NC + 2];
-        r->amp[r->nsamp++] = t.data[i * NC + 3];
-        r->max_dev = fmax(r->max_dev, t.data[i * NC + 8]);
-        note_roughness(r, t.data[i * NC + 9]);
-        if (r->nsamp > 1 && r->amp[r->nsamp - 2] > 0 && r->amp[r->nsamp - 2] >= flow_floor(r))
-            r->amp_jump = fmax(r->amp_jump, fabs(r->amp[r->nsamp - 1] / r->amp[r->nsamp - 2] - 1.0));
     }
     csv_free(&t);
     /* snapshots up to the checkpoint's step */
@@ -385,7 +390,7 @@ static int write_summary(FILE *f, const void *ctx)
     /* growth rates */
     double g22 = NAN, t22 = NAN, gc = NAN, ge = NAN, gs = NAN, c0 = NAN, c1 = NAN, s0 = NAN,
            s1 = NAN;
-    const double floor = flow_floor(r), lo = floor > 0.0 ? floor : zeta0;
+    const double lo = r->amp_floor > 0.0 ? r->amp_floor : zeta0;
     /* the fits read the samples before the roughness limit (all without one) */
     const size_t nf = r->n_smooth;
     int ok22 = r->nsamp > 1 && khsph_growth_eq22(r->ts, r->amp, r->nsamp, zeta0,
@@ -394,7 +399,7 @@ static int write_summary(FILE *f, const void *ctx)
                                                KHSPH_FIT_COSH, &gc, &c0, &c1) == KHSPH_OK;
     int oke = nf > 1 && khsph_fit_growth(r->ts, r->amp, nf, lo, r->o.fit_hi * H,
                                                KHSPH_FIT_EXP, &ge, NULL, NULL) == KHSPH_OK;
-    int oks = floor > 0.0 && nf > 1 &&
+    int oks = r->amp_floor > 0.0 && nf > 1 &&
               khsph_fit_growth(r->ts, r->amp, nf, lo, r->o.fit_hi * H, KHSPH_FIT_SINH, &gs,
                                &s0, &s1) == KHSPH_OK;
     /* the rate that matches the start: cosh for the displacement seed, exp for
@@ -561,6 +566,7 @@ int main(int argc, char **argv)
     khsph_get(r.sys, KHSPH_P_LENGTH, &L_);
     r.dx = L_ / nx_;
     r.t_rough = NAN;
+    r.amp_floor = flow_floor(&r);
     char snapdir[4200], csvpath[4200], sumpath[4200];
     snprintf(snapdir, sizeof snapdir, "%s/snapshots", r.out);
     snprintf(csvpath, sizeof csvpath, "%s/amplitude.csv", r.out);
@@ -577,8 +583,7 @@ int main(int argc, char **argv)
         return EXIT_BAD_INPUT;
     }
     if (!restart)
-        fprintf(r.csv, "step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,"
-                       "potential_energy,momentum_x,density_deviation,roughness\n");
+        fputs(CSV_HEADER, r.csv);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     /* a write past a file-size limit fails with EFBIG and is reported,
