@@ -29,10 +29,9 @@ Measures (THEORY.md, "Which growth rate"):
           Omega = -G (stable.csv compares it with G0 sqrt(Ri tanh(pi) - 1)); no eq. 22
           (its zeta(0) is 0).  Its runs stop once the roughness passes 0.5 dx.
 Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
-reaches 2 zeta(0) (2 zeta0 for the flow seed, which starts at 0) before t* = T_END (the mode's
-t_end: 5 quick, 4 full) and before it has first fallen 10 % below its running peak; in linear
-theory that needs G_e > arccosh(2)/T_END (0.263 at 5, 0.329 at 4; asinh(2) for the flow seed,
-ln 2 for the eigenmode seed), i.e. Ri below the criterion's own
+reaches 2 zeta(0) before t* = T_END (the mode's t_end: 5 quick, 4 full) and before it has
+first fallen 10 % below its running peak; in linear theory that needs G_e > arccosh(2)/T_END
+(0.263 at 5, 0.329 at 4; ln 2 / T_END for the eigenmode seed), i.e. Ri below the criterion's own
 border Ri_crit_theory (density ratios 2, 5, 10: 0.996, 0.991, 0.982 at T_END = 5; 0.991,
 0.984, 0.970 at 4; critical.csv, column tstar_limit).  The border is the mid-point between
 the largest unstable and the smallest stable Ri of the scan; the scan's step is its
@@ -66,7 +65,7 @@ RATIOS = (2, 5, 10)
 # smaller start (zeta0 = 0.01 H, or 1.2 dx where the lattice cannot resolve that) and the
 # exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.  'flow'
 # (issue 8): a flat interface and the velocity that grows it as zeta0 sinh(G t*), zeta0 =
-# 0.01 H at every nx, the sinh fit over 0.2 zeta0..2 zeta0.
+# 0.01 H at every nx, the signed sinh fit over 0.2 zeta0..2 zeta0 ended by the roughness limit.
 def stop_sets(scheme):
     """The flow preset's fits end where the sheet's grid-scale roughness passes 0.01 dx; its
     measurement runs stop at 0.5 dx, when the interface is broken (the Fig. 2 runs go on)."""
