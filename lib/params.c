@@ -92,7 +92,8 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_SEED] = {"seed", "1",
                       "KHI perturbation: displacement (phases along the sine, the paper's), "
                       "eigenmode (plus the growing linear mode's velocity) or flow (a flat "
-                      "interface and the velocity that grows it as zeta0 sinh(G t))",
+                      "interface started at the speed zeta0 G0: zeta0 (G0/G) sinh(G t), "
+                      "G0 the rate without gravity and surface tension)",
                       KHSPH_SEED_DISPLACEMENT, 0, 2, S | I | C, seed_choices},
 };
 

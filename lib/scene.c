@@ -74,25 +74,32 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
  * catch up, faster than the mode, at first.
  *
  * seed = flow: a flat interface, Z(0) = 0, and the two modes in equal and
- * opposite parts: zeta = zeta0 sinh(lam t) sin(k x - wc t) (growing side) or
- * zeta0 sin(lam t) sin(k x - wc t) (stable side).  Then Z' = -i lam zeta0,
- * Z'' = -2 wc lam zeta0, A1 = i lam zeta0 / k = -A2 and M = 2 i (wc - k U).
- * The particles deform the interface themselves, so it has no staircase of
- * switched phases. */
+ * opposite parts, started at the speed zeta0 lam0, lam0 the rate of the same
+ * shear without gravity and surface tension (the Richardson number's
+ * reference): zeta = zeta0 (lam0/lam) sinh(lam t) sin(k x - wc t) (growing
+ * side) or zeta0 (lam0/lam) sin(lam t) sin(k x - wc t) (stable side), which
+ * tends to zeta0 lam0 t sin(k x - wc t) at the border.  (A start at the speed
+ * zeta0 lam would vanish there: the amplitude would not leave the noise before
+ * the sheet breaks.)  Then Z' = -i lam0 zeta0, Z'' = -2 wc lam0 zeta0,
+ * A1 = i lam0 zeta0 / k = -A2 and M = 2 i (wc - k U); wc does not depend on
+ * gravity or surface tension.  The particles deform the interface themselves,
+ * so it has no staircase of switched phases. */
 static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat)
 {
     const double H = s->H, k = 2.0 * KHSPH__PI / s->L, h = 0.5 * H;
     double a1r, a1i, a2r, a2i, m1r, m1i, m2r, m2i;
     if (flat) {
-        double wc, lam;
+        /* wc and lam0: the roots without gravity and surface tension (wc is
+         * the same with them) */
+        double wc, lam0;
         int growing;
-        int rc = khsph__theory_roots(s->rho1, s->rho2, U, -U, s->g, s->sigma, k, h, h, &wc,
-                                     &lam, &growing);
+        int rc = khsph__theory_roots(s->rho1, s->rho2, U, -U, 0.0, 0.0, k, h, h, &wc, &lam0,
+                                     &growing);
         if (rc)
             return khsph__fail(s, rc, "no linear mode for these parameters");
         (void)growing; /* the same start on both sides */
-        a1r = 0.0, a1i = lam * zeta / k;
-        a2r = 0.0, a2i = -lam * zeta / k;
+        a1r = 0.0, a1i = lam0 * zeta / k;
+        a2r = 0.0, a2i = -lam0 * zeta / k;
         m1r = 0.0, m1i = 2.0 * (wc - k * U);
         m2r = 0.0, m2i = 2.0 * (wc + k * U);
     } else {

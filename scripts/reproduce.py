@@ -35,8 +35,9 @@ first fallen 10 % below its running peak; in linear theory that needs G_e > arcc
 border Ri_crit_theory (density ratios 2, 5, 10: 0.996, 0.991, 0.982 at T_END = 5; 0.991,
 0.984, 0.970 at 4; critical.csv, column tstar_limit).  The border is the mid-point between
 the largest unstable and the smallest stable Ri of the scan; the scan's step is its
-resolution.  The full mode's coarse scan (step 0.2) is refined by bisection: as soon as a
-ratio's scan points have results, the mid-point of its bracket runs next, twice (step 0.05).
+resolution.  The full mode's coarse scan (step 0.2 to Ri = 0.8, then 1.2) is refined by
+bisection: as soon as a ratio's scan points have results, the mid-point of its bracket runs
+next, three times (step 0.05 between 0.8 and 1.2, 0.025 below 0.8).
 A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
 to zero.  For the flow preset a run is unstable when its signed rate is positive (no time
 limit: the criterion's border is coth(pi)), and Ri_G2 fits the signed G^2 (-Omega^2 beyond)
@@ -64,7 +65,7 @@ RATIOS = (2, 5, 10)
 # (docs/VALIDATION.md).  'eigenmode' (issue 8): the growing mode's velocity seeded, a
 # smaller start (zeta0 = 0.01 H, or 1.2 dx where the lattice cannot resolve that) and the
 # exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.  'flow'
-# (issue 8): a flat interface and the velocity that grows it as zeta0 sinh(G t*), zeta0 =
+# (issue 8): a flat interface and the velocity that grows it as zeta0 (G0/G) sinh(G t*), zeta0 =
 # 0.01 H at every nx, the signed sinh fit over 0.2 zeta0..2 zeta0 ended by the roughness limit.
 def stop_sets(scheme):
     """The flow preset's fits end where the sheet's grid-scale roughness passes 0.01 dx; its
@@ -93,14 +94,15 @@ MODES = {
                   resolution=(40, 60, 80), components=40, fig2=40, bisect=0,
                   t_end=5.0, sample_every=2, stop_saturated=0.0),
     # full: the paper's resolution; resolution study up to the paper's 300 x 300; a coarse
-    # Ri grid refined near the border by bisection (2 rounds: 0.2 -> 0.05).  Cost (1 h 45 min
+    # Ri grid refined near the border by bisection (3 rounds: the 0.4 bracket between 0.8
+    # and 1.2 -> 0.05, a 0.2 bracket -> 0.025).  Cost (1 h 45 min
     # on 2 cores from nothing, docs/VALIDATION.md "Cost of the full study"): runs to t* = 4 (in the
     # earlier study to t* = 5 no scan run doubled after t* = 2.2), a sample every 5 steps
     # (6e-4 in t*), and a run whose growth has saturated below 0.11 H stops (stop_saturated:
     # its fit, doubling time and eq. 22 are already taken; see the runner's README entry)
     "full": dict(nx=150, ri=(0.0, 0.2, 0.4, 0.6, 0.8, 1.2),
                  ri_carriers=(0.2, 0.6), ri_alpha=(0.0, 0.2, 0.4, 0.6),
-                 resolution=(80, 150, 300), components=150, fig2=150, bisect=2,
+                 resolution=(80, 150, 300), components=150, fig2=150, bisect=3,
                  t_end=4.0, sample_every=5, stop_saturated=0.05),
 }
 ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
@@ -266,7 +268,8 @@ def g_theory(ratio, ri):
 def khi_row(run, out):
     s = json.load(open(result_path(run, out)[1]))
     # the cosh model is the linear response to the displacement-only start; with the
-    # eigenmode seed the response is a pure exponential, with the flow seed zeta0 sinh(G t*)
+    # eigenmode seed the response is a pure exponential, with the flow seed
+    # zeta0 (G0/G) sinh(G t*)
     model = FIT_OF_SEED[int(s["parameters"].get("seed", 0))]
     eigen = model == "exp"
     fit = s["growth"]["fit_" + model]
@@ -289,7 +292,7 @@ def khi_row(run, out):
     # stopped by a failure (density bound, a particle through a wall) before the window: no
     # measurement, neither a rate nor "no growth"
     failed = s["status"] != "ok" and not reached
-    # the flow preset's rate comes from the curvature of zeta0 sinh(G t*) over a short window:
+    # the flow preset's rate comes from the curvature of a sinh(G t*) over a short window:
     # the same fit over the first 3/4 of that window shows how much the rate depends on its end
     g_short = float("nan")
     lim = (s["growth"].get("roughness_limit") or {}).get("tstar")
@@ -429,7 +432,8 @@ def stable_side(row):
 
 
 def stable_side_flow(row):
-    """Beyond the critical Ri the flow seed's response is zeta0 sin(Omega t*) sin(kx - w t),
+    """Beyond the critical Ri the flow seed's response is
+    zeta0 (G0/Omega) sin(Omega t*) sin(kx - w t),
     Omega = G0 sqrt(Ri tanh(pi) - 1): the signed sinh fit's negative rate is -Omega."""
     ratio, ri = row["ratio"], row["ri"]
     om = g_theory(ratio, 0.0) * math.sqrt(ri * math.tanh(math.pi) - 1.0)
@@ -569,7 +573,7 @@ def analyse(runs, out, docs, label, t_end):
     crit = [critical(rows, r, t_end) for r in RATIOS if any(x["ratio"] == r for x in f3a)]
     # the standing-wave measure needs the displacement start (cosh fit; the eigenmode seed is
     # the neutral travelling wave there, whose amplitude stays constant)
-    # (the flow seed's stable side is its signed fit: zeta0 sin(Omega t*), stable_side_flow)
+    # (the flow seed's stable side is its signed fit: a sin(Omega t*), stable_side_flow)
     stab = [stable_side(x) if x["fit_model"] == "cosh" else stable_side_flow(x) for x in f3a
             if x["carrier"] == "gravity" and x["fit_model"] in ("cosh", "sinh")
             and x["ri"] * math.tanh(math.pi) > 1.0]

@@ -217,15 +217,20 @@ static void test_eigenmode_seed(void **state)
 
 /* seed = flow: a flat interface (amplitude 0 at t = 0, no switched phase
  * off the mid-line) and the velocity of the two linear modes that make
- * zeta = zeta0 sinh(G t*) (THEORY.md's growth rate; density ratio 2, Ri = 0.3
- * by gravity: G_e = 2.480 with the walls).  The sinh fit over
- * 0.2 zeta0 .. 2 zeta0 (t* < 0.6, k zeta < 0.13) must be within 10 % of G_e
- * at nx = 40 (measured -4.9 %; the eigenmode seed's rate is 19 % low at this
- * resolution, docs/VALIDATION.md), and the amplitude at t* = 0.2 within 5 %
- * of zeta0 sinh(0.2 G_e), so the seed's velocity has the mode's size.  The
- * grid-scale roughness (KHSPH_DIAG_ROUGHNESS) of the flat start is round-off
- * (below 1e-12 dx), that of the displacement seed's staircase above 0.01 dx
- * (measured 1.7e-14 and 0.27 dx). */
+ * zeta = zeta0 (G0 / G) sinh(G t*), started at the speed zeta0 G0 (G0 the
+ * rate without gravity, 2.962 for density ratio 2; THEORY.md's growth rate
+ * for ratio 2, Ri = 0.3 by gravity: G_e = 2.480 with the walls).  The sinh
+ * fit over 0.2 zeta0 .. 2 zeta0 (t* < 0.6, k zeta < 0.13) must be within
+ * 10 % of G_e at nx = 40 (measured -5.0 %; the eigenmode seed's rate is 19 %
+ * low at this resolution, docs/VALIDATION.md), and the amplitude at t* = 0.2
+ * within 5 % of zeta0 (G0 / G_e) sinh(0.2 G_e), so the seed's velocity has the
+ * mode's size.  Beyond the border (Ri = 1.2: THEORY.md's stable side,
+ * Omega = G0 sqrt(Ri tanh(pi) - 1) = 1.310) the same start gives
+ * zeta0 (G0 / Omega) sin(Omega t*): within 5 % at t* = 0.2 as well, so the
+ * start does not vanish near the border.  The grid-scale roughness
+ * (KHSPH_DIAG_ROUGHNESS) of the flat start is round-off (below 1e-12 dx),
+ * that of the displacement seed's staircase above 0.01 dx (measured 1.7e-14
+ * and 0.27 dx). */
 static void test_flow_seed(void **state)
 {
     (void)state;
@@ -256,13 +261,33 @@ static void test_flow_seed(void **state)
     while (i < k && ts[i] < 0.2)
         i++;
     assert_true(i < k);
-    const double lin = 0.01 * sinh(ge * ts[i]);
+    double g0;
+    OK(khsph_theory_growth_rate(2.0, 0.0, 1, &g0));
+    assert_true(fabs(g0 - 2.962) < 1e-3);
+    const double lin = 0.01 * (g0 / ge) * sinh(ge * ts[i]);
     OK(khsph_fit_growth(ts, amp, k, 0.002, 0.02, KHSPH_FIT_SINH, &G, &t0, &t1));
     printf("# flow seed nx=40 r=2 Ri=0.3: amplitude %.3g at t* = 0, %.5f at t* %.3f (linear "
            "%.5f); sinh fit G = %.4f, theory %.4f, error %+.1f%% (t* %.3f..%.3f)\n",
            amp[0], amp[i], ts[i], lin, G, ge, 100 * (G / ge - 1), t0, t1);
     assert_true(fabs(amp[i] / lin - 1.0) < 0.05);
     assert_true(fabs(G / ge - 1.0) < 0.10);
+    khsph_destroy(s);
+
+    s = khi(40, 2.0, "gravity", 1.2);
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_set(s, KHSPH_P_SEED, KHSPH_SEED_FLOW));
+    OK(khsph_set(s, KHSPH_P_ZETA0, 0.01));
+    OK(khsph_setup_khi(s));
+    k = sample_amplitude(s, 0.21, 2, ts, amp, MAXS);
+    for (i = 0; i < k && ts[i] < 0.2; i++)
+        ;
+    assert_true(i < k);
+    const double om = g0 * sqrt(1.2 * tanh(3.14159265358979323846) - 1.0);
+    assert_true(fabs(om - 1.310) < 1e-3);
+    const double osc = 0.01 * (g0 / om) * sin(om * ts[i]);
+    printf("# flow seed nx=40 r=2 Ri=1.2: amplitude %.5f at t* %.3f, linear %.5f (%+.1f%%)\n",
+           amp[i], ts[i], osc, 100 * (amp[i] / osc - 1));
+    assert_true(fabs(amp[i] / osc - 1.0) < 0.05);
     khsph_destroy(s);
 }
 

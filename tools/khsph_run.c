@@ -114,7 +114,7 @@ static int saturated(run *r, double need, double frac)
 }
 
 /* seed = flow starts from a flat interface (amplitude 0) and grows as
- * zeta0 sinh(G t*): the fits start at 0.2 zeta0 H, and amplitude jumps count
+ * zeta0 (G0 / G) sinh(G t*): the fits start at 0.2 zeta0 H, and amplitude jumps count
  * from there (before, a doubling between samples is the start, not noise).
  * The other seeds start at their amplitude, and fits from it. */
 static double flow_floor(const run *r)
