@@ -35,9 +35,10 @@ first fallen 10 % below its running peak; in linear theory that needs G_e > arcc
 border Ri_crit_theory (density ratios 2, 5, 10: 0.996, 0.991, 0.982 at T_END = 5; 0.991,
 0.984, 0.970 at 4; critical.csv, column tstar_limit).  The border is the mid-point between
 the largest unstable and the smallest stable Ri of the scan; the scan's step is its
-resolution.  The full mode's coarse scan (step 0.2 to Ri = 0.8, then 1.2) is refined by
-bisection: as soon as a ratio's scan points have results, the mid-point of its bracket runs
-next, three times (step 0.05 between 0.8 and 1.2, 0.025 below 0.8).
+resolution.  The full mode's coarse scan (step 0.2 to Ri = 0.8, then 1.2; the flow preset
+adds 0.9 and 1.0) is refined by bisection: as soon as a ratio's scan points have results, the
+mid-point of its bracket runs next, three times (step 0.05 between 0.8 and 1.2, 0.025 below
+0.8 and, for the flow preset, between 1.0 and 1.2).
 A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
 to zero.  For the flow preset a run is unstable when its signed rate is positive (no time
 limit: the criterion's border is coth(pi)), and Ri_G2 fits the signed G^2 (-Omega^2 beyond)
@@ -106,6 +107,16 @@ MODES = {
                  t_end=4.0, sample_every=5, stop_saturated=0.05),
 }
 ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
+# the flow preset's full scan adds Ri = 0.9, where issue 8 sets its 10 % target, and 1.0:
+# its border lies near theory's 1.0037, which the bisection of 0.8..1.2 would not visit 0.9
+# on the way to (the other presets' borders lie below 0.8)
+FLOW_EXTRA_RI = {"quick": (), "full": (0.9, 1.0)}
+
+
+def ri_grid(mode, scheme):
+    """The gravity-carried Ri scan of Fig. 3a and the critical Ri (before any bisection)."""
+    extra = FLOW_EXTRA_RI[mode] if scheme == "flow" else ()
+    return tuple(sorted(MODES[mode]["ri"] + extra))
 COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
 
 
@@ -137,7 +148,7 @@ def table(mode, scheme, nx_override=None):
     base, tail = khi_base(mode, scheme, nx_override)
     runs = []
     for r in RATIOS:  # Fig. 3a, gravity: also the critical-Ri scan
-        for ri in m["ri"]:
+        for ri in ri_grid(mode, scheme):
             runs.append(gravity_run(r, ri, base, tail))
         for carrier in ("sigma", "split"):
             for ri in m["ri_carriers"]:
@@ -148,7 +159,7 @@ def table(mode, scheme, nx_override=None):
                                 carrier="sigma" if carrier == "sigma" else "both", alpha=1e-3))
     for al in ALPHAS:  # Fig. 3b
         for ri in m["ri_alpha"]:
-            if al == 1e-3 and ri in m["ri"]:
+            if al == 1e-3 and ri in ri_grid(mode, scheme):
                 continue  # the Fig. 3a run
             runs.append(khi(f"alpha{al:g}_r10_ri{ri:g}", "fig3b",
                             base + ["density_ratio=10", "ri_carrier=gravity",
@@ -183,7 +194,7 @@ def bisection_runs(runs, mode, scheme, nx_override, out):
     found = []
     for r in RATIOS:
         while True:
-            ri = next_bisection(r, runs, out, mode)
+            ri = next_bisection(r, runs, out, mode, scheme)
             new = None if ri is None else gravity_run(r, ri, base, tail)
             if new is None or not is_cached(new, out):
                 break
@@ -192,12 +203,12 @@ def bisection_runs(runs, mode, scheme, nx_override, out):
     return found
 
 
-def next_bisection(ratio, runs, out, mode):
+def next_bisection(ratio, runs, out, mode, scheme):
     """The next Ri of the border's bisection for this density ratio, or None: the mid-point
     between the largest unstable and the smallest stable Ri above it among the gravity runs,
     once every grid point of the ratio has a result and while fewer than MODES[mode]["bisect"]
     bisection points exist."""
-    grid = set(MODES[mode]["ri"])
+    grid = set(ri_grid(mode, scheme))
     pts = [r for r in runs if r["group"] == "fig3a" and r["meta"]["ratio"] == ratio
            and r["meta"]["carrier"] == "gravity"]
     have = [r for r in pts if is_cached(r, out)]
@@ -704,7 +715,7 @@ def main():
                     print(f"[{k}/{len(todo)}] {name}: {state}" + (f" ({sec:.0f} s)" if sec else ""),
                           flush=True)
                 for q in RATIOS if bisect else ():
-                    ri = None if q in inflight else next_bisection(q, runs, out, mode)
+                    ri = None if q in inflight else next_bisection(q, runs, out, mode, a.scheme)
                     if ri is not None:
                         new = gravity_run(q, ri, base, tail)
                         runs.append(new)

@@ -120,6 +120,23 @@ def test_bisection_ignores_folders_of_another_design(tmp_path):
     assert reproduce.bisection_runs(runs, "full", "paper", None, str(tmp_path)) == []
 
 
+def test_flow_full_scan_adds_the_border_points():
+    """The flow preset's full scan adds Ri = 0.9 (issue 8's 10 % target) and 1.0 to the other
+    presets' grid, for every density ratio, so that three bisection rounds of [1.0, 1.2] reach
+    step 0.025; the paper preset's scan, whose border lies below 0.8, is unchanged, and the
+    quick grid (already step 0.1 there) has no extra points."""
+    def grid(mode, scheme):
+        rs = [r for r in reproduce.table(mode, scheme) if r["group"] == "fig3a"
+              and r["meta"]["carrier"] == "gravity"]
+        return {q: sorted(r["meta"]["ri"] for r in rs if r["meta"]["ratio"] == q)
+                for q in reproduce.RATIOS}
+    paper = [0.0, 0.2, 0.4, 0.6, 0.8, 1.2]
+    assert all(v == paper for v in grid("full", "paper").values())
+    assert all(v == sorted(paper + [0.9, 1.0]) for v in grid("full", "flow").values())
+    assert grid("quick", "flow") == grid("quick", "paper")
+    assert 0.2 / 2 ** reproduce.MODES["full"]["bisect"] == 0.025
+
+
 def test_first_doubling_is_the_first_rise():
     """The critical-Ri criterion counts a doubling only during the amplitude's first rise: a
     stable-side response that rises to z0 |sin|, falls, and later swells past 2 z0 (the broken
