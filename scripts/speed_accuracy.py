@@ -1,17 +1,22 @@
 #!/usr/bin/env python3
 """Speed against accuracy on one KHI case (density ratio 2, Ri = 0.3 carried
 by gravity): growth-rate error against linear theory versus wall time, over
-resolutions, both kernels and a few h/dx, with the Pareto front marked.
+the two presets (paper, flow), resolutions, both kernels and a few h/dx, with
+the Pareto front marked.
 
     python3 scripts/speed_accuracy.py [--threads 2] [--out docs]
 
 Each configuration runs through build/tools/khsph-run to t* = 0.6 (stopping
-at 0.06 H); the rate is the cosh fit zeta = a e^{G t*} + b e^{-G t*} over
-zeta(0)..0.05 H (summary.json), the error |G/G_e - 1| with G_e = 2.480 (walls
-at H/2), the cost the run's wall time.  Runs already done (out/speed_accuracy/
-NAME/summary.json) are reused.  walls = ghost (mirror ghosts only, the library's
-behaviour when the chart was made): a particle through a wall ends the run.  Writes OUT/speed_accuracy.csv and
-OUT/speed_accuracy.png (matplotlib).
+at 0.06 H).  The rate is the preset's own fit (summary.json): for the paper
+preset the cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H, for
+the flow preset (scheme = flow, which also stops once the grid-scale roughness
+passes 0.5 dx) the signed sinh fit over 0.2 zeta0..2 zeta0 ended by its
+roughness limit; the error is |G/G_e - 1| with G_e = 2.480 (walls at H/2),
+the cost the run's wall time (the whole run, as a user pays it).  The library's
+default walls (reflect).  Runs already done (out/speed_accuracy/NAME/
+summary.json) are reused: delete that folder to re-measure after a change of
+the build.  Writes OUT/speed_accuracy.csv and OUT/speed_accuracy.png
+(matplotlib).
 """
 import argparse
 import csv
@@ -22,31 +27,36 @@ import subprocess
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
 CASE = os.path.join(ROOT, "examples", "cases", "base.ini")
-CONFIGS = ([("quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
-           [("quintic", 1.3, nx) for nx in (40, 60, 80, 100)] +
-           [("wendland2", 1.3, nx) for nx in (40, 60, 80, 100, 150)] +
-           [("wendland2", 1.6, nx) for nx in (40, 60, 80, 100)])
+CONFIGS = ([("paper", "quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
+           [("paper", "quintic", 1.3, nx) for nx in (40, 60, 80, 100)] +
+           [("paper", "wendland2", 1.3, nx) for nx in (40, 60, 80, 100, 150)] +
+           [("paper", "wendland2", 1.6, nx) for nx in (40, 60, 80, 100)] +
+           [("flow", "quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
+           [("flow", "wendland2", 1.6, nx) for nx in (40, 60, 80, 100, 150)])
+FIT = {"paper": "fit_cosh", "flow": "fit_sinh"}
 
 
-def run(kernel, hdx, nx, threads):
-    name = f"{kernel}_h{hdx:g}_nx{nx}"
+def run(scheme, kernel, hdx, nx, threads):
+    name = f"{scheme}_{kernel}_h{hdx:g}_nx{nx}"
     out = os.path.join(ROOT, "out", "speed_accuracy", name)
     summ = os.path.join(out, "summary.json")
     if not os.path.exists(summ):
-        sets = [f"nx={nx}", f"kernel={kernel}", f"h_over_dx={hdx}", "density_ratio=2",
-                "richardson=0.3", "t_star_end=0.6", "stop_amplitude=0.06",
-                "snapshot_every=0", f"threads={threads}", "sample_every=2", "walls=ghost"]
+        sets = [f"scheme={scheme}", f"nx={nx}", f"kernel={kernel}", f"h_over_dx={hdx}",
+                "density_ratio=2", "richardson=0.3", "t_star_end=0.6", "stop_amplitude=0.06",
+                "snapshot_every=0", f"threads={threads}", "sample_every=2"]
+        if scheme == "flow":
+            sets.append("stop_roughness=0.5")
         cmd = [RUN, CASE, "--quiet", "--out", out]
         for s in sets:
             cmd += ["--set", s]
         subprocess.run(cmd, check=False, env=dict(os.environ, OMP_WAIT_POLICY="PASSIVE"))
     s = json.load(open(summ))
-    fit = s["growth"]["fit_cosh"]
+    fit = s["growth"][FIT[scheme]]
     G = fit["G"] if fit else float("nan")
     ge = s["theory"]["G_e_walls"]
-    return dict(name=name, kernel=kernel, h_over_dx=hdx, nx=nx, particles=s["particles"],
-                status=s["status"], wall_seconds=s["wall_seconds"], G=G, G_e=ge,
-                error=abs(G / ge - 1.0), steps=s["steps"])
+    return dict(name=name, scheme=scheme, kernel=kernel, h_over_dx=hdx, nx=nx,
+                particles=s["particles"], status=s["status"], wall_seconds=s["wall_seconds"],
+                tstar_end=s["tstar"], G=G, G_e=ge, error=abs(G / ge - 1.0), steps=s["steps"])
 
 
 def pareto(rows):
@@ -66,21 +76,21 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
     a = ap.parse_args()
-    rows = [run(k, h, n, a.threads) for k, h, n in CONFIGS]
+    rows = [run(sc, k, h, n, a.threads) for sc, k, h, n in CONFIGS]
     front = pareto(rows)
     for r in rows:
         r["pareto"] = r in front
     os.makedirs(a.out, exist_ok=True)
     path = os.path.join(a.out, "speed_accuracy.csv")
-    keys = ["name", "kernel", "h_over_dx", "nx", "particles", "steps", "status",
-            "wall_seconds", "G", "G_e", "error", "pareto"]
+    keys = ["name", "scheme", "kernel", "h_over_dx", "nx", "particles", "steps", "status",
+            "tstar_end", "wall_seconds", "G", "G_e", "error", "pareto"]
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
-    print(f"{'configuration':<24} {'wall s':>8} {'G':>7} {'error':>7}  pareto")
+    print(f"{'configuration':<30} {'wall s':>8} {'G':>7} {'error':>7}  pareto")
     for r in rows:
-        print(f"{r['name']:<24} {r['wall_seconds']:>8.1f} {r['G']:>7.3f} "
+        print(f"{r['name']:<30} {r['wall_seconds']:>8.1f} {r['G']:>7.3f} "
               f"{100 * r['error']:>6.1f}%  {'*' if r['pareto'] else ''}")
     try:
         import matplotlib
@@ -90,12 +100,14 @@ def main():
         print("matplotlib missing: no chart")
         return
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    styles = {("quintic", 1.0): "o", ("quintic", 1.3): "s", ("wendland2", 1.3): "^",
-              ("wendland2", 1.6): "v"}
-    for (k, h), m in styles.items():
-        sel = [r for r in rows if r["kernel"] == k and r["h_over_dx"] == h]
+    styles = {("paper", "quintic", 1.0): "o", ("paper", "quintic", 1.3): "s",
+              ("paper", "wendland2", 1.3): "^", ("paper", "wendland2", 1.6): "v",
+              ("flow", "quintic", 1.0): "D", ("flow", "wendland2", 1.6): "P"}
+    for (sc, k, h), m in styles.items():
+        sel = [r for r in rows if r["scheme"] == sc and r["kernel"] == k and r["h_over_dx"] == h
+               and r["error"] == r["error"]]
         ax.loglog([r["wall_seconds"] for r in sel], [100 * r["error"] for r in sel], m,
-                  label=f"{k}, h/dx = {h:g}")
+                  label=f"{sc}: {k}, h/dx = {h:g}", fillstyle="full" if sc == "flow" else "none")
         for r in sel:
             ax.annotate(str(r["nx"]), (r["wall_seconds"], 100 * r["error"]), fontsize=7,
                         xytext=(3, 3), textcoords="offset points")
