@@ -66,8 +66,9 @@ RATIOS = (2, 5, 10)
 # (docs/VALIDATION.md).  'eigenmode' (issue 8): the growing mode's velocity seeded, a
 # smaller start (zeta0 = 0.01 H, or 1.2 dx where the lattice cannot resolve that) and the
 # exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.  'flow'
-# (issue 8): a flat interface and the velocity that grows it as zeta0 (G0/G) sinh(G t*), zeta0 =
-# 0.01 H at every nx, the signed sinh fit over 0.2 zeta0..2 zeta0 ended by the roughness limit.
+# (issue 8): a flat interface and the velocity that grows it as zeta0 (G0/G) sinh(G t*),
+# zeta0 = 0.01 H at every nx, the signed sinh fit over 0.2 zeta0..2 zeta0 ended by the
+# roughness limit.
 def stop_sets(scheme):
     """The flow preset's fits end where the sheet's grid-scale roughness passes 0.01 dx; its
     measurement runs stop at 0.5 dx, when the interface is broken (the Fig. 2 runs go on)."""
@@ -107,9 +108,10 @@ MODES = {
                  t_end=4.0, sample_every=5, stop_saturated=0.05),
 }
 ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
-# the flow preset's full scan adds Ri = 0.9, where issue 8 sets its 10 % target, and 1.0:
-# its border lies near theory's 1.0037, which the bisection of 0.8..1.2 would not visit 0.9
-# on the way to (the other presets' borders lie below 0.8)
+COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
+# The flow preset's full scan adds Ri = 0.9, where issue 8 sets its 10 % target, and 1.0:
+# its border lies near theory's 1.0037, and a bisection of 0.8..1.2 would pass 0.9 by (the
+# other presets' borders lie below 0.8, where the grid's step is already 0.2).
 FLOW_EXTRA_RI = {"quick": (), "full": (0.9, 1.0)}
 
 
@@ -117,7 +119,6 @@ def ri_grid(mode, scheme):
     """The gravity-carried Ri scan of Fig. 3a and the critical Ri (before any bisection)."""
     extra = FLOW_EXTRA_RI[mode] if scheme == "flow" else ()
     return tuple(sorted(MODES[mode]["ri"] + extra))
-COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
 
 
 # ---- the run table ----
