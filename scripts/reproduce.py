@@ -338,8 +338,7 @@ def khi_row(run, out):
                # the flow seed: unstable when its signed rate is positive
                unstable=int(fit["G"] > 0 if model == "sinh" and fit else doubled is not None),
                reached_fit_window=int(reached),
-               tstar_rough=((s["growth"].get("roughness_limit") or {}).get("tstar")
-                            or float("nan")),
+               tstar_rough=lim or float("nan"),
                failed_before_window=int(failed),
                tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
                wall_reflections=s["quality"].get("wall_reflections", 0),

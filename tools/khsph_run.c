@@ -407,6 +407,11 @@ static int write_summary(FILE *f, const void *ctx)
     double seed = 0.0;
     khsph_get(r->sys, KHSPH_P_SEED, &seed);
     const int use = seed == KHSPH_SEED_EIGENMODE ? 1 : seed == KHSPH_SEED_FLOW ? 2 : 0;
+    static const char *const from[] = {"fit_cosh", "fit_exp", "fit_sinh"};
+    const int fit_ok[] = {okc, oke, oks};
+    const double fit_g[] = {gc, ge, gs};
+    const int okr = fit_ok[use];
+    const double gref = okr ? fit_g[use] : NAN;
     fprintf(f, "  \"growth\": {\n    \"zeta0\": ");
     json_number(f, zeta0);
     fprintf(f, ",\n    \"eq22\": ");
@@ -432,9 +437,6 @@ static int write_summary(FILE *f, const void *ctx)
     } else {
         fprintf(f, "null");
     }
-    const int okr = use == 1 ? oke : use == 2 ? oks : okc;
-    const double gref = okr ? (use == 1 ? ge : use == 2 ? gs : gc) : NAN;
-    static const char *const from[] = {"fit_cosh", "fit_exp", "fit_sinh"};
     fprintf(f, ",\n    \"rate\": ");
     if (okr)
         fprintf(f, "{\"G\": %.17g, \"from\": \"%s\"}", gref, from[use]);
