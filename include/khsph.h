@@ -143,7 +143,8 @@ typedef enum khsph_param {
     KHSPH_P_PROFILE = 25,            /* 1: time each pass (khsph_get_timer)       */
     KHSPH_P_WALLS = 26,              /* khsph_walls                               */
     KHSPH_P_SEED = 27,               /* khsph_seed (KHI set-up)                   */
-    KHSPH_P_COUNT_ = 28              /* number of parameters (not a parameter)    */
+    KHSPH_P_HYDROSTATIC_COMPRESSION = 28, /* c >= sqrt(g H / this) when > 0       */
+    KHSPH_P_COUNT_ = 29              /* number of parameters (not a parameter)    */
 } khsph_param;
 
 typedef enum khsph_kernel {

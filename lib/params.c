@@ -95,6 +95,11 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                       "interface started at the speed zeta0 G0: zeta0 (G0/G) sinh(G t), "
                       "G0 the rate without gravity and surface tension)",
                       KHSPH_SEED_DISPLACEMENT, 0, 2, S | I | C, seed_choices},
+    [KHSPH_P_HYDROSTATIC_COMPRESSION] = {"hydrostatic_compression", "1",
+                                         "when > 0 and sound_speed is 0, c is at least "
+                                         "sqrt(gravity height / this), so that the rest "
+                                         "state's compression g H / c^2 stays within it; 0: off",
+                                         0, 0, 1, S, NULL},
 };
 
 #undef S

@@ -38,6 +38,13 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
         return khsph__fail(s, KHSPH_ERR_RANGE,
                            "sound speed undefined: no flow speed, gravity or surface tension to "
                            "scale it; set sound_speed");
+    /* Gravity compresses a stably layered rest state (heavier below) by at most
+     * g H / c^2: the column's weight over the bottom fluid's rho c^2.  Where that
+     * would use up the density bound, hydrostatic_compression stiffens the fluid
+     * instead; an explicit sound_speed is kept as given. */
+    const double hc = P[KHSPH_P_HYDROSTATIC_COMPRESSION];
+    if (hc > 0.0 && s->g > 0.0 && !(P[KHSPH_P_SOUND_SPEED] > 0.0))
+        s->c = fmax(s->c, sqrt(s->g * s->H / hc));
     khsph__images_init(&s->img, s->L, s->H);
     s->p0 = P[KHSPH_P_BACKGROUND_PRESSURE] * fmax(s->rho1, s->rho2) * s->c * s->c;
     rc = khsph__cells_init(&s->cells, s->L, s->H, s->kern.support, n);

@@ -68,7 +68,8 @@ RATIOS = (2, 5, 10)
 # exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.  'flow'
 # (issue 8): a flat interface and the velocity that grows it as zeta0 (G0/G) sinh(G t*),
 # zeta0 = 0.01 H at every nx, the signed sinh fit over 0.2 zeta0..2 zeta0 ended by the
-# roughness limit.
+# roughness limit, and c raised where gravity would compress the rest state by more than 5 %
+# (half the density bound; only ratio 2 from Ri = 1.2 in these scans).
 def stop_sets(scheme):
     """The flow preset's fits end where the sheet's grid-scale roughness passes 0.01 dx; its
     measurement runs stop at 0.5 dx, when the interface is broken (the Fig. 2 runs go on)."""
@@ -79,7 +80,8 @@ def scheme_sets(scheme, nx):
     if scheme == "paper":
         return []
     if scheme == "flow":
-        return ["seed=flow", "zeta0=0.01", "fit_hi=0.02", "fit_roughness=0.01"]
+        return ["seed=flow", "zeta0=0.01", "fit_hi=0.02", "fit_roughness=0.01",
+                "hydrostatic_compression=0.05"]
     z0 = max(0.01, 1.2 / nx)
     return ["seed=eigenmode", f"zeta0={z0:.4g}", f"fit_hi={min(3 * z0, 0.05):.4g}"]
 

@@ -137,6 +137,55 @@ static void test_rest(void **state)
     khsph_destroy(s);
 }
 
+/* The sound speed in use, from the set-up's state: p = p0 + c^2 (rho - rho0)
+ * with p0 = background_pressure rho_heavy c^2, so c^2 = p / (b rho_heavy +
+ * rho - rho0) for any particle (here the first, light or heavy). */
+static double sound_speed_in_use(const khsph_system *s, double ratio)
+{
+    const double *rho, *p;
+    const int32_t *phase;
+    double b;
+    OK(khsph_field_f64(s, KHSPH_FIELD_DENSITY, &rho));
+    OK(khsph_field_f64(s, KHSPH_FIELD_PRESSURE, &p));
+    OK(khsph_field_i32(s, KHSPH_FIELD_PHASE, &phase));
+    OK(khsph_get(s, KHSPH_P_BACKGROUND_PRESSURE, &b));
+    const double rho0 = phase[0] == 2 ? 1000.0 * ratio : 1000.0;
+    return sqrt(p[0] / (b * 1000.0 * ratio + rho[0] - rho0));
+}
+
+/* hydrostatic_compression: density ratio 2 at Ri = 2 by gravity needs g =
+ * 8.378 m/s^2 (eq. 21), so with c = 20 U = 10 m/s the bound g H / c^2 on the
+ * rest state's compression is 8.4 %.  With hydrostatic_compression = 0.05, c
+ * must become sqrt(g H / 0.05) = 12.94 m/s (to 1e-9); with it off, or with
+ * sound_speed given, c stays 10 m/s, and so does a case it does not bind
+ * (Ri = 0.3, g H / c^2 = 1.3 %).  Each rest state's largest deviation is the
+ * KHI layers' g (H/2) / c^2 (reference pressure at the interface) to within
+ * the first row's dx/2 and the sine's zeta0: in (0.9, 1] of it. */
+static void test_hydrostatic_compression(void **state)
+{
+    (void)state;
+    const double settings[4][3] = {{2.0, 0.0, 0.0}, {2.0, 0.05, 0.0}, {2.0, 0.05, 10.0},
+                                   {0.3, 0.05, 0.0}};
+    for (int k = 0; k < 4; k++) {
+        khsph_system *s = khi(20, 2.0, "gravity", settings[k][0]);
+        OK(khsph_set(s, KHSPH_P_HYDROSTATIC_COMPRESSION, settings[k][1]));
+        OK(khsph_set(s, KHSPH_P_SOUND_SPEED, settings[k][2]));
+        OK(khsph_setup_khi(s));
+        double g;
+        OK(khsph_get(s, KHSPH_P_GRAVITY, &g));
+        const double c = sound_speed_in_use(s, 2.0), dev = diag(s, KHSPH_DIAG_DENSITY_DEVIATION);
+        const double want = k == 1 ? sqrt(g / 0.05) : 10.0;
+        printf("# hydrostatic_compression %g, sound_speed %g, Ri %g: g = %.4g, c = %.6g m/s "
+               "(want %.6g), rest deviation %.4f\n",
+               settings[k][1], settings[k][2], settings[k][0], g, c, want, dev);
+        assert_true(fabs(c / want - 1.0) < 1e-9);
+        const double half = 0.5 * g / (c * c);
+        assert_true(dev > 0.9 * half && dev <= half * (1.0 + 1e-12));
+        assert_true(k != 1 || dev <= 0.05);
+        khsph_destroy(s);
+    }
+}
+
 /* Amplitude samples every `every` steps until t* reaches tmax; returns the count. */
 static size_t sample_amplitude(khsph_system *s, double tmax, int every, double *ts, double *amp,
                                size_t cap)
@@ -520,6 +569,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_conservation, trap_fpe),
         cmocka_unit_test_setup(test_rest, trap_fpe),
+        cmocka_unit_test_setup(test_hydrostatic_compression, trap_fpe),
         cmocka_unit_test_setup(test_khi_growth, trap_fpe),
         cmocka_unit_test_setup(test_eigenmode_seed, trap_fpe),
         cmocka_unit_test_setup(test_flow_seed, trap_fpe),

@@ -159,6 +159,20 @@ if "$RUN" case.ini --out fl0 --quiet --set scheme=flow --set t_star_end=1 --set 
     grep -q 'reached stop_roughness = 1e-09 dx' fl2/summary.json &&
         ok "stop_roughness stops the run" || bad "stop_roughness"
 else bad "khsph-run scheme = flow"; fi
+# The flow preset bounds the rest state's compression by half the density bound
+# (hydrostatic_compression), unless the case sets it.
+hc_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["parameters"]["hydrostatic_compression"])' "$1"; }
+if "$RUN" case.ini --out hc0 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 &&
+   "$RUN" case.ini --out hc1 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
+       --set max_density_deviation=0.2 &&
+   "$RUN" case.ini --out hc2 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
+       --set hydrostatic_compression=0 &&
+   "$RUN" case.ini --out hc3 --quiet --set t_star_end=0.01 --set snapshot_every=0; then
+    hc="$(hc_of hc0/summary.json) $(hc_of hc1/summary.json) $(hc_of hc2/summary.json) $(hc_of hc3/summary.json)"
+    [ "$hc" = "0.05 0.1 0 0" ] &&
+        ok "scheme = flow: hydrostatic_compression = max_density_deviation / 2; the case's value wins; paper: 0" ||
+        bad "hydrostatic_compression of flow, flow with bound 0.2, flow with 0, paper: $hc"
+else bad "khsph-run scheme = flow with hydrostatic_compression"; fi
 printf 'step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,potential_energy,momentum_x,density_deviation\n0,0,0,0.03,0.03,1,1,0,0\n' > fl0/amplitude.csv
 expect 2 "a run of an older version cannot be continued" "restart refuses a 9-column amplitude.csv" \
     "$RUN" case.ini --out fl0 --restart fl0/checkpoint.h5

@@ -96,9 +96,10 @@ void run_opts_help(FILE *f)
     fprintf(f, "  %-16s preset: paper (the library's defaults, cosh fit), eigenmode (seed =\n"
                "  %-16s eigenmode, zeta0 = max(0.01, 1.2/nx), fit_hi = min(3 zeta0, 0.05),\n"
                "  %-16s exponential fit) or flow (seed = flow, zeta0 = 0.01, fit_hi =\n"
-               "  %-16s 2 zeta0, fit_roughness = 0.01, signed sinh fit from 0.2 zeta0);\n"
+               "  %-16s 2 zeta0, fit_roughness = 0.01, signed sinh fit from 0.2 zeta0,\n"
+               "  %-16s hydrostatic_compression = max_density_deviation / 2);\n"
                "  %-16s keys the case sets itself win (default paper)\n",
-            "scheme", "", "", "", "");
+            "scheme", "", "", "", "", "");
 }
 
 /* ---- case files ---- */
@@ -317,8 +318,9 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
                 rc = apply_entry(&c.e[i], path, sys, o, err, errlen);
     if (rc == 0 && o->scheme != RUN_SCHEME_PAPER) {
         const int flow = o->scheme == RUN_SCHEME_FLOW;
-        int has_seed = 0, has_zeta = 0, has_fit = 0, has_rough = 0;
+        int has_seed = 0, has_zeta = 0, has_fit = 0, has_rough = 0, has_hc = 0;
         for (int i = 0; i < c.n; i++) {
+            has_hc |= strcmp(c.e[i].key, "hydrostatic_compression") == 0;
             has_seed |= strcmp(c.e[i].key, "seed") == 0;
             has_zeta |= strcmp(c.e[i].key, "zeta0") == 0;
             has_fit |= strcmp(c.e[i].key, "fit_hi") == 0;
@@ -336,6 +338,13 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
             o->fit_hi = flow ? 2.0 * z0 : fmin(3.0 * z0, 0.05);
         if (flow && !has_rough)
             o->fit_roughness = 0.01;
+        /* strong gravity would spend much of the density bound on the rest
+         * state's compression (ratio 2 at Ri = 2: g H / (20 U)^2 = 8.4 %) */
+        if (flow && !has_hc) {
+            double bound;
+            khsph_get(sys, KHSPH_P_MAX_DENSITY_DEVIATION, &bound);
+            khsph_set(sys, KHSPH_P_HYDROSTATIC_COMPRESSION, 0.5 * bound);
+        }
     }
     free(c.e);
     return rc;
