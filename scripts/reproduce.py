@@ -24,7 +24,7 @@ Measures (THEORY.md, "Which growth rate"):
           start (zeta0 cosh(G_e t*); 1.245 G_e at zeta0 = 0.03 H), G_e (z - 1)/ln(z) for the
           eigenmode start, z = 0.1 H / zeta(0).
   flow    the flow preset's G_fit is the signed sinh fit zeta = a sinh(G t*) over
-          0.2 zeta0..2 zeta0 and before the interface's grid-scale roughness passes 0.01 dx
+          0.2 zeta0..2 zeta0 and before the interface's grid-scale roughness passes 0.001 dx
           (the runner's fit_roughness); G < 0 is the stable side's a sin(Omega t*),
           Omega = -G (stable.csv compares it with G0 sqrt(Ri tanh(pi) - 1)); no eq. 22
           (its zeta(0) is 0).  Its runs stop once the roughness passes 0.5 dx.
@@ -71,7 +71,7 @@ RATIOS = (2, 5, 10)
 # roughness limit, and c raised where gravity would compress the rest state by more than 5 %
 # (half the density bound; only ratio 2 from Ri = 1.2 in these scans).
 def stop_sets(scheme):
-    """The flow preset's fits end where the sheet's grid-scale roughness passes 0.01 dx; its
+    """The flow preset's fits end where the sheet's grid-scale roughness passes 0.001 dx; its
     measurement runs stop at 0.5 dx, when the interface is broken (the Fig. 2 runs go on)."""
     return ["stop_roughness=0.5"] if scheme == "flow" else []
 
@@ -80,7 +80,7 @@ def scheme_sets(scheme, nx):
     if scheme == "paper":
         return []
     if scheme == "flow":
-        return ["seed=flow", "zeta0=0.01", "fit_hi=0.02", "fit_roughness=0.01",
+        return ["seed=flow", "zeta0=0.01", "fit_hi=0.02", "fit_roughness=0.001",
                 "hydrostatic_compression=0.05"]
     z0 = max(0.01, 1.2 / nx)
     return ["seed=eigenmode", f"zeta0={z0:.4g}", f"fit_hi={min(3 * z0, 0.05):.4g}"]

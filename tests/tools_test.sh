@@ -143,9 +143,9 @@ if "$RUN" case.ini --out fl0 --quiet --set scheme=flow --set t_star_end=1 --set 
        --set stop_roughness=1e-9; then
     grep -q '"seed": 2' fl0/summary.json && grep -Eq '"zeta0": 0\.01(,|0000)' fl0/summary.json &&
         grep -Eq '"fit_hi": 0\.02(,|0000)' fl0/summary.json &&
-        grep -Eq '"fit_roughness": 0\.01(,|0000)' fl0/summary.json &&
+        grep -Eq '"fit_roughness": 0\.001(,|0000)' fl0/summary.json &&
         grep -q '"from": "fit_sinh"' fl0/summary.json &&
-        ok "scheme = flow: seed, zeta0 = 0.01, fit_hi = 0.02, fit_roughness = 0.01, sinh rate" ||
+        ok "scheme = flow: seed, zeta0 = 0.01, fit_hi = 0.02, fit_roughness = 0.001, sinh rate" ||
         bad "scheme = flow keys"
     head -1 fl0/amplitude.csv | grep -q ',density_deviation,roughness$' &&
         awk -F, 'NR == 2 { exit !($4 < 1e-12 && $10 < 1e-12) }' fl0/amplitude.csv &&

@@ -96,7 +96,7 @@ void run_opts_help(FILE *f)
     fprintf(f, "  %-16s preset: paper (the library's defaults, cosh fit), eigenmode (seed =\n"
                "  %-16s eigenmode, zeta0 = max(0.01, 1.2/nx), fit_hi = min(3 zeta0, 0.05),\n"
                "  %-16s exponential fit) or flow (seed = flow, zeta0 = 0.01, fit_hi =\n"
-               "  %-16s 2 zeta0, fit_roughness = 0.01, signed sinh fit from 0.2 zeta0,\n"
+               "  %-16s 2 zeta0, fit_roughness = 0.001, signed sinh fit from 0.2 zeta0,\n"
                "  %-16s hydrostatic_compression = max_density_deviation / 2);\n"
                "  %-16s keys the case sets itself win (default paper)\n",
             "scheme", "", "", "", "", "");
@@ -337,7 +337,7 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
         if (!has_fit)
             o->fit_hi = flow ? 2.0 * z0 : fmin(3.0 * z0, 0.05);
         if (flow && !has_rough)
-            o->fit_roughness = 0.01;
+            o->fit_roughness = 0.001;
         /* strong gravity would spend much of the density bound on the rest
          * state's compression (ratio 2 at Ri = 2: g H / (20 U)^2 = 8.4 %) */
         if (flow && !has_hc) {
