@@ -341,9 +341,13 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
         /* strong gravity would spend much of the density bound on the rest
          * state's compression (ratio 2 at Ri = 2: g H / (20 U)^2 = 8.4 %) */
         if (flow && !has_hc) {
-            double bound;
+            double bound, hmax;
             khsph_get(sys, KHSPH_P_MAX_DENSITY_DEVIATION, &bound);
-            khsph_set(sys, KHSPH_P_HYDROSTATIC_COMPRESSION, 0.5 * bound);
+            khsph_param_info(KHSPH_P_HYDROSTATIC_COMPRESSION, NULL, NULL, &hmax, NULL);
+            if (khsph_set(sys, KHSPH_P_HYDROSTATIC_COMPRESSION, fmin(0.5 * bound, hmax)) != KHSPH_OK) {
+                fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
+                rc = EXIT_BAD_INPUT;
+            }
         }
     }
     free(c.e);
