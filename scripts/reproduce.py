@@ -38,7 +38,7 @@ the largest unstable and the smallest stable Ri of the scan; the scan's step is 
 resolution.  The full mode's coarse scan (step 0.2 to Ri = 0.8, then 1.2; the flow preset
 adds 0.9 and 1.0) is refined by bisection: as soon as a ratio's scan points have results, the
 mid-point of its bracket runs next, three times (step 0.05 between 0.8 and 1.2, 0.025 below
-0.8 and, for the flow preset, between 1.0 and 1.2).
+0.8 and, for the flow preset, 0.025 between 1.0 and 1.2 or 0.0125 between 0.9 and 1.0).
 A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
 to zero.  For the flow preset a run is unstable when its signed rate is positive (no time
 limit: the criterion's border is coth(pi)), and Ri_G2 fits the signed G^2 (-Omega^2 beyond)
@@ -99,7 +99,7 @@ MODES = {
                   t_end=5.0, sample_every=2, stop_saturated=0.0),
     # full: the paper's resolution; resolution study up to the paper's 300 x 300; a coarse
     # Ri grid refined near the border by bisection (3 rounds: the 0.4 bracket between 0.8
-    # and 1.2 -> 0.05, a 0.2 bracket -> 0.025).  Cost (1 h 45 min
+    # and 1.2 -> 0.05, a 0.2 bracket -> 0.025, a 0.1 bracket -> 0.0125).  Cost (1 h 45 min
     # on 2 cores from nothing, docs/VALIDATION.md "Cost of the full study"): runs to t* = 4 (in the
     # earlier study to t* = 5 no scan run doubled after t* = 2.2), a sample every 5 steps
     # (6e-4 in t*), and a run whose growth has saturated below 0.11 H stops (stop_saturated:
@@ -149,9 +149,10 @@ def khi_base(mode, scheme, nx_override=None):
 def table(mode, scheme, nx_override=None):
     m = dict(MODES[mode])
     base, tail = khi_base(mode, scheme, nx_override)
+    grid = ri_grid(mode, scheme)
     runs = []
     for r in RATIOS:  # Fig. 3a, gravity: also the critical-Ri scan
-        for ri in ri_grid(mode, scheme):
+        for ri in grid:
             runs.append(gravity_run(r, ri, base, tail))
         for carrier in ("sigma", "split"):
             for ri in m["ri_carriers"]:
@@ -162,7 +163,7 @@ def table(mode, scheme, nx_override=None):
                                 carrier="sigma" if carrier == "sigma" else "both", alpha=1e-3))
     for al in ALPHAS:  # Fig. 3b
         for ri in m["ri_alpha"]:
-            if al == 1e-3 and ri in ri_grid(mode, scheme):
+            if al == 1e-3 and ri in grid:
                 continue  # the Fig. 3a run
             runs.append(khi(f"alpha{al:g}_r10_ri{ri:g}", "fig3b",
                             base + ["density_ratio=10", "ri_carrier=gravity",
