@@ -144,7 +144,8 @@ typedef enum khsph_param {
     KHSPH_P_WALLS = 26,              /* khsph_walls                               */
     KHSPH_P_SEED = 27,               /* khsph_seed (KHI set-up)                   */
     KHSPH_P_HYDROSTATIC_COMPRESSION = 28, /* c >= sqrt(g H / this) when > 0       */
-    KHSPH_P_COUNT_ = 29              /* number of parameters (not a parameter)    */
+    KHSPH_P_BACKGROUND_PRESSURE_RULE = 29, /* khsph_pressure_rule                */
+    KHSPH_P_COUNT_ = 30              /* number of parameters (not a parameter)    */
 } khsph_param;
 
 typedef enum khsph_kernel {
@@ -174,6 +175,21 @@ typedef enum khsph_seed {
     KHSPH_SEED_EIGENMODE = 1,
     KHSPH_SEED_FLOW = 2
 } khsph_seed;
+
+/* How the background pressure p0 of the equation of state (eq. 17) is set.
+ * KHSPH_PRESSURE_SCALED (the paper's): p0 = background_pressure rho_heavy c^2.
+ * KHSPH_PRESSURE_POSITIVE: the least initial pressure is lifted to
+ * rho_heavy v_ref^2, p0 = rho_heavy v_ref^2 - min_i c^2 (rho_i - rho0_i)
+ * + background_pressure rho_heavy c^2, over the particles' initial target
+ * densities (for the KHI lattice the minimum is the top row's hydrostatic
+ * head, -rho1 g (H/2 - dx/2)).  v_ref is the speed that scales c: |U| for
+ * the KHI lattice, the largest particle speed for khsph_set_particles.  A
+ * large p0 costs accuracy on a sheared lattice (docs/VALIDATION.md); this is
+ * the least that keeps the pressure positive. */
+typedef enum khsph_pressure_rule {
+    KHSPH_PRESSURE_SCALED = 0,
+    KHSPH_PRESSURE_POSITIVE = 1
+} khsph_pressure_rule;
 
 typedef enum khsph_ri_carrier {
     KHSPH_RI_GIVEN = 0,
@@ -405,9 +421,9 @@ KHSPH_API int khsph_get_timer(const khsph_system *sys, khsph_timer t, double *se
 /**
  * Write the complete state of a system (HDF5, atomically like snapshots):
  * every particle array the next step reads, time, step count, all parameters
- * and the sound speed in use.  A system restarted from it continues bit for
- * bit as the uninterrupted run would (same build, same thread-independent
- * arithmetic).  The file is also a valid snapshot (format "khsph-snapshot"
+ * and the sound speed and background pressure in use.  A system restarted
+ * from it continues bit for bit as the uninterrupted run would (same build,
+ * same thread-independent arithmetic).  The file is also a valid snapshot (format "khsph-snapshot"
  * plus checkpoint datasets), so the tools read it.
  */
 KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,

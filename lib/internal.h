@@ -105,6 +105,8 @@ struct khsph_system {
 
     /* constants fixed at set-up */
     double L, H, dx, rho1, rho2, c, p0, g, sigma;
+    double vref;          /* the speed that scales c (khsph__prepare) */
+    double p0_lift;       /* p0's part set by background_pressure_rule [Pa] */
     double dt_first;      /* first time step (for collapse detection) */
     double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
     long flips;           /* reflections of the step being taken (counted once it succeeds) */
@@ -188,6 +190,8 @@ void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const do
 
 /* scene (scene.c): constants, cell grid and arrays for n particles */
 int khsph__prepare(khsph_system *s, size_t n, double vref);
+/* p0 = background_pressure rho_heavy c^2 + p0_lift: the one place p0 is set */
+void khsph__set_p0(khsph_system *s);
 
 /* integrator (integrator.c) */
 double khsph__compute_dt(const khsph_system *s);

@@ -17,6 +17,7 @@ typedef struct param_def {
 static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
 static const char *const walls_choices[] = {"ghost", "reflect", NULL};
 static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", NULL};
+static const char *const pressure_rule_choices[] = {"scaled", "positive", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
@@ -100,6 +101,13 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                          "sqrt(gravity height / this), so that the rest "
                                          "state's compression g H / c^2 stays within it; 0: off",
                                          0, 0, 1, S, NULL},
+    [KHSPH_P_BACKGROUND_PRESSURE_RULE] = {"background_pressure_rule", "1",
+                                          "scaled: p0 = background_pressure rho_heavy c^2 "
+                                          "(eq. 17); positive: the least initial pressure is "
+                                          "lifted to rho_heavy v_ref^2, and background_pressure "
+                                          "rho_heavy c^2 is added",
+                                          KHSPH_PRESSURE_SCALED, 0, 1, S | I | C,
+                                          pressure_rule_choices},
 };
 
 #undef S
@@ -273,8 +281,7 @@ KHSPH_API int khsph_set(khsph_system *s, khsph_param p, double value)
     if (s->have_particles) {
         s->g = s->param[KHSPH_P_GRAVITY];
         s->sigma = s->param[KHSPH_P_SIGMA];
-        s->p0 = s->param[KHSPH_P_BACKGROUND_PRESSURE] * (s->rho2 > s->rho1 ? s->rho2 : s->rho1) *
-                s->c * s->c;
+        khsph__set_p0(s);
     }
     return KHSPH_OK;
 }

@@ -46,7 +46,9 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
     if (hc > 0.0 && s->g > 0.0 && !(P[KHSPH_P_SOUND_SPEED] > 0.0))
         s->c = fmax(s->c, sqrt(s->g * s->H / hc));
     khsph__images_init(&s->img, s->L, s->H);
-    s->p0 = P[KHSPH_P_BACKGROUND_PRESSURE] * fmax(s->rho1, s->rho2) * s->c * s->c;
+    s->vref = vref;
+    s->p0_lift = 0.0; /* set by finish() once the initial state is known */
+    khsph__set_p0(s);
     rc = khsph__cells_init(&s->cells, s->L, s->H, s->kern.support, n);
     if (rc)
         return khsph__fail(s, rc,
@@ -57,6 +59,12 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
     if (rc)
         khsph__cells_free(&s->cells);
     return rc;
+}
+
+void khsph__set_p0(khsph_system *s)
+{
+    s->p0 = s->param[KHSPH_P_BACKGROUND_PRESSURE] * fmax(s->rho1, s->rho2) * s->c * s->c +
+            s->p0_lift;
 }
 
 /* The linear perturbation's velocity and pressure, added to the KHI lattice.
@@ -144,8 +152,26 @@ static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat
     return KHSPH_OK;
 }
 
+/* background_pressure_rule = positive: lift the least initial pressure,
+ * min_i c^2 (rho_i - rho0_i) over the target densities, to rho_heavy v_ref^2
+ * (khsph.h, khsph_pressure_rule). */
+static void lift_pressure(khsph_system *s)
+{
+    s->p0_lift = 0.0;
+    if ((int)s->param[KHSPH_P_BACKGROUND_PRESSURE_RULE] == KHSPH_PRESSURE_POSITIVE) {
+        const khsph__parts *A = &s->a;
+        const double dr = s->rho2 - s->rho1;
+        double low = HUGE_VAL;
+        for (size_t i = 0; i < s->n; i++)
+            low = fmin(low, A->rho[i] - (s->rho1 + dr * A->colour[i]));
+        s->p0_lift = fmax(s->rho1, s->rho2) * s->vref * s->vref - s->c * s->c * low;
+    }
+    khsph__set_p0(s);
+}
+
 static int finish(khsph_system *s, int set_mass)
 {
+    lift_pressure(s);
     s->have_particles = 1;
     s->t = 0.0;
     s->steps = 0;

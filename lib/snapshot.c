@@ -412,7 +412,7 @@ static int write_field(hid_t file, const char *name, const double *v, size_t n, 
 /* Extra datasets and attributes of a checkpoint. */
 typedef struct ckpt_extra {
     const double *ax, *ay, *psi;
-    double c, dt_first, reflections;
+    double c, p0_lift, dt_first, reflections;
 } ckpt_extra;
 
 static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extra *ex, char *err,
@@ -473,6 +473,7 @@ static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extr
     if (ex) {
         bad |= attr_double(file, "checkpoint", 1.0);
         bad |= attr_double(file, "sound_speed_used", ex->c);
+        bad |= attr_double(file, "background_pressure_lift", ex->p0_lift);
         bad |= attr_double(file, "dt_first", ex->dt_first);
         bad |= attr_double(file, "wall_reflections", ex->reflections);
         bad |= write_field(file, "ckpt_ax", ex->ax, s->n, 0);
@@ -708,7 +709,8 @@ KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, 
     int rc = khsph_snapshot_from_system(sys, &s);
     if (rc != KHSPH_OK)
         return say(err, errlen, rc, "%s", khsph_errmsg(sys));
-    ckpt_extra ex = {sys->a.ax, sys->a.ay, sys->a.psi, sys->c, sys->dt_first, sys->reflections};
+    ckpt_extra ex = {sys->a.ax, sys->a.ay, sys->a.psi, sys->c, sys->p0_lift, sys->dt_first,
+                     sys->reflections};
     rc = write_file(s, path, &ex, err, errlen);
     khsph_snapshot_free(s);
     return rc;
@@ -740,7 +742,7 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
     int rc = read_snapshot(file, path, &s, err, errlen);
     if (rc)
         return rc;
-    double flag, c, dt_first, reflections;
+    double flag, c, p0_lift, dt_first, reflections;
     const double *f[KHSPH_FIELD_COUNT_];
     const int is_ckpt = read_attr_double(file, "checkpoint", &flag) == 0;
     for (int p = 0; is_ckpt && p < KHSPH_P_COUNT_; p++)
@@ -752,6 +754,8 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
                        path, khsph_param_name((khsph_param)p));
         }
     int complete = is_ckpt && read_attr_double(file, "sound_speed_used", &c) == 0 &&
+                   read_attr_double(file, "background_pressure_lift", &p0_lift) == 0 &&
+                   isfinite(p0_lift) &&
                    read_attr_double(file, "dt_first", &dt_first) == 0 &&
                    read_attr_double(file, "wall_reflections", &reflections) == 0 && c > 0.0 &&
                    reflections >= 0.0;
@@ -788,7 +792,8 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
                                                  "invalid", path);
     }
     sys->c = c;
-    sys->p0 = sys->param[KHSPH_P_BACKGROUND_PRESSURE] * fmax(sys->rho1, sys->rho2) * c * c;
+    sys->p0_lift = p0_lift;
+    khsph__set_p0(sys);
     for (size_t i = 0; i < n; i++) {
         A->x[i] = f[KHSPH_FIELD_X][i];
         A->y[i] = f[KHSPH_FIELD_Y][i];

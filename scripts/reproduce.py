@@ -66,10 +66,12 @@ RATIOS = (2, 5, 10)
 # (docs/VALIDATION.md).  'eigenmode' (issue 8): the growing mode's velocity seeded, a
 # smaller start (zeta0 = 0.01 H, or 1.2 dx where the lattice cannot resolve that) and the
 # exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.  'flow'
-# (issue 8): a flat interface and the velocity that grows it as zeta0 (G0/G) sinh(G t*),
-# zeta0 = 0.01 H at every nx, the signed sinh fit over 0.2 zeta0..2 zeta0 ended by the
-# roughness limit, and c raised where gravity would compress the rest state by more than 5 %
-# (half the density bound; only ratio 2 from Ri = 1.2 in these scans).
+# (issue 8): khsph-run's preset itself (scheme = flow, tools/common.h): a flat interface and
+# the velocity that grows it as zeta0 (G0/G) sinh(G t*), zeta0 = 0.01 H at every nx, the
+# signed sinh fit over 0.2 zeta0..2 zeta0 ended by the roughness limit, c raised where gravity
+# would compress the rest state by more than 5 % (half the density bound; only ratio 2 from
+# Ri = 1.2 in these scans), and p0 the least that keeps the pressure positive.  (The eigenmode
+# preset is spelt out key by key, as its stored studies were keyed.)
 def stop_sets(scheme):
     """The flow preset's fits end where the sheet's grid-scale roughness passes 0.001 dx; its
     measurement runs stop at 0.5 dx, when the interface is broken (the Fig. 2 runs go on)."""
@@ -80,8 +82,7 @@ def scheme_sets(scheme, nx):
     if scheme == "paper":
         return []
     if scheme == "flow":
-        return ["seed=flow", "zeta0=0.01", "fit_hi=0.02", "fit_roughness=0.001",
-                "hydrostatic_compression=0.05"]
+        return ["scheme=flow"]
     z0 = max(0.01, 1.2 / nx)
     return ["seed=eigenmode", f"zeta0={z0:.4g}", f"fit_hi={min(3 * z0, 0.05):.4g}"]
 

@@ -186,6 +186,88 @@ static void test_hydrostatic_compression(void **state)
     }
 }
 
+/* Smallest value of the pressure field. */
+static double min_pressure(const khsph_system *s)
+{
+    const double *p;
+    size_t n;
+    OK(khsph_field_f64(s, KHSPH_FIELD_PRESSURE, &p));
+    OK(khsph_particle_count(s, &n));
+    double m = p[0];
+    for (size_t i = 1; i < n; i++)
+        m = fmin(m, p[i]);
+    return m;
+}
+
+/* background_pressure_rule (khsph.h): at t = 0 each particle's summed density
+ * is its target, so p = p0 + c^2 (rho_target - rho0) exactly.  Ratio 10 at
+ * Ri = 0.6 by gravity (g = 0.3808 m/s^2), c = 20 U = 10 m/s, nx = 20:
+ *   scaled, background_pressure 0: the top row is at -rho1 g (H/2 - dx/2)
+ *     = -180.9 Pa, the negative pressure the rule is for;
+ *   positive, 0: the least pressure is rho_heavy U^2 = 2500 Pa;
+ *   positive, 0.001: that plus 0.001 rho_heavy c^2 = 3500 Pa;
+ *   positive, 0.001 set after set-up: the same p0 (the lift is kept), seen
+ *     in the pressure field after one step, bit for bit;
+ *   khsph_set_particles (reference densities, largest speed 0.8 m/s): the
+ *     least pressure is rho_heavy 0.8^2 = 6400 Pa.
+ * Tolerance 1e-9 relative (the densities' rounding). */
+static void test_pressure_rule(void **state)
+{
+    (void)state;
+    const double U = 0.5, rho2 = 10000.0;
+    const double want[3] = {0.0, rho2 * U * U, rho2 * U * U + 0.001 * rho2 * 100.0};
+    khsph_system *s[4];
+    double g = 0.0;
+    for (int k = 0; k < 4; k++) {
+        s[k] = khi(20, 10.0, "gravity", 0.6);
+        OK(khsph_set(s[k], KHSPH_P_BACKGROUND_PRESSURE, k == 2 ? 0.001 : 0.0));
+        OK(khsph_set_text(s[k], "background_pressure_rule", k == 0 ? "scaled" : "positive"));
+        OK(khsph_setup_khi(s[k]));
+        OK(khsph_get(s[k], KHSPH_P_GRAVITY, &g));
+        const double m = min_pressure(s[k]);
+        const double w = k == 0 ? -1000.0 * g * (0.5 - 0.5 / 20) : want[k < 3 ? k : 1];
+        printf("# rule %s, background_pressure %g: least pressure %.6f Pa (want %.6f)\n",
+               k == 0 ? "scaled" : "positive", k == 2 ? 0.001 : 0.0, m, w);
+        assert_true(fabs(m / w - 1.0) < 1e-9);
+    }
+    /* the rule is fixed with the particles; background_pressure is not */
+    assert_int_equal(khsph_set(s[3], KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_SCALED),
+                     KHSPH_ERR_STAGE);
+    OK(khsph_set(s[3], KHSPH_P_BACKGROUND_PRESSURE, 0.001));
+    OK(khsph_step(s[2], 1));
+    OK(khsph_step(s[3], 1));
+    size_t n;
+    const double *p2, *p3;
+    OK(khsph_particle_count(s[2], &n));
+    OK(khsph_field_f64(s[2], KHSPH_FIELD_PRESSURE, &p2));
+    OK(khsph_field_f64(s[3], KHSPH_FIELD_PRESSURE, &p3));
+    assert_memory_equal(p2, p3, n * sizeof *p2);
+    for (int k = 0; k < 4; k++)
+        khsph_destroy(s[k]);
+    /* particles given by the caller: two rows of each fluid at rest density */
+    enum { NP = 4 * 20 };
+    double x[NP], y[NP], vx[NP], vy[NP];
+    int32_t ph[NP];
+    for (int i = 0; i < NP; i++) {
+        x[i] = (i % 20 + 0.5) / 20.0;
+        y[i] = 0.2 + 0.2 * (i / 20);
+        vx[i] = i == 7 ? 0.8 : 0.1;
+        vy[i] = 0.0;
+        ph[i] = i < 40 ? 2 : 1;
+    }
+    khsph_system *c = NULL;
+    OK(khsph_create(&c));
+    OK(khsph_set(c, KHSPH_P_NX, 20));
+    OK(khsph_set(c, KHSPH_P_DENSITY_RATIO, 10.0));
+    OK(khsph_set(c, KHSPH_P_BACKGROUND_PRESSURE, 0.0));
+    OK(khsph_set(c, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE));
+    OK(khsph_set_particles(c, NP, x, y, vx, vy, ph, NULL));
+    const double m = min_pressure(c);
+    printf("# khsph_set_particles, rule positive: least pressure %.6f Pa (want 6400)\n", m);
+    assert_true(fabs(m / 6400.0 - 1.0) < 1e-9);
+    khsph_destroy(c);
+}
+
 /* Amplitude samples every `every` steps until t* reaches tmax; returns the count. */
 static size_t sample_amplitude(khsph_system *s, double tmax, int every, double *ts, double *amp,
                                size_t cap)
@@ -509,7 +591,8 @@ static void test_laplace_drop(void **state)
 /* A checkpoint written mid-run and restored into a new system continues bit
  * for bit as the uninterrupted run: every field, the time and the step count
  * after 30 more steps (all terms on: gravity, surface tension, viscosity,
- * XSPH; the restarted run on another thread count). */
+ * XSPH, the positive background pressure rule; the restarted run on another
+ * thread count). */
 static void test_restart_bitwise(void **state)
 {
     (void)state;
@@ -520,6 +603,7 @@ static void test_restart_bitwise(void **state)
     snprintf(path, sizeof path, "%s/c.h5", dir);
     khsph_system *a = khi(24, 5.0, "split", 0.4), *b = NULL;
     OK(khsph_set(a, KHSPH_P_THREADS, 2));
+    OK(khsph_set(a, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE));
     OK(khsph_setup_khi(a));
     OK(khsph_step(a, 40));
     assert_int_equal(khsph_checkpoint_write(a, path, err, sizeof err), KHSPH_OK);
@@ -570,6 +654,7 @@ int main(void)
         cmocka_unit_test_setup(test_conservation, trap_fpe),
         cmocka_unit_test_setup(test_rest, trap_fpe),
         cmocka_unit_test_setup(test_hydrostatic_compression, trap_fpe),
+        cmocka_unit_test_setup(test_pressure_rule, trap_fpe),
         cmocka_unit_test_setup(test_khi_growth, trap_fpe),
         cmocka_unit_test_setup(test_eigenmode_seed, trap_fpe),
         cmocka_unit_test_setup(test_flow_seed, trap_fpe),

@@ -173,6 +173,19 @@ if "$RUN" case.ini --out hc0 --quiet --set scheme=flow --set t_star_end=0.01 --s
         ok "scheme = flow: hydrostatic_compression = max_density_deviation / 2; the case's value wins; paper: 0" ||
         bad "hydrostatic_compression of flow, flow with bound 0.2, flow with 0, paper: $hc"
 else bad "khsph-run scheme = flow with hydrostatic_compression"; fi
+# ... and puts p0 at the least that keeps the pressure positive
+# (background_pressure_rule = positive, background_pressure = 0), unless the
+# case sets either key; the paper preset keeps p0 = 0.005 rho_heavy c^2.
+p0_of() { python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; print("%g/%g" % (p["background_pressure_rule"], p["background_pressure"]))' "$1"; }
+if "$RUN" case.ini --out p04 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
+       --set background_pressure=0.002 &&
+   "$RUN" case.ini --out p05 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
+       --set background_pressure_rule=scaled; then
+    p0="$(p0_of hc0/summary.json) $(p0_of p04/summary.json) $(p0_of p05/summary.json) $(p0_of hc3/summary.json)"
+    [ "$p0" = "1/0 0/0.002 0/0.005 0/0.005" ] &&
+        ok "scheme = flow: background_pressure_rule = positive with background_pressure 0; the case's keys win; paper: scaled 0.005" ||
+        bad "background_pressure_rule/background_pressure of flow, flow with p0 0.002, flow with scaled, paper: $p0"
+else bad "khsph-run scheme = flow with background_pressure"; fi
 printf 'step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,potential_energy,momentum_x,density_deviation\n0,0,0,0.03,0.03,1,1,0,0\n' > fl0/amplitude.csv
 expect 2 "a run of an older version cannot be continued" "restart refuses a 9-column amplitude.csv" \
     "$RUN" case.ini --out fl0 --restart fl0/checkpoint.h5

@@ -97,9 +97,11 @@ void run_opts_help(FILE *f)
                "  %-16s eigenmode, zeta0 = max(0.01, 1.2/nx), fit_hi = min(3 zeta0, 0.05),\n"
                "  %-16s exponential fit) or flow (seed = flow, zeta0 = 0.01, fit_hi =\n"
                "  %-16s 2 zeta0, fit_roughness = 0.001, signed sinh fit from 0.2 zeta0,\n"
-               "  %-16s hydrostatic_compression = max_density_deviation / 2);\n"
-               "  %-16s keys the case sets itself win (default paper)\n",
-            "scheme", "", "", "", "", "");
+               "  %-16s hydrostatic_compression = max_density_deviation / 2,\n"
+               "  %-16s background_pressure_rule = positive, background_pressure = 0\n"
+               "  %-16s unless the case sets either); keys the case sets itself win\n"
+               "  %-16s (default paper)\n",
+            "scheme", "", "", "", "", "", "", "");
 }
 
 /* ---- case files ---- */
@@ -318,8 +320,10 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
                 rc = apply_entry(&c.e[i], path, sys, o, err, errlen);
     if (rc == 0 && o->scheme != RUN_SCHEME_PAPER) {
         const int flow = o->scheme == RUN_SCHEME_FLOW;
-        int has_seed = 0, has_zeta = 0, has_fit = 0, has_rough = 0, has_hc = 0;
+        int has_seed = 0, has_zeta = 0, has_fit = 0, has_rough = 0, has_hc = 0, has_p0 = 0;
         for (int i = 0; i < c.n; i++) {
+            has_p0 |= strcmp(c.e[i].key, "background_pressure") == 0 ||
+                      strcmp(c.e[i].key, "background_pressure_rule") == 0;
             has_hc |= strcmp(c.e[i].key, "hydrostatic_compression") == 0;
             has_seed |= strcmp(c.e[i].key, "seed") == 0;
             has_zeta |= strcmp(c.e[i].key, "zeta0") == 0;
@@ -348,6 +352,15 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
                 fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
                 rc = EXIT_BAD_INPUT;
             }
+        }
+        /* a large p0 costs accuracy on the sheared lattice (ratio 10's rate
+         * +4 % at Ri = 0.8 with p0 = 0.005 rho_heavy c^2): the least that
+         * keeps the pressure positive, unless the case sets p0 itself */
+        if (flow && !has_p0 && rc == 0 &&
+            (khsph_set(sys, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE) != KHSPH_OK ||
+             khsph_set(sys, KHSPH_P_BACKGROUND_PRESSURE, 0.0) != KHSPH_OK)) {
+            fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
+            rc = EXIT_BAD_INPUT;
         }
     }
     free(c.e);

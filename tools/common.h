@@ -31,8 +31,10 @@ typedef struct run_opts {
  *   flow       seed = flow (flat interface, the velocity of
  *              zeta0 (G0 / G) sinh(G t*), G0 the rate at Ri = 0),
  *              zeta0 = 0.01, fit_hi = 2 zeta0, fit_roughness = 0.001,
- *              hydrostatic_compression = max_density_deviation / 2; the
- *              growth rate is the signed sinh fit from 0.2 zeta0. */
+ *              hydrostatic_compression = max_density_deviation / 2,
+ *              background_pressure_rule = positive and background_pressure
+ *              = 0 (unless the case sets either of the two); the growth
+ *              rate is the signed sinh fit from 0.2 zeta0. */
 enum { RUN_SCHEME_PAPER = 0, RUN_SCHEME_EIGENMODE = 1, RUN_SCHEME_FLOW = 2 };
 const char *run_scheme_name(int scheme);
 

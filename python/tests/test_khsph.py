@@ -90,6 +90,7 @@ def test_parameter_round_trip():
             "alpha", "xsph_epsilon", "sound_speed_factor", "background_pressure", "kernel",
             "h_over_dx", "cfl", "threads"} <= set(table)
     assert table["kernel"]["choices"] == ["quintic", "wendland2"]
+    assert table["background_pressure_rule"]["choices"] == ["scaled", "positive"]
     assert table["alpha"]["default"] == 0.001 and table["alpha"]["max"] == 10
     s = khsph.System(ri_carrier="split", richardson=0.6, ri_gravity_fraction=0.5,
                      kernel="wendland2", alpha=0.0123, nx=48, threads=2)
