@@ -423,8 +423,8 @@ KHSPH_API int khsph_get_timer(const khsph_system *sys, khsph_timer t, double *se
  * every particle array the next step reads, time, step count, all parameters
  * and the sound speed and background pressure in use.  A system restarted
  * from it continues bit for bit as the uninterrupted run would (same build,
- * same thread-independent arithmetic).  The file is also a valid snapshot (format "khsph-snapshot"
- * plus checkpoint datasets), so the tools read it.
+ * same thread-independent arithmetic).  The file is also a valid snapshot
+ * (format "khsph-snapshot" plus checkpoint datasets), so the tools read it.
  */
 KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
                                      size_t errlen);

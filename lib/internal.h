@@ -105,7 +105,7 @@ struct khsph_system {
 
     /* constants fixed at set-up */
     double L, H, dx, rho1, rho2, c, p0, g, sigma;
-    double vref;          /* the speed that scales c (khsph__prepare) */
+    double vref;          /* the speed that scales c (set-up only: a restart does not keep it) */
     double p0_lift;       /* p0's part set by background_pressure_rule [Pa] */
     double dt_first;      /* first time step (for collapse detection) */
     double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
