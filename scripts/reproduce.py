@@ -10,7 +10,10 @@ Richardson number) and validate against linear theory, with one command.
 Runs go through build/tools/khsph-run (KHI) and scripts/components.py (component scenes)
 in parallel processes (--jobs, default: the number of cores), each with --threads OpenMP
 threads (default 1).  A run whose result file exists with the same settings is not run
-again, so an interrupted study continues where it stopped.  Results go to
+again, so an interrupted study continues where it stopped: the same case and sets (run.json)
+and, for a KHI run, the same library parameters and runner keys as khsph-run resolves them
+now, presets and defaults included (a run of zero length tells), so that a changed preset
+or default makes a stored result stale.  Results go to
 out/reproduce/<mode>-<scheme>/<run>/, tables and figures to --docs (default
 docs/validation/<mode>-<scheme>/): fig2.png, fig3a.png, fig3b.png, resolution.png, and
 fig3a.csv, fig3b.csv, critical.csv, stable.csv (the oscillation beyond the critical Ri),
@@ -58,6 +61,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
 CASES = os.path.join(ROOT, "examples", "cases")
+# a case file with no keys: khsph-run's defaults (same_settings)
+EMPTY_CASE = os.devnull
 RATIOS = (2, 5, 10)
 
 
@@ -243,11 +248,56 @@ def key_path(run, out):
     return os.path.join(result_path(run, out)[0], "run.json")
 
 
+# Keys of summary.json's "parameters" and "runner" that do not change a run's result (threads:
+# results are thread-independent) or that the probe below sets itself (the run's own value of
+# these is in its sets, which run.json records).
+PROBE_IGNORED = {"threads", "t_star_end", "snapshot_every"}
+_resolved = {}
+
+
+def probe(case, sets):
+    """What khsph-run makes of a case file and --set list now, preset and defaults included:
+    summary.json's (parameters, runner) of a run of zero length, or None where it fails."""
+    import tempfile
+    key = json.dumps([case, sets])
+    if key not in _resolved:
+        with tempfile.TemporaryDirectory() as d:
+            cmd = [RUN, case, "--quiet", "--out", d]
+            for kv in list(sets) + ["t_star_end=0", "snapshot_every=0"]:
+                cmd += ["--set", kv]
+            subprocess.run(cmd, capture_output=True, text=True)
+            f = os.path.join(d, "summary.json")
+            s = json.load(open(f)) if os.path.exists(f) else None
+        _resolved[key] = None if s is None else (s.get("parameters", {}), s.get("runner", {}))
+    return _resolved[key]
+
+
+def same_settings(stored, run):
+    """True when a stored summary.json was made with the settings that the run's case and
+    sets resolve to now.  A preset (scheme = flow) or a default that changed since makes the
+    stored result stale although its sets are the same.  A key the stored summary lacks (a
+    parameter or runner key added later) counts as its default then, which is what the
+    runner gives a case that does not set it (every key is added with its old behaviour as
+    the default)."""
+    now, defaults = probe(os.path.join(CASES, run["case"]), run["sets"]), probe(EMPTY_CASE, [])
+    if now is None or defaults is None:
+        return False
+    for i, have in enumerate((stored.get("parameters", {}), stored.get("runner", {}))):
+        part, dflt = now[i], defaults[i]
+        for k, v in part.items():
+            if k not in PROBE_IGNORED and have.get(k, dflt.get(k)) != v:
+                return False
+    return True
+
+
 def is_cached(run, out):
-    """The run's result exists and was made with the same settings."""
+    """The run's result exists, was made with the same case and sets (run.json), and, for a
+    KHI run, with the same resolved settings (same_settings)."""
     res, keyfile = result_path(run, out)[1], key_path(run, out)
-    return (os.path.exists(res) and os.path.exists(keyfile)
-            and json.load(open(keyfile)) == run_key(run))
+    if not (os.path.exists(res) and os.path.exists(keyfile)
+            and json.load(open(keyfile)) == run_key(run)):
+        return False
+    return run["kind"] != "khi" or same_settings(json.load(open(res)), run)
 
 
 def execute(run, out, threads):

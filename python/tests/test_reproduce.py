@@ -177,3 +177,32 @@ def test_flow_criterion_is_the_sign_and_signed_g2():
     expect = -(my - b * mx) / b
     c = reproduce.critical(rows, 2, 4.0)
     assert abs(c["Ri_G2"] - expect) < 1e-9 and abs(expect - 1 / math.tanh(math.pi)) > 0.01
+
+
+@pytest.mark.skipif(not os.path.exists(reproduce.RUN), reason="build/tools/khsph-run not built")
+def test_cache_sees_a_changed_preset():
+    """A stored result counts only if the run's case and sets resolve, now, to the settings it
+    was made with: the flow study passes scheme = flow, so a change of the preset (here: the
+    positive background pressure, absent from an older summary, so its default 'scaled')
+    makes the result stale with the same sets; a key absent whose value now is its default (a
+    paper run made before the key existed) does not; threads do not count."""
+    base, tail = reproduce.khi_base("quick", "flow")
+    run = reproduce.gravity_run(2, 0.6, base, tail)
+    params, runner = reproduce.probe(os.path.join(reproduce.CASES, run["case"]), run["sets"])
+    assert params["background_pressure_rule"] == 1 and runner["scheme"] == "flow"
+    same = {"parameters": dict(params, threads=7), "runner": dict(runner)}
+    assert reproduce.same_settings(same, run)
+    older = {"parameters": {k: v for k, v in params.items() if k != "background_pressure_rule"},
+             "runner": runner}
+    assert not reproduce.same_settings(older, run)
+    changed = {"parameters": dict(params, background_pressure=0.005), "runner": runner}
+    assert not reproduce.same_settings(changed, run)
+    changed = {"parameters": params, "runner": dict(runner, fit_roughness=0.01)}
+    assert not reproduce.same_settings(changed, run)
+    base, tail = reproduce.khi_base("quick", "paper")
+    paper = reproduce.gravity_run(2, 0.6, base, tail)
+    params, runner = reproduce.probe(os.path.join(reproduce.CASES, paper["case"]), paper["sets"])
+    assert params["background_pressure_rule"] == 0
+    older = {"parameters": {k: v for k, v in params.items() if k != "background_pressure_rule"},
+             "runner": {k: v for k, v in runner.items() if k != "stop_roughness"}}
+    assert reproduce.same_settings(older, paper)
