@@ -161,7 +161,7 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
         break;
     case KHSPH_DIAG_DENSITY_DEVIATION:
         for (size_t i = 0; i < s->n; i++) {
-            double rho0 = s->rho1 + (s->rho2 - s->rho1) * A->colour[i];
+            double rho0 = khsph__rest_density(s, A->colour[i]);
             sum = fmax(sum, fabs(A->rho[i] / rho0 - 1.0));
         }
         break;

@@ -130,7 +130,7 @@ static int is_bad(const khsph_system *s, const khsph__parts *B, int i, double bo
     for (int k = 0; k < 8; k++)
         if (!isfinite(v[k]))
             return 1;
-    double rho0 = s->rho1 + (s->rho2 - s->rho1) * B->colour[i];
+    double rho0 = khsph__rest_density(s, B->colour[i]);
     return fabs(B->rho[i] / rho0 - 1.0) > bound || !(B->y[i] > 0.0 && B->y[i] < s->H);
 }
 
@@ -156,7 +156,7 @@ static int check_state(khsph_system *s, int64_t step)
                                    "step %lld (t = %.6g s): particle id %d has non-finite %s; "
                                    "state kept at the last completed step",
                                    (long long)step, s->t, (int)B->id[i], qty_names[k]);
-        double rho0 = s->rho1 + (s->rho2 - s->rho1) * B->colour[i];
+        double rho0 = khsph__rest_density(s, B->colour[i]);
         double dev = fabs(B->rho[i] / rho0 - 1.0);
         if (dev > bound)
             return khsph__fail(s, KHSPH_ERR_DENSITY,

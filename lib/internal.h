@@ -192,6 +192,11 @@ void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const do
 int khsph__prepare(khsph_system *s, size_t n, double vref);
 /* p0 = background_pressure rho_heavy c^2 + p0_lift: the one place p0 is set */
 void khsph__set_p0(khsph_system *s);
+/* the rest density of a particle of this colour (0 light, 1 heavy) */
+static inline double khsph__rest_density(const khsph_system *s, double colour)
+{
+    return s->rho1 + (s->rho2 - s->rho1) * colour;
+}
 
 /* integrator (integrator.c) */
 double khsph__compute_dt(const khsph_system *s);

@@ -160,10 +160,9 @@ static void lift_pressure(khsph_system *s)
     s->p0_lift = 0.0;
     if ((int)s->param[KHSPH_P_BACKGROUND_PRESSURE_RULE] == KHSPH_PRESSURE_POSITIVE) {
         const khsph__parts *A = &s->a;
-        const double dr = s->rho2 - s->rho1;
         double low = HUGE_VAL;
         for (size_t i = 0; i < s->n; i++)
-            low = fmin(low, A->rho[i] - (s->rho1 + dr * A->colour[i]));
+            low = fmin(low, A->rho[i] - khsph__rest_density(s, A->colour[i]));
         s->p0_lift = fmax(s->rho1, s->rho2) * s->vref * s->vref - s->c * s->c * low;
     }
     khsph__set_p0(s);

@@ -55,6 +55,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -258,7 +259,6 @@ _resolved = {}
 def probe(case, sets):
     """What khsph-run makes of a case file and --set list now, preset and defaults included:
     summary.json's (parameters, runner) of a run of zero length, or None where it fails."""
-    import tempfile
     key = json.dumps([case, sets])
     if key not in _resolved:
         with tempfile.TemporaryDirectory() as d:

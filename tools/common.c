@@ -119,6 +119,15 @@ typedef struct parse_ctx {
     char section[64], section_key[64];
 } parse_ctx;
 
+/* Whether the case (file or --set) gives this key. */
+static int has_key(const parse_ctx *c, const char *key)
+{
+    for (int i = 0; i < c->n; i++)
+        if (strcmp(c->e[i].key, key) == 0)
+            return 1;
+    return 0;
+}
+
 static char *counting_reader(char *str, int num, void *stream)
 {
     parse_ctx *c = ((void **)stream)[1];
@@ -320,16 +329,11 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
                 rc = apply_entry(&c.e[i], path, sys, o, err, errlen);
     if (rc == 0 && o->scheme != RUN_SCHEME_PAPER) {
         const int flow = o->scheme == RUN_SCHEME_FLOW;
-        int has_seed = 0, has_zeta = 0, has_fit = 0, has_rough = 0, has_hc = 0, has_p0 = 0;
-        for (int i = 0; i < c.n; i++) {
-            has_p0 |= strcmp(c.e[i].key, "background_pressure") == 0 ||
-                      strcmp(c.e[i].key, "background_pressure_rule") == 0;
-            has_hc |= strcmp(c.e[i].key, "hydrostatic_compression") == 0;
-            has_seed |= strcmp(c.e[i].key, "seed") == 0;
-            has_zeta |= strcmp(c.e[i].key, "zeta0") == 0;
-            has_fit |= strcmp(c.e[i].key, "fit_hi") == 0;
-            has_rough |= strcmp(c.e[i].key, "fit_roughness") == 0;
-        }
+        const int has_p0 = has_key(&c, "background_pressure") ||
+                           has_key(&c, "background_pressure_rule");
+        const int has_hc = has_key(&c, "hydrostatic_compression");
+        const int has_seed = has_key(&c, "seed"), has_zeta = has_key(&c, "zeta0");
+        const int has_fit = has_key(&c, "fit_hi"), has_rough = has_key(&c, "fit_roughness");
         double nx, z0;
         khsph_get(sys, KHSPH_P_NX, &nx);
         if (!has_seed)
