@@ -145,7 +145,8 @@ typedef enum khsph_param {
     KHSPH_P_SEED = 27,               /* khsph_seed (KHI set-up)                   */
     KHSPH_P_HYDROSTATIC_COMPRESSION = 28, /* c >= sqrt(g H / this) when > 0       */
     KHSPH_P_BACKGROUND_PRESSURE_RULE = 29, /* khsph_pressure_rule                */
-    KHSPH_P_COUNT_ = 30              /* number of parameters (not a parameter)    */
+    KHSPH_P_HYDROSTATIC_REFERENCE = 30, /* khsph_hydrostatic_reference          */
+    KHSPH_P_COUNT_ = 31              /* number of parameters (not a parameter)    */
 } khsph_param;
 
 typedef enum khsph_kernel {
@@ -178,18 +179,36 @@ typedef enum khsph_seed {
 
 /* How the background pressure p0 of the equation of state (eq. 17) is set.
  * KHSPH_PRESSURE_SCALED (the paper's): p0 = background_pressure rho_heavy c^2.
- * KHSPH_PRESSURE_POSITIVE: the least initial pressure is lifted to
- * rho_heavy v_ref^2, p0 = rho_heavy v_ref^2 - min_i c^2 (rho_i - rho0_i)
+ * KHSPH_PRESSURE_POSITIVE: the least initial force pressure (the pressure
+ * the pair force sees: p, or p - p_ref with a hydrostatic reference, below)
+ * is lifted to rho_light v_ref^2,
+ * p0 = rho_light v_ref^2 - min_i [c^2 (rho_i - rho0_i) - p_ref(y_i)]
  * + background_pressure rho_heavy c^2, over the particles' initial target
- * densities (for the KHI lattice the minimum is the top row's hydrostatic
- * head, -rho1 g (H/2 - dx/2)).  v_ref is the speed that scales c: |U| for
- * the KHI lattice, the largest particle speed for khsph_set_particles.  A
- * large p0 costs accuracy on a sheared lattice (docs/VALIDATION.md); this is
- * the least that keeps the pressure positive. */
+ * densities (for the KHI lattice without a reference the minimum is the top
+ * row's hydrostatic head, -rho1 g (H/2 - dx/2); with the light reference it
+ * is -rho1 g H/2, the whole light layer's).  v_ref is the speed that scales
+ * c: |U| for the KHI lattice, the largest particle speed for
+ * khsph_set_particles.  The pressure level at a sheared interface costs
+ * accuracy (G^2 rises with it, docs/VALIDATION.md); this is the least that
+ * keeps the force pressure positive. */
 typedef enum khsph_pressure_rule {
     KHSPH_PRESSURE_SCALED = 0,
     KHSPH_PRESSURE_POSITIVE = 1
 } khsph_pressure_rule;
+
+/* Which hydrostatic pressure the pair force leaves out (the same continuum
+ * equations either way).  KHSPH_REFERENCE_NONE (the paper's): the force
+ * uses p and every particle feels -g.  KHSPH_REFERENCE_LIGHT: the force
+ * uses p - p_ref(y), p_ref = rho_light g (H - y), the light fluid's head
+ * from the top wall, and particle i feels -g (1 - rho_light / rho_i), its
+ * buoyancy in the light fluid; a ghost's hydrostatic increment uses
+ * rho_j - rho_light.  The pressure the pair force sees at the KHI interface
+ * then no longer grows with g (docs/VALIDATION.md, "Where the slope comes
+ * from").  Reported pressures are p either way. */
+typedef enum khsph_hydrostatic_reference {
+    KHSPH_REFERENCE_NONE = 0,
+    KHSPH_REFERENCE_LIGHT = 1
+} khsph_hydrostatic_reference;
 
 typedef enum khsph_ri_carrier {
     KHSPH_RI_GIVEN = 0,

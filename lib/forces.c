@@ -358,9 +358,12 @@ int khsph__pass_density(khsph_system *s, khsph__parts *P)
     }
 }
 
+/* p from eq. 17; the pair force's term is (p - p_ref(y)) / psi^2, p_ref the
+ * hydrostatic reference (0 without one: p - 0 is p, bit for bit) */
 void khsph__eos(khsph_system *s, khsph__parts *P)
 {
     const double c2 = s->c * s->c, p0 = s->p0, r1 = s->rho1, dr = s->rho2 - s->rho1;
+    const double rs = khsph__reference_density(s) * s->g, H = s->H;
     const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
     (void)nth;
 #pragma omp parallel for schedule(static) num_threads(nth)
@@ -369,7 +372,7 @@ void khsph__eos(khsph_system *s, khsph__parts *P)
         double p = p0 + c2 * (rho - (r1 + dr * P->colour[i]));
         P->rho[i] = rho;
         P->p[i] = p;
-        s->pterm[i] = p / (P->psi[i] * P->psi[i]);
+        s->pterm[i] = (p - rs * (H - P->y[i])) / (P->psi[i] * P->psi[i]);
     }
 }
 
@@ -463,6 +466,8 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
 
 /* ---- momentum (eq. 9) ----
  * a_i = g + F_sigma_i/m_i - (1/m_i) sum_j [(p_i/psi_i^2 + p_j/psi_j^2) + Pi_ij] grad_i W_ij
+ * (with the light hydrostatic reference p - p_ref(y) for p, and g (1 - rho_light/rho_i)
+ * for g: khsph.h, khsph_hydrostatic_reference)
  * Pi_ij = -8 mu_ij (v_ij . r_ij) / (psi_i psi_j (r_ij^2 + eps h^2)),
  * mu_ij harmonic mean of mu = alpha h c rho / 8, eps = 1e-4 as in the paper.
  * F_sigma_i = sigma kappa_i grad C_i / psi_i (force per particle from the
@@ -475,6 +480,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
     const double h = s->kern.h, eps_h2 = 1e-4 * h * h;
     const double ahc = s->param[KHSPH_P_ALPHA] * h * s->c; /* 8 mu / rho */
     const double g = s->g, sigma = s->sigma;
+    /* the hydrostatic reference: rho_light g, 0 without one (khsph.h) */
+    const double rl = khsph__reference_density(s), rs = rl * g;
     const double *psi = P->psi, *rho = P->rho, *vx = P->vx, *vy = P->vy, *pt = s->pterm;
     const double *y = P->y, *m = P->m, *kappa = s->kappa, *gx = s->gx, *gy = s->gy;
     double *ax = P->ax, *ay = P->ay;
@@ -488,7 +495,7 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
              * with y_j' = y_i - ry; wall-normal only */
             double pe = 0.0;
             if (grav && mir != 0.0) /* ghosts only: a predictable branch saves a division a pair */
-                pe = mir * rho[j] * g * (y[j] - (yi - ry)) / (psi[j] * psi[j]);
+                pe = mir * (rho[j] - rl) * g * (y[j] - (yi - ry)) / (psi[j] * psi[j]);
             if (visc) {
                 double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
                 /* 8 mu_ij v.r / (psi_i psi_j (r^2 + eps h^2)), one division */
@@ -502,6 +509,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
             double im = 1.0 / m[i];
             double axi = fx * im;
             double ayi = fy * im - g;
+            if (rs > 0.0) /* the same for every particle: a predictable branch */
+                ayi += rs / rhoi;
             if (tension) {
                 double st = sigma * kappa[i] / (psii * m[i]);
                 axi += st * gx[i];

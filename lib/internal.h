@@ -192,6 +192,14 @@ void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const do
 int khsph__prepare(khsph_system *s, size_t n, double vref);
 /* p0 = background_pressure rho_heavy c^2 + p0_lift: the one place p0 is set */
 void khsph__set_p0(khsph_system *s);
+/* KHSPH_REFERENCE_LIGHT (khsph.h): the pair force leaves out the light
+ * fluid's head p_ref(y) = rho_ref g (H - y); rho_ref = rho_light, 0 without */
+static inline double khsph__reference_density(const khsph_system *s)
+{
+    if ((int)s->param[KHSPH_P_HYDROSTATIC_REFERENCE] != KHSPH_REFERENCE_LIGHT)
+        return 0.0;
+    return s->rho1 < s->rho2 ? s->rho1 : s->rho2;
+}
 /* the rest density of a particle of this colour (0 light, 1 heavy) */
 static inline double khsph__rest_density(const khsph_system *s, double colour)
 {

@@ -18,6 +18,7 @@ static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
 static const char *const walls_choices[] = {"ghost", "reflect", NULL};
 static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", NULL};
 static const char *const pressure_rule_choices[] = {"scaled", "positive", NULL};
+static const char *const reference_choices[] = {"none", "light", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
@@ -103,11 +104,18 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                          0, 0, 1, S, NULL},
     [KHSPH_P_BACKGROUND_PRESSURE_RULE] = {"background_pressure_rule", "1",
                                           "scaled: p0 = background_pressure rho_heavy c^2 "
-                                          "(eq. 17); positive: the least initial pressure is "
-                                          "lifted to rho_heavy v_ref^2, and background_pressure "
-                                          "rho_heavy c^2 is added",
+                                          "(eq. 17); positive: the least initial force "
+                                          "pressure is lifted to rho_light v_ref^2, and "
+                                          "background_pressure rho_heavy c^2 is added",
                                           KHSPH_PRESSURE_SCALED, 0, 1, S | I | C,
                                           pressure_rule_choices},
+    [KHSPH_P_HYDROSTATIC_REFERENCE] = {"hydrostatic_reference", "1",
+                                       "none: the pair force uses the pressure p; light: it "
+                                       "uses p - rho_light g (H - y), and gravity acts as "
+                                       "g (1 - rho_light/rho_i), the same equations with the "
+                                       "light fluid's head taken out of the force",
+                                       KHSPH_REFERENCE_NONE, 0, 1, S | I | C,
+                                       reference_choices},
 };
 
 #undef S

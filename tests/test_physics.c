@@ -107,10 +107,10 @@ static khsph_system *still_layers(int nx, double zeta0)
  * faster than 1e-3 sqrt(g H) (measured 2.8e-4 m/s = 2e-4 sqrt(g H)), and the
  * pressure at mid-depth of each layer is within 3% of the layer's hydrostatic
  * increment rho g H/4 (measured 1.1%, the acoustic ringing). */
-static void test_rest(void **state)
+static void rest_with(int reference)
 {
-    (void)state;
     khsph_system *s = still_layers(32, 0.0);
+    OK(khsph_set(s, KHSPH_P_HYDROSTATIC_REFERENCE, reference));
     OK(khsph_setup_khi(s));
     OK(khsph_advance_to(s, 1.0));
     size_t n;
@@ -123,7 +123,8 @@ static void test_rest(void **state)
     double vmax = 0.0, c, p0f;
     for (size_t i = 0; i < n; i++)
         vmax = fmax(vmax, hypot(vx[i], vy[i]));
-    printf("# rest: max |v| = %.3e m/s (bound %.3e)\n", vmax, 1e-3 * sqrt(2.0));
+    printf("# rest, hydrostatic_reference %d: max |v| = %.3e m/s (bound %.3e)\n", reference,
+           vmax, 1e-3 * sqrt(2.0));
     assert_true(vmax < 1e-3 * sqrt(2.0));
     OK(khsph_get(s, KHSPH_P_BACKGROUND_PRESSURE, &p0f));
     c = 20.0 * sqrt(2.0);
@@ -135,6 +136,17 @@ static void test_rest(void **state)
             assert_true(fabs(p[i] - ph) < 0.03 * rho * 2.0 * 0.25);
     }
     khsph_destroy(s);
+}
+
+/* ... with either hydrostatic reference (khsph.h): with the light one the
+ * pair force sees p - rho1 g (H - y), uniform in the upper layer, and gravity
+ * acts as g (1 - rho1/rho_i); the same bounds hold (measured 2.8e-4 and
+ * 3.6e-4 m/s). */
+static void test_rest(void **state)
+{
+    (void)state;
+    rest_with(KHSPH_REFERENCE_NONE);
+    rest_with(KHSPH_REFERENCE_LIGHT);
 }
 
 /* The sound speed in use, from the set-up's state: p = p0 + c^2 (rho - rho0)
@@ -204,18 +216,18 @@ static double min_pressure(const khsph_system *s)
  * Ri = 0.6 by gravity (g = 0.3808 m/s^2), c = 20 U = 10 m/s, nx = 20:
  *   scaled, background_pressure 0: the top row is at -rho1 g (H/2 - dx/2)
  *     = -180.9 Pa, the negative pressure the rule is for;
- *   positive, 0: the least pressure is rho_heavy U^2 = 2500 Pa;
- *   positive, 0.001: that plus 0.001 rho_heavy c^2 = 3500 Pa;
+ *   positive, 0: the least pressure is rho_light U^2 = 250 Pa;
+ *   positive, 0.001: that plus 0.001 rho_heavy c^2 = 1250 Pa;
  *   positive, 0.001 set after set-up: the same p0 (the lift is kept), seen
  *     in the pressure field after one step, bit for bit;
  *   khsph_set_particles (reference densities, largest speed 0.8 m/s): the
- *     least pressure is rho_heavy 0.8^2 = 6400 Pa.
+ *     least pressure is rho_light 0.8^2 = 640 Pa.
  * Tolerance 1e-9 relative (the densities' rounding). */
 static void test_pressure_rule(void **state)
 {
     (void)state;
-    const double U = 0.5, rho2 = 10000.0;
-    const double want[3] = {0.0, rho2 * U * U, rho2 * U * U + 0.001 * rho2 * 100.0};
+    const double U = 0.5, rho1 = 1000.0, rho2 = 10000.0;
+    const double want[3] = {0.0, rho1 * U * U, rho1 * U * U + 0.001 * rho2 * 100.0};
     khsph_system *s[4];
     double g = 0.0;
     for (int k = 0; k < 4; k++) {
@@ -263,9 +275,50 @@ static void test_pressure_rule(void **state)
     OK(khsph_set(c, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE));
     OK(khsph_set_particles(c, NP, x, y, vx, vy, ph, NULL));
     const double m = min_pressure(c);
-    printf("# khsph_set_particles, rule positive: least pressure %.6f Pa (want 6400)\n", m);
-    assert_true(fabs(m / 6400.0 - 1.0) < 1e-9);
+    printf("# khsph_set_particles, rule positive: least pressure %.6f Pa (want 640)\n", m);
+    assert_true(fabs(m / 640.0 - 1.0) < 1e-9);
     khsph_destroy(c);
+}
+
+/* hydrostatic_reference = light (khsph.h) with the positive rule: the least
+ * force pressure, the light layer's p - rho1 g (H - y) = p0 - rho1 g H/2, is
+ * lifted to rho_light U^2, so p0 = rho1 g H/2 + rho_light U^2 and the least
+ * pressure (the top row) is rho_light U^2 + rho1 g dx/2 (ratio 10, Ri = 0.6
+ * by gravity, nx = 20; tolerance 1e-9 relative).  Without gravity the
+ * reference leaves out nothing: a KHI carried by surface tension runs bit
+ * for bit as without it.  It is fixed with the particles (KHSPH_ERR_STAGE). */
+static void test_hydrostatic_reference(void **state)
+{
+    (void)state;
+    double g;
+    khsph_system *s = khi(20, 10.0, "gravity", 0.6);
+    OK(khsph_set(s, KHSPH_P_BACKGROUND_PRESSURE, 0.0));
+    OK(khsph_set_text(s, "background_pressure_rule", "positive"));
+    OK(khsph_set_text(s, "hydrostatic_reference", "light"));
+    OK(khsph_setup_khi(s));
+    OK(khsph_get(s, KHSPH_P_GRAVITY, &g));
+    const double want = 1000.0 * 0.25 + 1000.0 * g * 0.5 / 20, m = min_pressure(s);
+    printf("# reference light, rule positive: least pressure %.6f Pa (want %.6f)\n", m, want);
+    assert_true(fabs(m / want - 1.0) < 1e-9);
+    assert_int_equal(khsph_set(s, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_NONE),
+                     KHSPH_ERR_STAGE);
+    khsph_destroy(s);
+    khsph_system *a = khi(24, 5.0, "sigma", 0.4), *b = khi(24, 5.0, "sigma", 0.4);
+    OK(khsph_set(b, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT));
+    OK(khsph_setup_khi(a));
+    OK(khsph_setup_khi(b));
+    OK(khsph_step(a, 20));
+    OK(khsph_step(b, 20));
+    size_t n;
+    OK(khsph_particle_count(a, &n));
+    for (int f = KHSPH_FIELD_X; f <= KHSPH_FIELD_PRESSURE; f++) {
+        const double *fa, *fb;
+        OK(khsph_field_f64(a, (khsph_field)f, &fa));
+        OK(khsph_field_f64(b, (khsph_field)f, &fb));
+        assert_memory_equal(fa, fb, n * sizeof *fa);
+    }
+    khsph_destroy(a);
+    khsph_destroy(b);
 }
 
 /* Amplitude samples every `every` steps until t* reaches tmax; returns the count. */
@@ -506,11 +559,11 @@ static void test_failure_keeps_state(void **state)
  * so its first minimum falls at T/4; located by a parabola through the
  * smallest sample and its neighbours, it must give T within 5 % (measured
  * 1.6 % at nx = 40). */
-static void test_interfacial_wave(void **state)
+static void wave_with(int reference)
 {
-    (void)state;
     khsph_system *s = still_layers(40, 0.03); /* zeta0: the default */
     OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_set(s, KHSPH_P_HYDROSTATIC_REFERENCE, reference));
     OK(khsph_setup_khi(s));
     const double k = 2 * 3.14159265358979323846, g = 2.0;
     const double w2 = k * g * 1000.0 / (1000.0 / tanh(k * 0.5) + 2000.0 / tanh(k * 0.5));
@@ -532,11 +585,21 @@ static void test_interfacial_wave(void **state)
     assert_true(im > 0 && im < n - 1);
     double a0 = amp[im - 1], a1 = amp[im], a2 = amp[im + 1], h = ts[im + 1] - ts[im];
     double tmin = ts[im] + 0.5 * h * (a0 - a2) / (a0 - 2 * a1 + a2);
-    printf("# interfacial wave: T = %.4f s from the first minimum, theory %.4f s, ratio %.3f\n",
-           4 * tmin, T, 4 * tmin / T);
+    printf("# interfacial wave, hydrostatic_reference %d: T = %.4f s from the first minimum, "
+           "theory %.4f s, ratio %.3f\n", reference, 4 * tmin, T, 4 * tmin / T);
     assert_true(fabs(4 * tmin / T - 1.0) < 0.05);
     assert_true(amp[im] < 0.2 * amp[0]); /* a standing wave: the amplitude passes near zero */
     khsph_destroy(s);
+}
+
+/* ... and with the light hydrostatic reference, where the restoring force is
+ * the buoyancy g (1 - rho1/rho_i) of the heavy particles above the mean
+ * level plus the pressure the reference leaves (the same bound). */
+static void test_interfacial_wave(void **state)
+{
+    (void)state;
+    wave_with(KHSPH_REFERENCE_NONE);
+    wave_with(KHSPH_REFERENCE_LIGHT);
 }
 
 /* Laplace's law for a 2D drop (THEORY.md): a resting drop of radius R and
@@ -591,8 +654,8 @@ static void test_laplace_drop(void **state)
 /* A checkpoint written mid-run and restored into a new system continues bit
  * for bit as the uninterrupted run: every field, the time and the step count
  * after 30 more steps (all terms on: gravity, surface tension, viscosity,
- * XSPH, the positive background pressure rule; the restarted run on another
- * thread count). */
+ * XSPH, the positive background pressure rule, the light hydrostatic
+ * reference; the restarted run on another thread count). */
 static void test_restart_bitwise(void **state)
 {
     (void)state;
@@ -604,6 +667,7 @@ static void test_restart_bitwise(void **state)
     khsph_system *a = khi(24, 5.0, "split", 0.4), *b = NULL;
     OK(khsph_set(a, KHSPH_P_THREADS, 2));
     OK(khsph_set(a, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE));
+    OK(khsph_set(a, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT));
     OK(khsph_setup_khi(a));
     OK(khsph_step(a, 40));
     assert_int_equal(khsph_checkpoint_write(a, path, err, sizeof err), KHSPH_OK);
@@ -655,6 +719,7 @@ int main(void)
         cmocka_unit_test_setup(test_rest, trap_fpe),
         cmocka_unit_test_setup(test_hydrostatic_compression, trap_fpe),
         cmocka_unit_test_setup(test_pressure_rule, trap_fpe),
+        cmocka_unit_test_setup(test_hydrostatic_reference, trap_fpe),
         cmocka_unit_test_setup(test_khi_growth, trap_fpe),
         cmocka_unit_test_setup(test_eigenmode_seed, trap_fpe),
         cmocka_unit_test_setup(test_flow_seed, trap_fpe),

@@ -186,6 +186,16 @@ if "$RUN" case.ini --out p04 --quiet --set scheme=flow --set t_star_end=0.01 --s
         ok "scheme = flow: background_pressure_rule = positive with background_pressure 0; the case's keys win; paper: scaled 0.005" ||
         bad "background_pressure_rule/background_pressure of flow, flow with p0 0.002, flow with scaled, paper: $p0"
 else bad "khsph-run scheme = flow with background_pressure"; fi
+# ... takes the light fluid's head out of the pair force and the artificial
+# viscosity off, unless the case sets either; the paper preset keeps 0 and 0.001.
+ra_of() { python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; print("%g/%g" % (p["hydrostatic_reference"], p["alpha"]))' "$1"; }
+if "$RUN" case.ini --out ra1 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
+       --set alpha=0.002 --set hydrostatic_reference=none; then
+    ra="$(ra_of hc0/summary.json) $(ra_of ra1/summary.json) $(ra_of hc3/summary.json)"
+    [ "$ra" = "1/0 0/0.002 0/0.001" ] &&
+        ok "scheme = flow: hydrostatic_reference = light, alpha = 0; the case's keys win; paper: none, 0.001" ||
+        bad "hydrostatic_reference/alpha of flow, flow with both set, paper: $ra"
+else bad "khsph-run scheme = flow with hydrostatic_reference and alpha"; fi
 printf 'step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,potential_energy,momentum_x,density_deviation\n0,0,0,0.03,0.03,1,1,0,0\n' > fl0/amplitude.csv
 expect 2 "a run of an older version cannot be continued" "restart refuses a 9-column amplitude.csv" \
     "$RUN" case.ini --out fl0 --restart fl0/checkpoint.h5

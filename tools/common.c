@@ -99,8 +99,8 @@ void run_opts_help(FILE *f)
                "  %-16s 2 zeta0, fit_roughness = 0.001, signed sinh fit from 0.2 zeta0,\n"
                "  %-16s hydrostatic_compression = max_density_deviation / 2,\n"
                "  %-16s background_pressure_rule = positive, background_pressure = 0\n"
-               "  %-16s unless the case sets either); keys the case sets itself win\n"
-               "  %-16s (default paper)\n",
+               "  %-16s unless the case sets either, hydrostatic_reference = light,\n"
+               "  %-16s alpha = 0); keys the case sets itself win (default paper)\n",
             "scheme", "", "", "", "", "", "", "");
 }
 
@@ -332,6 +332,8 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
         const int has_p0 = has_key(&c, "background_pressure") ||
                            has_key(&c, "background_pressure_rule");
         const int has_hc = has_key(&c, "hydrostatic_compression");
+        const int has_ref = has_key(&c, "hydrostatic_reference");
+        const int has_alpha = has_key(&c, "alpha");
         const int has_seed = has_key(&c, "seed"), has_zeta = has_key(&c, "zeta0");
         const int has_fit = has_key(&c, "fit_hi"), has_rough = has_key(&c, "fit_roughness");
         double nx, z0;
@@ -360,6 +362,19 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
         /* a large p0 costs accuracy on the sheared lattice (ratio 10's rate
          * +4 % at Ri = 0.8 with p0 = 0.005 rho_heavy c^2): the least that
          * keeps the pressure positive, unless the case sets p0 itself */
+        /* the light fluid's head out of the pair force keeps the pressure
+         * it sees at the interface from growing with g, and the artificial
+         * viscosity, not needed in the linear window, lowers G^2 by about
+         * 1.7 % of G0^2 on the vortex sheet (docs/VALIDATION.md) */
+        if (flow && !has_ref && rc == 0 &&
+            khsph_set(sys, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT) != KHSPH_OK) {
+            fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
+            rc = EXIT_BAD_INPUT;
+        }
+        if (flow && !has_alpha && rc == 0 && khsph_set(sys, KHSPH_P_ALPHA, 0.0) != KHSPH_OK) {
+            fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
+            rc = EXIT_BAD_INPUT;
+        }
         if (flow && !has_p0 && rc == 0 &&
             (khsph_set(sys, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE) != KHSPH_OK ||
              khsph_set(sys, KHSPH_P_BACKGROUND_PRESSURE, 0.0) != KHSPH_OK)) {
