@@ -135,19 +135,27 @@ def khi(name, group, sets, case="base.ini", **meta):
     return dict(kind="khi", name=name, group=group, case=case, sets=sets, meta=meta)
 
 
-def gravity_run(ratio, ri, base, tail):
+def base_alpha(scheme):
+    """The artificial viscosity of the study's Fig. 3a runs: the flow preset's own 0, else the
+    paper's 0.001."""
+    return 0.0 if scheme == "flow" else 1e-3
+
+
+def gravity_run(ratio, ri, base, tail, alpha):
     """A Fig. 3a run with Ri carried by gravity (also a point of the critical-Ri scan)."""
     return khi(f"g_r{ratio}_ri{ri:g}", "fig3a",
                base + [f"density_ratio={ratio}", "ri_carrier=gravity", f"richardson={ri}"] + tail,
-               ratio=ratio, ri=ri, carrier="gravity", alpha=1e-3)
+               ratio=ratio, ri=ri, carrier="gravity", alpha=alpha)
 
 
 def khi_base(mode, scheme, nx_override=None):
     """The settings every KHI run of the study shares, and the preset's (applied last)."""
     m = MODES[mode]
     nx = nx_override or m["nx"]
-    base = [f"nx={nx}", "alpha=0.001", f"t_star_end={m['t_end']:g}", "stop_amplitude=0.11",
-            "snapshot_every=0", f"sample_every={m['sample_every']}"]
+    # the flow preset sets alpha = 0 itself (a case's or a set's alpha would win over it)
+    base = ([f"nx={nx}"] + ([] if scheme == "flow" else ["alpha=0.001"]) +
+            [f"t_star_end={m['t_end']:g}", "stop_amplitude=0.11", "snapshot_every=0",
+             f"sample_every={m['sample_every']}"])
     if m["stop_saturated"] > 0:
         base.append(f"stop_saturated={m['stop_saturated']:g}")
     return base, scheme_sets(scheme, nx) + stop_sets(scheme)
@@ -157,20 +165,21 @@ def table(mode, scheme, nx_override=None):
     m = dict(MODES[mode])
     base, tail = khi_base(mode, scheme, nx_override)
     grid = ri_grid(mode, scheme)
+    a0 = base_alpha(scheme)
     runs = []
     for r in RATIOS:  # Fig. 3a, gravity: also the critical-Ri scan
         for ri in grid:
-            runs.append(gravity_run(r, ri, base, tail))
+            runs.append(gravity_run(r, ri, base, tail, a0))
         for carrier in ("sigma", "split"):
             for ri in m["ri_carriers"]:
                 runs.append(khi(f"{carrier}_r{r}_ri{ri:g}", "fig3a",
                                 base + [f"density_ratio={r}", f"ri_carrier={carrier}",
                                         f"richardson={ri}"] + tail,
                                 ratio=r, ri=ri,
-                                carrier="sigma" if carrier == "sigma" else "both", alpha=1e-3))
+                                carrier="sigma" if carrier == "sigma" else "both", alpha=a0))
     for al in ALPHAS:  # Fig. 3b
         for ri in m["ri_alpha"]:
-            if al == 1e-3 and ri in grid:
+            if al == a0 and ri in grid:
                 continue  # the Fig. 3a run
             runs.append(khi(f"alpha{al:g}_r10_ri{ri:g}", "fig3b",
                             base + ["density_ratio=10", "ri_carrier=gravity",
@@ -182,7 +191,7 @@ def table(mode, scheme, nx_override=None):
             f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3",
             "stop_amplitude=0.06", "t_star_end=2"] + scheme_sets(scheme, n) + stop_sets(scheme)
         runs.append(khi(f"res_nx{n}", "resolution", sets, ratio=2, ri=0.3, carrier="gravity",
-                        alpha=1e-3, nx=n))
+                        alpha=a0, nx=n))
     f2 = nx_override or m["fig2"]
     for r in (2, 10):  # Fig. 2
         runs.append(khi(f"fig2_r{r}", "fig2", [f"nx={f2}", "snapshot_every=1", "t_star_end=4"]
@@ -206,7 +215,7 @@ def bisection_runs(runs, mode, scheme, nx_override, out):
     for r in RATIOS:
         while True:
             ri = next_bisection(r, runs, out, mode, scheme)
-            new = None if ri is None else gravity_run(r, ri, base, tail)
+            new = None if ri is None else gravity_run(r, ri, base, tail, base_alpha(scheme))
             if new is None or not is_cached(new, out):
                 break
             runs.append(new)
@@ -436,7 +445,7 @@ def write_csv(path, rows, keys=None):
 
 def critical(rows, ratio, t_end):
     pts = sorted((r for r in rows if r["ratio"] == ratio and r["carrier"] == "gravity"
-                  and r["alpha"] == 1e-3 and not r["failed_before_window"]),
+                  and r["group"] == "fig3a" and not r["failed_before_window"]),
                  key=lambda r: r["ri"])
     unstable = [r["ri"] for r in pts if r["unstable"]]
     stable = [r["ri"] for r in pts if not r["unstable"]]
@@ -551,7 +560,9 @@ def plots(rows, fig2runs, out, docs, label):
     # Fig. 3b
     fig, ax = plt.subplots(figsize=(5.5, 4.3))
     ax.plot(ri_t, [g_theory(10, x) for x in ri_t], "k-", lw=1, label="linear theory")
-    for k, al in enumerate(ALPHAS):
+    # the study's own Fig. 3a alpha too (the flow preset's 0 is not one of ALPHAS)
+    alphas = sorted(set(ALPHAS) | {x["alpha"] for x in rows if x["group"] == "fig3a"})
+    for k, al in enumerate(alphas):
         pts = sorted((x for x in rows if x["ratio"] == 10 and x["carrier"] == "gravity"
                       and x["alpha"] == al and x["group"] in ("fig3a", "fig3b")
                       and x["ri"] <= 0.8), key=lambda x: x["ri"])
@@ -771,7 +782,7 @@ def main():
                 for q in RATIOS if bisect else ():
                     ri = None if q in inflight else next_bisection(q, runs, out, mode, a.scheme)
                     if ri is not None:
-                        new = gravity_run(q, ri, base, tail)
+                        new = gravity_run(q, ri, base, tail, base_alpha(a.scheme))
                         runs.append(new)
                         todo.append(new)
                         inflight[q] = new
