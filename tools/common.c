@@ -120,6 +120,17 @@ typedef struct parse_ctx {
 } parse_ctx;
 
 /* Whether the case (file or --set) gives this key. */
+/* One of the flow preset's settings; EXIT_BAD_INPUT with the library's
+ * message if the library refuses it. */
+static int flow_set(khsph_system *sys, khsph_param p, double v, const char *path, char *err,
+                    size_t errlen)
+{
+    if (khsph_set(sys, p, v) == KHSPH_OK)
+        return 0;
+    fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
+    return EXIT_BAD_INPUT;
+}
+
 static int has_key(const parse_ctx *c, const char *key)
 {
     for (int i = 0; i < c->n; i++)
@@ -354,33 +365,27 @@ int case_load(const char *path, khsph_system *sys, run_opts *o, char *const *set
             double bound, hmax;
             khsph_get(sys, KHSPH_P_MAX_DENSITY_DEVIATION, &bound);
             khsph_param_info(KHSPH_P_HYDROSTATIC_COMPRESSION, NULL, NULL, &hmax, NULL);
-            if (khsph_set(sys, KHSPH_P_HYDROSTATIC_COMPRESSION, fmin(0.5 * bound, hmax)) != KHSPH_OK) {
-                fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
-                rc = EXIT_BAD_INPUT;
-            }
+            rc = flow_set(sys, KHSPH_P_HYDROSTATIC_COMPRESSION, fmin(0.5 * bound, hmax), path,
+                          err, errlen);
         }
-        /* a large p0 costs accuracy on the sheared lattice (ratio 10's rate
-         * +4 % at Ri = 0.8 with p0 = 0.005 rho_heavy c^2): the least that
-         * keeps the pressure positive, unless the case sets p0 itself */
-        /* the light fluid's head out of the pair force keeps the pressure
-         * it sees at the interface from growing with g, and the artificial
-         * viscosity, not needed in the linear window, lowers G^2 by about
-         * 1.7 % of G0^2 on the vortex sheet (docs/VALIDATION.md) */
-        if (flow && !has_ref && rc == 0 &&
-            khsph_set(sys, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT) != KHSPH_OK) {
-            fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
-            rc = EXIT_BAD_INPUT;
+        /* the pressure the pair force sees at the sheared interface costs
+         * accuracy (G^2 rises with it): the least that keeps the force
+         * pressure positive, unless the case sets p0 itself, and the light
+         * fluid's head out of the pair force, so that it stays rho1 U^2 at
+         * any g; and no artificial viscosity, which lowered G^2 on the
+         * vortex sheet by 1.7 % of G0^2 and is not needed in the linear
+         * window (docs/VALIDATION.md, "The third flow preset") */
+        if (flow && !has_p0 && rc == 0) {
+            rc = flow_set(sys, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE, path, err,
+                          errlen);
+            if (rc == 0)
+                rc = flow_set(sys, KHSPH_P_BACKGROUND_PRESSURE, 0.0, path, err, errlen);
         }
-        if (flow && !has_alpha && rc == 0 && khsph_set(sys, KHSPH_P_ALPHA, 0.0) != KHSPH_OK) {
-            fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
-            rc = EXIT_BAD_INPUT;
-        }
-        if (flow && !has_p0 && rc == 0 &&
-            (khsph_set(sys, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE) != KHSPH_OK ||
-             khsph_set(sys, KHSPH_P_BACKGROUND_PRESSURE, 0.0) != KHSPH_OK)) {
-            fmt_err(err, errlen, "%s: scheme flow: %s", path, khsph_errmsg(sys));
-            rc = EXIT_BAD_INPUT;
-        }
+        if (flow && !has_ref && rc == 0)
+            rc = flow_set(sys, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT, path, err,
+                          errlen);
+        if (flow && !has_alpha && rc == 0)
+            rc = flow_set(sys, KHSPH_P_ALPHA, 0.0, path, err, errlen);
     }
     free(c.e);
     return rc;
