@@ -119,7 +119,6 @@ typedef struct parse_ctx {
     char section[64], section_key[64];
 } parse_ctx;
 
-/* Whether the case (file or --set) gives this key. */
 /* One of the flow preset's settings; EXIT_BAD_INPUT with the library's
  * message if the library refuses it. */
 static int flow_set(khsph_system *sys, khsph_param p, double v, const char *path, char *err,
@@ -131,6 +130,7 @@ static int flow_set(khsph_system *sys, khsph_param p, double v, const char *path
     return EXIT_BAD_INPUT;
 }
 
+/* Whether the case (file or --set) gives this key. */
 static int has_key(const parse_ctx *c, const char *key)
 {
     for (int i = 0; i < c->n; i++)
