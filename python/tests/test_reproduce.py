@@ -153,17 +153,20 @@ def test_first_doubling_is_the_first_rise():
 
 def test_flow_criterion_is_the_sign_and_signed_g2():
     """For the flow preset (signed sinh fit) a run is unstable when its rate is positive, and
-    Ri_G2 fits the signed G^2 (-Omega^2 beyond the border) over every fitted run: fed linear
-    theory's own G^2 = G0^2 (1 - Ri tanh pi) it must return coth(pi) = 1.0037, and the sign
-    bracket must hold the border."""
+    Ri_G2 fits the signed G^2 (-Omega^2 beyond the border) over every fitted run of the Fig. 3a
+    scan: fed linear theory's own G^2 = G0^2 (1 - Ri tanh pi) it must return coth(pi) = 1.0037,
+    the sign bracket must hold the border, and a run of another group must not count."""
     g0 = reproduce.g_theory(2, 0.0)
     rows = []
     for ri in (0.0, 0.4, 0.8, 0.9, 1.0, 1.2):
         g2 = g0 ** 2 * (1 - ri * math.tanh(math.pi))
-        rows.append(dict(ratio=2, carrier="gravity", alpha=1e-3, failed_before_window=0,
+        rows.append(dict(ratio=2, carrier="gravity", group="fig3a", alpha=0.0,
+                         failed_before_window=0,
                          ri=ri, fit_model="sinh", reached_fit_window=1,
                          G_fit=math.copysign(math.sqrt(abs(g2)), g2), unstable=int(g2 > 0)))
-    c = reproduce.critical(rows, 2, 4.0)
+    # a run of another group (the resolution study's, other nx) is not a point of the scan
+    other = dict(rows[0], group="resolution", ri=1.1, G_fit=1.0, unstable=1)
+    c = reproduce.critical(rows + [other], 2, 4.0)
     assert c["largest_unstable"] == 1.0 and c["smallest_stable"] == 1.2
     assert abs(c["Ri_G2"] - 1 / math.tanh(math.pi)) < 1e-9
     assert abs(c["Ri_crit_theory_criterion"] - 1 / math.tanh(math.pi)) < 1e-12
@@ -187,7 +190,7 @@ def test_cache_sees_a_changed_preset():
     makes the result stale with the same sets; a key absent whose value now is its default (a
     paper run made before the key existed) does not; threads do not count."""
     base, tail = reproduce.khi_base("quick", "flow")
-    run = reproduce.gravity_run(2, 0.6, base, tail)
+    run = reproduce.gravity_run(2, 0.6, base, tail, reproduce.base_alpha("flow"))
     params, runner = reproduce.probe(os.path.join(reproduce.CASES, run["case"]), run["sets"])
     assert params["background_pressure_rule"] == 1 and runner["scheme"] == "flow"
     same = {"parameters": dict(params, threads=7), "runner": dict(runner)}
@@ -200,7 +203,7 @@ def test_cache_sees_a_changed_preset():
     changed = {"parameters": params, "runner": dict(runner, fit_roughness=0.01)}
     assert not reproduce.same_settings(changed, run)
     base, tail = reproduce.khi_base("quick", "paper")
-    paper = reproduce.gravity_run(2, 0.6, base, tail)
+    paper = reproduce.gravity_run(2, 0.6, base, tail, reproduce.base_alpha("paper"))
     params, runner = reproduce.probe(os.path.join(reproduce.CASES, paper["case"]), paper["sets"])
     assert params["background_pressure_rule"] == 0
     older = {"parameters": {k: v for k, v in params.items() if k != "background_pressure_rule"},
