@@ -76,7 +76,8 @@ RATIOS = (2, 5, 10)
 # the velocity that grows it as zeta0 (G0/G) sinh(G t*), zeta0 = 0.01 H at every nx, the
 # signed sinh fit over 0.2 zeta0..2 zeta0 ended by the roughness limit, c raised where gravity
 # would compress the rest state by more than 5 % (half the density bound; only ratio 2 from
-# Ri = 1.2 in these scans), and p0 the least that keeps the pressure positive.  (The eigenmode
+# Ri = 1.2 in these scans), the light fluid's hydrostatic head out of the pair force, p0 the
+# least that keeps the force pressure positive, and no artificial viscosity.  (The eigenmode
 # preset is spelt out key by key, as its stored studies were keyed.)
 def stop_sets(scheme):
     """The flow preset's fits end where the sheet's grid-scale roughness passes 0.001 dx; its

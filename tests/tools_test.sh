@@ -161,7 +161,9 @@ if "$RUN" case.ini --out fl0 --quiet --set scheme=flow --set t_star_end=1 --set 
 else bad "khsph-run scheme = flow"; fi
 # The flow preset bounds the rest state's compression by half the density bound
 # (hydrostatic_compression), unless the case sets it.
-hc_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["parameters"]["hydrostatic_compression"])' "$1"; }
+# params_of SUMMARY KEY...: the run's resolved library parameters, %g, joined by '/'
+params_of() { python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; print("/".join("%g" % p[k] for k in sys.argv[2:]))' "$@"; }
+hc_of() { params_of "$1" hydrostatic_compression; }
 if "$RUN" case.ini --out hc0 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 &&
    "$RUN" case.ini --out hc1 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
        --set max_density_deviation=0.2 &&
@@ -176,7 +178,7 @@ else bad "khsph-run scheme = flow with hydrostatic_compression"; fi
 # ... and puts p0 at the least that keeps the pressure positive
 # (background_pressure_rule = positive, background_pressure = 0), unless the
 # case sets either key; the paper preset keeps p0 = 0.005 rho_heavy c^2.
-p0_of() { python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; print("%g/%g" % (p["background_pressure_rule"], p["background_pressure"]))' "$1"; }
+p0_of() { params_of "$1" background_pressure_rule background_pressure; }
 if "$RUN" case.ini --out p04 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
        --set background_pressure=0.002 &&
    "$RUN" case.ini --out p05 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
@@ -188,7 +190,7 @@ if "$RUN" case.ini --out p04 --quiet --set scheme=flow --set t_star_end=0.01 --s
 else bad "khsph-run scheme = flow with background_pressure"; fi
 # ... takes the light fluid's head out of the pair force and the artificial
 # viscosity off, unless the case sets either; the paper preset keeps 0 and 0.001.
-ra_of() { python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; print("%g/%g" % (p["hydrostatic_reference"], p["alpha"]))' "$1"; }
+ra_of() { params_of "$1" hydrostatic_reference alpha; }
 if "$RUN" case.ini --out ra1 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
        --set alpha=0.002 --set hydrostatic_reference=none; then
     ra="$(ra_of hc0/summary.json) $(ra_of ra1/summary.json) $(ra_of hc3/summary.json)"
