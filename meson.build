@@ -1,5 +1,6 @@
+# The version is written once, in include/khsph.h; scripts/version.py reads it.
 project('libkhsph', 'c',
-  version : '0.1.0',
+  version : run_command('scripts/version.py', 'include/khsph.h', check : true).stdout().strip(),
   license : 'MIT',
   meson_version : '>= 1.1',
   default_options : ['c_std=c11', 'warning_level=2', 'b_ndebug=if-release',

@@ -28,8 +28,9 @@ static khsph_system *make(int nx, int threads, int all, int profile, int argc, c
     khsph_system *s;
     if (khsph_create(&s) != KHSPH_OK)
         exit(1);
-    int rc = khsph_set(s, KHSPH_P_NX, nx) | khsph_set(s, KHSPH_P_THREADS, threads) |
-             khsph_set(s, KHSPH_P_PROFILE, profile);
+    /* the paper's scheme: every term on (alpha > 0, XSPH) */
+    int rc = khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER) | khsph_set(s, KHSPH_P_NX, nx) |
+             khsph_set(s, KHSPH_P_THREADS, threads) | khsph_set(s, KHSPH_P_PROFILE, profile);
     if (all) {
         rc |= khsph_set_text(s, "ri_carrier", "split");
         rc |= khsph_set(s, KHSPH_P_RICHARDSON, 0.3);

@@ -1,28 +1,33 @@
 /* list_params.c -- print every library parameter (name, units, default,
- * bounds, flags, description) as a Markdown table.  The README's table is
- * this program's output; tests/readme_params.sh checks that they agree. */
+ * bounds, the value under each preset, flags, description) as a Markdown
+ * table.  The reference's table is this program's output;
+ * tests/readme_params.sh checks that they agree. */
 #include <khsph.h>
 
 #include <stdio.h>
 
 int main(void)
 {
-    printf("| name | units | default | min | max | notes | meaning |\n");
-    printf("|---|---|---|---|---|---|---|\n");
+    /* one system per preset, every other parameter at its default */
+    khsph_system *preset[2] = {NULL, NULL};
+    for (int k = 0; k < 2; k++)
+        if (khsph_create(&preset[k]) != KHSPH_OK || khsph_set(preset[k], KHSPH_P_SCHEME, k))
+            return 1;
+    printf("| name | units | default | min | max | paper | growth_rate | notes | meaning |\n");
+    printf("|---|---|---|---|---|---|---|---|---|\n");
     for (int i = 0; i < khsph_param_count(); i++) {
         khsph_param p = (khsph_param)i;
-        double def, lo, hi;
+        double def, lo, hi, v[2];
         unsigned flags;
         if (khsph_param_info(p, &def, &lo, &hi, &flags) != KHSPH_OK)
             return 1;
-        char notes[128] = "";
+        char notes[160] = "", by[2][32] = {"", ""};
         int len = 0;
-        if (flags & KHSPH_PFLAG_STRUCTURAL)
-            len += snprintf(notes + len, sizeof notes - (size_t)len, "structural ");
-        if (flags & KHSPH_PFLAG_INTEGER && !(flags & KHSPH_PFLAG_CHOICE))
-            len += snprintf(notes + len, sizeof notes - (size_t)len, "integer ");
-        if (flags & KHSPH_PFLAG_DERIVABLE)
-            len += snprintf(notes + len, sizeof notes - (size_t)len, "derivable ");
+        for (int b = 0; khsph_param_flag_name(b); b++)
+            if ((flags & (1u << b)) && (1u << b) != KHSPH_PFLAG_CHOICE &&
+                !((1u << b) == KHSPH_PFLAG_INTEGER && (flags & KHSPH_PFLAG_CHOICE)))
+                len += snprintf(notes + len, sizeof notes - (size_t)len, "%s ",
+                                khsph_param_flag_name(b));
         if (flags & KHSPH_PFLAG_CHOICE) {
             len += snprintf(notes + len, sizeof notes - (size_t)len, "choices:");
             for (int c = 0; khsph_param_choice(p, c); c++)
@@ -31,8 +36,20 @@ int main(void)
         }
         while (len > 0 && notes[len - 1] == ' ')
             notes[--len] = '\0';
-        printf("| `%s` | %s | %g | %g | %g | %s | %s |\n", khsph_param_name(p),
-               khsph_param_units(p), def, lo, hi, notes, khsph_param_description(p));
+        for (int k = 0; k < 2 && (flags & KHSPH_PFLAG_PRESET); k++) {
+            khsph_get(preset[k], p, &v[k]);
+            const char *choice = (flags & KHSPH_PFLAG_CHOICE) ? khsph_param_choice(p, (int)v[k])
+                                                              : NULL;
+            if (choice)
+                snprintf(by[k], sizeof by[k], "%s", choice);
+            else
+                snprintf(by[k], sizeof by[k], "%g", v[k]);
+        }
+        printf("| `%s` | %s | %g | %g | %g | %s | %s | %s | %s |\n", khsph_param_name(p),
+               khsph_param_units(p), def, lo, hi, by[0], by[1], notes,
+               khsph_param_description(p));
     }
+    khsph_destroy(preset[0]);
+    khsph_destroy(preset[1]);
     return 0;
 }

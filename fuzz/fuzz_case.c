@@ -1,5 +1,5 @@
 /* fuzz_case.c -- the case-file reader (inih + our key handling). */
-#include "../tools/common.h"
+#include "../tools/case.h"
 #include "fuzz_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

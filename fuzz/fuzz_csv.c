@@ -1,5 +1,5 @@
 /* fuzz_csv.c -- the CSV particle reader and its conversion into frames. */
-#include "../tools/common.h"
+#include "../tools/frames.h"
 #include "fuzz_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

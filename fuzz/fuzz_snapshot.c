@@ -18,7 +18,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     khsph_system *sys = NULL;
     if (khsph_create(&sys) == KHSPH_OK) {
-        if (khsph_restart(sys, path, err, sizeof err) == KHSPH_OK)
+        if (khsph_restart(sys, path) == KHSPH_OK)
             (void)khsph_step(sys, 1);
         khsph_destroy(sys);
     }

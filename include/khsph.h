@@ -30,12 +30,18 @@ extern "C" {
 #endif
 
 /* ---- version ----------------------------------------------------------- */
+/* The one place the version is written: meson.build reads these three
+ * numbers (scripts/version.py), the string is made from them. */
 #define KHSPH_VERSION_MAJOR 0
-#define KHSPH_VERSION_MINOR 1
+#define KHSPH_VERSION_MINOR 2
 #define KHSPH_VERSION_PATCH 0
 #define KHSPH_VERSION_NUMBER \
     (KHSPH_VERSION_MAJOR * 10000 + KHSPH_VERSION_MINOR * 100 + KHSPH_VERSION_PATCH)
-#define KHSPH_VERSION_STRING "0.1.0"
+#define KHSPH__STRINGIFY(x) #x
+#define KHSPH__EXPAND(x) KHSPH__STRINGIFY(x)
+#define KHSPH_VERSION_STRING                                                 \
+    KHSPH__EXPAND(KHSPH_VERSION_MAJOR) "." KHSPH__EXPAND(KHSPH_VERSION_MINOR) \
+        "." KHSPH__EXPAND(KHSPH_VERSION_PATCH)
 
 /* ---- symbol visibility ------------------------------------------------- */
 #if defined(_WIN32) && defined(KHSPH_BUILDING_DLL)
@@ -74,6 +80,11 @@ KHSPH_API int khsph_has_feature(const char *name);
 
 typedef enum khsph_status {
     KHSPH_OK = 0,
+    /* Not an error: a stop rule (stop_amplitude, stop_roughness,
+     * stop_saturated) ended khsph_step / khsph_advance_to early, after the
+     * sample that met it; the state is complete and valid.
+     * khsph_stop_reason() says which rule, khsph_errmsg() what it saw. */
+    KHSPH_STOPPED = 1,
 #define KHSPH__ERR_ENUM(name, code, text) KHSPH_ERR_##name = (code),
     KHSPH_ERRNO_MAP(KHSPH__ERR_ENUM)
 #undef KHSPH__ERR_ENUM
@@ -81,7 +92,8 @@ typedef enum khsph_status {
 
 /** Static text for a status code ("unknown error code" for others). */
 KHSPH_API const char *khsph_strerror(int code);
-/** Name of a status code, e.g. "KHSPH_ERR_RANGE" (static storage). */
+/** Name of a status code, e.g. "KHSPH_ERR_RANGE" or "KHSPH_STOPPED" (static
+ *  storage); "KHSPH_ERR_UNKNOWN" for a value that is no code. */
 KHSPH_API const char *khsph_errname(int code);
 
 /* ---- the handle -------------------------------------------------------- */
@@ -91,8 +103,9 @@ typedef struct khsph_system khsph_system;
 KHSPH_API int khsph_create(khsph_system **out);
 /** Destroy a system; NULL is accepted and ignored. */
 KHSPH_API void khsph_destroy(khsph_system *sys);
-/** The handle's message about its last failure ("" if none).  Valid until the
- *  next call on the handle. */
+/** The handle's message about its last call that failed or stopped early
+ *  ("" if none): what exactly was wrong, or which stop rule ended the run.
+ *  Valid until the next call on the handle. */
 KHSPH_API const char *khsph_errmsg(const khsph_system *sys);
 
 /* ---- parameters -------------------------------------------------------- */
@@ -102,8 +115,17 @@ KHSPH_API const char *khsph_errmsg(const khsph_system *sys);
  * parameter rejects a non-integral value).  Out of range or non-finite values
  * are rejected with KHSPH_ERR_RANGE, never clamped.  Structural parameters
  * (flag KHSPH_PFLAG_STRUCTURAL) are locked once particles exist
- * (KHSPH_ERR_STAGE).  Units, default and bounds are queryable below; the
- * README has the table.
+ * (KHSPH_ERR_STAGE).  Units, default and bounds are queryable below;
+ * docs/reference.md has the table.
+ *
+ * Presets.  The scheme parameter chooses a preset (khsph_scheme, below) that
+ * fills in every parameter it governs (flag KHSPH_PFLAG_PRESET) unless the
+ * caller sets that parameter, before or after choosing the preset: a value
+ * the caller set always wins.  khsph_get returns the effective value;
+ * khsph_param_source says where it came from.  A preset value may follow
+ * another parameter (fit_hi = 2 zeta0 in growth_rate): it is recomputed
+ * whenever that one changes, except a structural value once particles
+ * exist.
  *
  * Richardson number.  ri_carrier decides how Ri, gravity and sigma relate:
  *   given   (0): gravity and sigma are set; richardson is derived (eq. 21).
@@ -113,6 +135,12 @@ KHSPH_API const char *khsph_errmsg(const khsph_system *sys);
  *                carried by gravity and the rest by surface tension.
  * Setting a derived parameter returns KHSPH_ERR_DERIVED.  Reading one returns
  * its current derived value.
+ *
+ * Enumerations in this header are append-only: a value, once published,
+ * keeps its number.  The *_COUNT_ members count the values of this header's
+ * version and are not part of the stable ABI; a program that must work with
+ * a newer library asks the library (khsph_param_count, or a name function
+ * that returns NULL past the last value).
  */
 typedef enum khsph_param {
     KHSPH_P_NX = 0,                  /* particles per side of the KHI lattice     */
@@ -146,8 +174,56 @@ typedef enum khsph_param {
     KHSPH_P_HYDROSTATIC_COMPRESSION = 28, /* c >= sqrt(g H / this) when > 0       */
     KHSPH_P_BACKGROUND_PRESSURE_RULE = 29, /* khsph_pressure_rule                */
     KHSPH_P_HYDROSTATIC_REFERENCE = 30, /* khsph_hydrostatic_reference          */
-    KHSPH_P_COUNT_ = 31              /* number of parameters (not a parameter)    */
+    KHSPH_P_SCHEME = 31,             /* khsph_scheme: the preset                  */
+    KHSPH_P_SAMPLE_EVERY = 32,       /* steps between history samples (0: none)   */
+    KHSPH_P_FIT_LO = 33,             /* growth window's bottom / H (0: zeta(0))   */
+    KHSPH_P_FIT_HI = 34,             /* growth window's top / H                   */
+    KHSPH_P_FIT_ROUGHNESS = 35,      /* window ends at roughness > this dx (0 off)*/
+    KHSPH_P_EQ22_LEVEL = 36,         /* amplitude / H of the paper's eq. 22       */
+    KHSPH_P_STOP_AMPLITUDE = 37,     /* stop rule: amplitude > this H (0: off)    */
+    KHSPH_P_STOP_ROUGHNESS = 38,     /* stop rule: roughness > this dx (0: off)   */
+    KHSPH_P_STOP_SATURATED = 39,     /* stop rule: this fraction below the peak   */
+    KHSPH_P_COUNT_ = 40              /* this header's count (not ABI; see above)  */
 } khsph_param;
+
+/* The presets (parameter scheme).  Both govern the same parameters: seed,
+ * zeta0, alpha, background_pressure, background_pressure_rule,
+ * hydrostatic_reference, hydrostatic_compression, fit_lo, fit_hi,
+ * fit_roughness and stop_roughness.
+ *
+ * KHSPH_SCHEME_PAPER: Shadloo & Yildiz's scheme and start exactly as
+ *   published: the interface displaced by zeta0 = 0.03 H (seed
+ *   displacement), alpha = 0.001, p0 = 0.005 rho_heavy c^2, the force on the
+ *   full pressure; its growth is measured by the cosh fit from zeta(0) to
+ *   0.05 H.  Use it to reproduce the paper; its rates are well below linear
+ *   theory (docs/validation.md).
+ * KHSPH_SCHEME_GROWTH_RATE (the default): the same equations set up to
+ *   measure the linear growth rate: a flat interface started with the
+ *   linear mode's velocity (seed flow, zeta0 = 0.01 H); alpha = 0, since the
+ *   viscosity lowers G^2 on the sheet; the light fluid's hydrostatic head
+ *   out of the pair force (hydrostatic_reference light) and p0 the least
+ *   that keeps the force pressure positive (background_pressure_rule
+ *   positive, background_pressure 0), since G^2 rises with the pressure the
+ *   sheared interface sees; c raised where gravity would spend more than
+ *   half the density bound on the rest state (hydrostatic_compression =
+ *   max_density_deviation / 2); the signed sinh fit from 0.2 zeta0 to
+ *   2 zeta0, ended where the grid-scale roughness passes 0.001 dx, before
+ *   the sheet's own grid modes break the interface; the run stops once the
+ *   roughness passes 0.5 dx (stop_roughness).  At 150 x 150 its rates are
+ *   within 1.2 % of linear theory for Ri <= 0.9 and density ratios 2-10. */
+typedef enum khsph_scheme {
+    KHSPH_SCHEME_PAPER = 0,
+    KHSPH_SCHEME_GROWTH_RATE = 1
+} khsph_scheme;
+
+/* Where a parameter's effective value comes from (khsph_source). */
+typedef enum khsph_source {
+    KHSPH_SOURCE_DEFAULT = 0, /* the parameter's default (no preset governs it) */
+    KHSPH_SOURCE_PRESET = 1,  /* filled in by the scheme preset                 */
+    KHSPH_SOURCE_CALLER = 2,  /* set by the caller                              */
+    KHSPH_SOURCE_DERIVED = 3  /* derived from others (richardson, gravity and
+                               * sigma, as ri_carrier says)                     */
+} khsph_source;
 
 typedef enum khsph_kernel {
     KHSPH_KERNEL_QUINTIC = 0,   /* quintic spline (Morris 1996), support 3h */
@@ -160,17 +236,25 @@ typedef enum khsph_kernel {
  * (y -> -y or 2H - y, vy -> -vy: a free-slip wall, x-momentum and kinetic
  * energy unchanged) and counted (KHSPH_DIAG_WALL_REFLECTIONS). */
 typedef enum khsph_walls {
-    KHSPH_WALLS_GHOST = 0,
-    KHSPH_WALLS_REFLECT = 1
+    KHSPH_WALLS_GHOST = 0,  /* a particle through a wall stops the run  */
+    KHSPH_WALLS_REFLECT = 1 /* it is reflected (free slip) and counted  */
 } khsph_walls;
 
-/* How khsph_setup_khi perturbs the interface.  Both switch the phases along
- * y = H/2 + zeta0 H sin(k x).  KHSPH_SEED_DISPLACEMENT (the paper's) leaves
- * the velocities at +-U, which starts as zeta0 cosh(G t*), not an
- * exponential.  KHSPH_SEED_EIGENMODE adds the potential-flow velocity of the
- * growing linear mode (walls at y = 0 and H, the system's gravity and
- * sigma; the neutral travelling wave on the stable side), so the amplitude
- * grows as zeta0 exp(G t*) from the start. */
+/* How khsph_setup_khi perturbs the interface (k = 2 pi / L).
+ * KHSPH_SEED_DISPLACEMENT (the paper's): the phases are switched along
+ *   y = H/2 + zeta0 H sin(k x) and the velocities left at +-U; the linear
+ *   response is zeta0 cosh(G t*) (growth measured by the cosh fit).
+ * KHSPH_SEED_EIGENMODE: the same interface plus the potential-flow velocity
+ *   and pressure of the growing linear mode (walls at y = 0 and H, the
+ *   system's gravity and sigma; the neutral travelling wave on the stable
+ *   side), so the amplitude grows as zeta0 exp(G t*) from the start
+ *   (exponential fit).
+ * KHSPH_SEED_FLOW: a flat interface (no phase switched) started at the
+ *   speed zeta0 G0, G0 the rate of the same shear without gravity and
+ *   surface tension: the amplitude grows as zeta0 (G0/G) sinh(G t*), or
+ *   oscillates as zeta0 (G0/Omega) sin(Omega t*) beyond the critical Ri
+ *   (signed sinh fit).  Its interface has no staircase of switched
+ *   particles. */
 typedef enum khsph_seed {
     KHSPH_SEED_DISPLACEMENT = 0,
     KHSPH_SEED_EIGENMODE = 1,
@@ -189,11 +273,11 @@ typedef enum khsph_seed {
  * is -rho1 g H/2, the whole light layer's).  v_ref is the speed that scales
  * c: |U| for the KHI lattice, the largest particle speed for
  * khsph_set_particles.  The pressure level at a sheared interface costs
- * accuracy (G^2 rises with it, docs/VALIDATION.md); this is the least that
- * keeps the force pressure positive. */
+ * accuracy (G^2 rises with it); this is the least that keeps the force
+ * pressure positive. */
 typedef enum khsph_pressure_rule {
-    KHSPH_PRESSURE_SCALED = 0,
-    KHSPH_PRESSURE_POSITIVE = 1
+    KHSPH_PRESSURE_SCALED = 0,  /* p0 = background_pressure rho_heavy c^2      */
+    KHSPH_PRESSURE_POSITIVE = 1 /* least force pressure lifted to rho_light v^2 */
 } khsph_pressure_rule;
 
 /* Which hydrostatic pressure the pair force leaves out (the same continuum
@@ -203,18 +287,18 @@ typedef enum khsph_pressure_rule {
  * from the top wall, and particle i feels -g (1 - rho_light / rho_i), its
  * buoyancy in the light fluid; a ghost's hydrostatic increment uses
  * rho_j - rho_light.  The pressure the pair force sees at the KHI interface
- * then no longer grows with g (docs/VALIDATION.md, "Where the slope comes
- * from").  Reported pressures are p either way. */
+ * then no longer grows with g.  Reported pressures are p either way. */
 typedef enum khsph_hydrostatic_reference {
-    KHSPH_REFERENCE_NONE = 0,
-    KHSPH_REFERENCE_LIGHT = 1
+    KHSPH_REFERENCE_NONE = 0, /* the pair force uses p                        */
+    KHSPH_REFERENCE_LIGHT = 1 /* it uses p - rho_light g (H - y)              */
 } khsph_hydrostatic_reference;
 
+/* Which force carries the Richardson number (see "Richardson number" above). */
 typedef enum khsph_ri_carrier {
-    KHSPH_RI_GIVEN = 0,
-    KHSPH_RI_GRAVITY = 1,
-    KHSPH_RI_SIGMA = 2,
-    KHSPH_RI_SPLIT = 3
+    KHSPH_RI_GIVEN = 0,   /* gravity and sigma set; richardson derived         */
+    KHSPH_RI_GRAVITY = 1, /* richardson set; carried by gravity alone          */
+    KHSPH_RI_SIGMA = 2,   /* richardson set; carried by surface tension alone  */
+    KHSPH_RI_SPLIT = 3    /* richardson set; ri_gravity_fraction by gravity    */
 } khsph_ri_carrier;
 
 /* Parameter flags (bit set). */
@@ -222,6 +306,7 @@ typedef enum khsph_ri_carrier {
 #define KHSPH_PFLAG_INTEGER    2u /* value must be integral               */
 #define KHSPH_PFLAG_CHOICE     4u /* value is one of named choices        */
 #define KHSPH_PFLAG_DERIVABLE  8u /* may be derived, see ri_carrier       */
+#define KHSPH_PFLAG_PRESET    16u /* governed by the scheme preset        */
 
 KHSPH_API int khsph_set(khsph_system *sys, khsph_param p, double value);
 KHSPH_API int khsph_get(const khsph_system *sys, khsph_param p, double *value);
@@ -239,11 +324,22 @@ KHSPH_API int khsph_param_lookup(const char *name, khsph_param *p);
 KHSPH_API const char *khsph_param_name(khsph_param p);
 KHSPH_API const char *khsph_param_units(khsph_param p);
 KHSPH_API const char *khsph_param_description(khsph_param p);
-/** Default, inclusive bounds and flags of a parameter. */
+/** Default, inclusive bounds and flags of a parameter.  The default is the
+ *  value a new system has: for a parameter the preset governs, the default
+ *  preset's (growth_rate) value with every other parameter at its default. */
 KHSPH_API int khsph_param_info(khsph_param p, double *def, double *min, double *max,
                                unsigned *flags);
 /** Name of choice `value` of a choice parameter; NULL if none. */
 KHSPH_API const char *khsph_param_choice(khsph_param p, int value);
+/** Name of parameter flag bit `bit` (0 for KHSPH_PFLAG_STRUCTURAL, 1 for
+ *  KHSPH_PFLAG_INTEGER, ...): "structural", "integer", "choice",
+ *  "derivable", "preset"; NULL past the last. */
+KHSPH_API const char *khsph_param_flag_name(int bit);
+/** Where the effective value of p comes from (khsph_source). */
+KHSPH_API int khsph_param_source(const khsph_system *sys, khsph_param p,
+                                 khsph_source *source);
+/** "default", "preset", "caller" or "derived"; NULL for another value. */
+KHSPH_API const char *khsph_param_source_name(int source);
 
 /* ---- set-up -------------------------------------------------------------- */
 /**
@@ -265,15 +361,52 @@ KHSPH_API int khsph_set_particles(khsph_system *sys, size_t n, const double *x,
                                   const int32_t *phase, const double *mass);
 
 /* ---- stepping ------------------------------------------------------------ */
-/**
- * Advance by nsteps time steps.  On failure (non-finite value, density
- * deviation, escaped particle, collapsed time step) the system stays in the
- * state of the last completed step, the code says which failure, and
- * khsph_errmsg() names the step, the particle (by id) and the quantity.
+/*
+ * On failure (non-finite value, density deviation, escaped particle,
+ * collapsed time step) the system stays in the state of the last completed
+ * step, the code says which failure, and khsph_errmsg() names the step, the
+ * particle (by id) and the quantity.
+ *
+ * The amplitude history.  While stepping, the library samples the
+ * diagnostics of the history (khsph_history_column) after set-up, after
+ * every sample_every steps since the last sample, and when a call that was
+ * given a target time ends on it (khsph_advance_to, khsph_advance), so the
+ * end state of a run is always in the history.  The samples depend only on
+ * the sequence of calls, never on the thread count.
+ *
+ * Stop rules, checked at every sample: stop_amplitude (the amplitude above
+ * that fraction of H), stop_roughness (the roughness above that many dx),
+ * stop_saturated (the amplitude, once it has passed the fit window's top
+ * and twice its start, that fraction below its peak: the growth is over and
+ * measured).  A rule that is met ends the call with KHSPH_STOPPED (not an
+ * error) and stays met: later calls return KHSPH_STOPPED at once, without
+ * stepping, until a stop parameter is set again.
  */
+/** Advance by nsteps time steps (nsteps >= 0). */
 KHSPH_API int khsph_step(khsph_system *sys, int64_t nsteps);
 /** Advance until time t_end [s]; the last step is shortened to land on it. */
 KHSPH_API int khsph_advance_to(khsph_system *sys, double t_end);
+/** khsph_advance_to, but at most max_steps steps in this call (max_steps < 0:
+ *  no limit): a caller that polls between calls (signals, progress) gets the
+ *  steps and samples of one uninterrupted khsph_advance_to. */
+KHSPH_API int khsph_advance(khsph_system *sys, double t_end, int64_t max_steps);
+/** The time t [s] of the dimensionless time t* = t |U1 - U2| / H (eq. 23):
+ *  the one conversion every caller should use, so that targets agree bit for
+ *  bit.  velocity = 0: KHSPH_ERR_RANGE. */
+KHSPH_API int khsph_time_of_tstar(const khsph_system *sys, double tstar, double *t);
+
+/* Why the last stepping call stopped early (KHSPH_STOPPED). */
+typedef enum khsph_stop {
+    KHSPH_STOP_NONE = 0,      /* no stop rule has been met                 */
+    KHSPH_STOP_AMPLITUDE = 1, /* stop_amplitude                            */
+    KHSPH_STOP_ROUGHNESS = 2, /* stop_roughness                            */
+    KHSPH_STOP_SATURATED = 3  /* stop_saturated                            */
+} khsph_stop;
+
+/** The stop rule that has been met (KHSPH_STOP_NONE if none). */
+KHSPH_API int khsph_stop_reason(const khsph_system *sys, khsph_stop *reason);
+/** "none", "amplitude", "roughness", "saturated"; NULL for another value. */
+KHSPH_API const char *khsph_stop_name(int reason);
 
 /* ---- queries ------------------------------------------------------------- */
 KHSPH_API int khsph_time(const khsph_system *sys, double *t);
@@ -361,6 +494,34 @@ KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase
                                  const double *volume, double L, double H, double col_width,
                                  double *zeta, double *halfheight);
 
+/* ---- the amplitude history ------------------------------------------------ */
+/* One row per sample (see "The amplitude history" under stepping). */
+typedef enum khsph_history_column {
+    KHSPH_HIST_STEP = 0,                 /* step count                          */
+    KHSPH_HIST_TIME = 1,                 /* t [s]                               */
+    KHSPH_HIST_TSTAR = 2,                /* t*                                  */
+    KHSPH_HIST_AMPLITUDE = 3,            /* KHSPH_DIAG_AMPLITUDE [m]            */
+    KHSPH_HIST_AMPLITUDE_HALFHEIGHT = 4, /* KHSPH_DIAG_AMPLITUDE_HALFHEIGHT [m] */
+    KHSPH_HIST_KINETIC_ENERGY = 5,       /* KHSPH_DIAG_KINETIC_ENERGY [J/m]     */
+    KHSPH_HIST_POTENTIAL_ENERGY = 6,     /* KHSPH_DIAG_POTENTIAL_ENERGY [J/m]   */
+    KHSPH_HIST_MOMENTUM_X = 7,           /* KHSPH_DIAG_MOMENTUM_X [kg/s]        */
+    KHSPH_HIST_DENSITY_DEVIATION = 8,    /* KHSPH_DIAG_DENSITY_DEVIATION        */
+    KHSPH_HIST_ROUGHNESS = 9,            /* KHSPH_DIAG_ROUGHNESS [m]            */
+    KHSPH_HIST_MAX_NEIGHBOURS = 10,      /* KHSPH_DIAG_MAX_NEIGHBOURS           */
+    KHSPH_HIST_WALL_REFLECTIONS = 11,    /* KHSPH_DIAG_WALL_REFLECTIONS         */
+    KHSPH_HIST_COUNT_ = 12               /* this header's count (not ABI)       */
+} khsph_history_column;
+
+/** Name of a history column ("step", "t", "tstar", then the diagnostics'
+ *  names); NULL past the last. */
+KHSPH_API const char *khsph_history_column_name(int column);
+/** Number of samples in the history. */
+KHSPH_API int khsph_history_count(const khsph_system *sys, size_t *n);
+/** Copy samples [first, first + count) of one column of the history into dst
+ *  (beyond the last sample: KHSPH_ERR_RANGE). */
+KHSPH_API int khsph_history(const khsph_system *sys, int column, size_t first, size_t count,
+                            double *dst);
+
 /* ---- snapshots (HDF5) ----------------------------------------------------- */
 /*
  * A snapshot is the particle fields of one instant with its time, step and
@@ -409,6 +570,10 @@ KHSPH_API int khsph_snapshot_set_param(khsph_snapshot *snap, khsph_param p, doub
  *  default 1; column width 2 L / nx when nx is recorded). */
 KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *snap, double *zeta,
                                        double *halfheight);
+/** The interface roughness of a snapshot (KHSPH_DIAG_ROUGHNESS) with the same
+ *  volumes, nx from the recorded parameter (else the lattice of n particles
+ *  over L x H). */
+KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *snap, double *roughness);
 /**
  * Write an XDMF 3 file (atomically) that lets ParaView and VisIt open a series
  * of snapshots as a temporal collection of points: h5_paths as they should
@@ -440,16 +605,18 @@ KHSPH_API int khsph_get_timer(const khsph_system *sys, khsph_timer t, double *se
 /**
  * Write the complete state of a system (HDF5, atomically like snapshots):
  * every particle array the next step reads, time, step count, all parameters
- * and the sound speed and background pressure in use.  A system restarted
+ * with their sources, the sound speed and background pressure in use, the
+ * amplitude history and the stop state.  A system restarted
  * from it continues bit for bit as the uninterrupted run would (same build,
  * same thread-independent arithmetic).  The file is also a valid snapshot
  * (format "khsph-snapshot" plus checkpoint datasets), so the tools read it.
  */
-KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
-                                     size_t errlen);
+KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path);
 /** Restore a checkpoint into a system without particles (KHSPH_ERR_STAGE
- *  otherwise): parameters, particles, time and step count. */
-KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size_t errlen);
+ *  otherwise): parameters with their sources, particles, time, step count,
+ *  the amplitude history and the stop state.  Errors report through
+ *  khsph_errmsg(sys). */
+KHSPH_API int khsph_restart(khsph_system *sys, const char *path);
 
 /* ---- linear theory and growth-rate measurement (pure functions) ---------- */
 /** Ri of eq. 21 for densities rho1 (upper) < rho2, velocity jump du, wave number k. */
@@ -477,12 +644,18 @@ KHSPH_API int khsph_theory_growth_rate(double density_ratio, double ri, int wall
 KHSPH_API int khsph_linear_growth(const khsph_system *sys, double *g_inf, double *g_walls);
 
 typedef enum khsph_fit_model {
-    KHSPH_FIT_EXP = 0,   /* zeta = a exp(G t*), least squares on log(zeta)   */
-    KHSPH_FIT_COSH = 1,  /* zeta = a exp(G t*) + b exp(-G t*), least squares */
-    KHSPH_FIT_SINH = 2   /* zeta = a sinh(G t*), t* from 0 (seed = flow), least squares;
-                            signed: G < 0 is a sin(-G t*), the stable side's
-                            oscillation at Omega = -G                           */
+    KHSPH_FIT_EXP = 0,     /* zeta = a exp(G t*), least squares on log(zeta)   */
+    KHSPH_FIT_COSH = 1,    /* zeta = a exp(G t*) + b exp(-G t*), least squares */
+    KHSPH_FIT_SINH = 2,    /* zeta = a sinh(G t*), t* from 0 (seed = flow), least
+                              squares; signed: G < 0 is a sin(-G t*), the stable
+                              side's oscillation at Omega = -G                 */
+    KHSPH_FIT_BY_SEED = 3  /* khsph_growth only: the model of the seed's linear
+                              response: cosh for displacement, exp for
+                              eigenmode, sinh for flow                         */
 } khsph_fit_model;
+
+/** "exp", "cosh", "sinh", "by_seed"; NULL for another value. */
+KHSPH_API const char *khsph_fit_model_name(int model);
 
 /**
  * Fit a growth rate to an amplitude history over the samples whose amplitude
@@ -501,6 +674,97 @@ KHSPH_API int khsph_fit_growth(const double *t, const double *amp, size_t n, dou
  */
 KHSPH_API int khsph_growth_eq22(const double *tstar, const double *amp, size_t n,
                                 double zeta0, double level, double *gn, double *t_at);
+
+/* ---- the measured growth rate -------------------------------------------- */
+/*
+ * khsph_growth measures the growth rate of the system's own amplitude history
+ * by the rules below, which the parameters fit_lo, fit_hi, fit_roughness and
+ * eq22_level (set by the scheme preset unless the caller sets them) adjust:
+ *  - the window's bottom is fit_lo H, or the first sample's amplitude when
+ *    fit_lo = 0; its top is fit_hi H;
+ *  - with fit_roughness > 0, only the samples before the first one whose
+ *    roughness exceeds fit_roughness dx (dx = length / nx) count: from there
+ *    the sheet's grid-scale modes break the interface;
+ *  - the window runs from the first counted sample at or above the bottom to
+ *    before the first one above the top (khsph_fit_growth), at least 4
+ *    samples;
+ *  - the model is the caller's, or with KHSPH_FIT_BY_SEED the seed's;
+ *  - the early rate is the same fit over the samples before 3/4 of the
+ *    window's end in t* (the roughness limit's t* when it was met, else the
+ *    sample that ended the window): how much the rate moves with the end.
+ * Quality flags (khsph_growth_flag) with their thresholds: the largest
+ * density deviation of the samples above 1 %; a jump of the amplitude
+ * between consecutive samples above 5 % (counted from the window's bottom
+ * up); the most neighbours of one particle above 1.5 times the first
+ * sample's; the rate more than 20 % from linear theory (walls at H/2); any
+ * particle reflected at a wall.
+ */
+typedef enum khsph_growth_item {
+    KHSPH_GROWTH_RATE = 0,             /* G [1/t*]; NaN when none was fitted */
+    KHSPH_GROWTH_MODEL = 1,            /* the khsph_fit_model used           */
+    KHSPH_GROWTH_TSTAR_FROM = 2,       /* t* of the window's first sample    */
+    KHSPH_GROWTH_TSTAR_TO = 3,         /* t* of the window's last sample     */
+    KHSPH_GROWTH_AMP_FROM = 4,         /* the window's bottom [m]            */
+    KHSPH_GROWTH_AMP_TO = 5,           /* the window's top [m]               */
+    KHSPH_GROWTH_SAMPLES = 6,          /* samples in the window              */
+    KHSPH_GROWTH_ROUGHNESS_TSTAR = 7,  /* t* of the first sample past the
+                                          roughness limit; NaN if none       */
+    KHSPH_GROWTH_RATE_EARLY = 8,       /* the early rate (rules above)       */
+    KHSPH_GROWTH_FLAGS = 9,            /* khsph_growth_flag bits             */
+    KHSPH_GROWTH_THEORY = 10,          /* linear theory, walls at H/2 [1/t*] */
+    KHSPH_GROWTH_THEORY_UNBOUNDED = 11,/* linear theory, no walls [1/t*]     */
+    KHSPH_GROWTH_EQ22 = 12,            /* the paper's eq. 22 G_n at
+                                          eq22_level; NaN if not reached     */
+    KHSPH_GROWTH_EQ22_TSTAR = 13,      /* t* at which that level was reached */
+    KHSPH_GROWTH_EQ22_LEVEL = 14,      /* eq22_level H [m]                   */
+    KHSPH_GROWTH_ZETA0 = 15,           /* the first sample's amplitude [m]   */
+    KHSPH_GROWTH_MAX_DENSITY_DEVIATION = 16, /* largest over the samples     */
+    KHSPH_GROWTH_MAX_AMPLITUDE_JUMP = 17,    /* largest relative jump        */
+    KHSPH_GROWTH_MAX_NEIGHBOURS = 18,  /* most neighbours, over the samples  */
+    KHSPH_GROWTH_START_NEIGHBOURS = 19,/* most neighbours at the first sample */
+    KHSPH_GROWTH_WALL_REFLECTIONS = 20,/* particles reflected at a wall      */
+    KHSPH_GROWTH_HISTORY_SAMPLES = 21, /* samples in the history             */
+    KHSPH_GROWTH_COUNT_ = 22           /* this header's count (not ABI)      */
+} khsph_growth_item;
+
+/* Bits of KHSPH_GROWTH_FLAGS. */
+typedef enum khsph_growth_flag {
+    KHSPH_GROWTH_FITTED = 1,           /* a rate was fitted                  */
+    KHSPH_GROWTH_TOP_REACHED = 2,      /* some sample reached the window's
+                                          top: the amplitude grew through it */
+    KHSPH_GROWTH_ROUGHNESS_ENDED = 4,  /* the roughness limit ended the window */
+    KHSPH_GROWTH_COMPRESSIBLE = 8,     /* density deviation above 1 %        */
+    KHSPH_GROWTH_NOISY = 16,           /* an amplitude jump above 5 %        */
+    KHSPH_GROWTH_CLUMPED = 32,         /* neighbours above 1.5 x the start   */
+    KHSPH_GROWTH_FAR_FROM_THEORY = 64, /* rate more than 20 % from theory    */
+    KHSPH_GROWTH_REFLECTED = 128       /* particles were reflected at a wall */
+} khsph_growth_flag;
+
+/** Name of a growth item ("rate", "model", ...); NULL past the last. */
+KHSPH_API const char *khsph_growth_item_name(int item);
+/** Name of growth flag bit `bit` (0: "fitted", 1: "top_reached", ...);
+ *  NULL past the last. */
+KHSPH_API const char *khsph_growth_flag_name(int bit);
+/**
+ * The measured growth rate of the system's history: writes the first
+ * `count` items (khsph_growth_item) into out.  KHSPH_OK when a rate was
+ * fitted; KHSPH_ERR_NODATA when none could be (fewer than 4 samples in the
+ * window: every item is still written, the rate NaN) with khsph_errmsg()
+ * saying why; KHSPH_ERR_RANGE when fit_lo H is not below fit_hi H.
+ */
+KHSPH_API int khsph_growth(const khsph_system *sys, khsph_fit_model model, double *out,
+                           size_t count);
+/**
+ * The same measurement for an amplitude history from elsewhere (snapshots,
+ * another code): n samples of t* and amplitude [m], and the roughness [m]
+ * (NULL: no roughness limit).  `settings` supplies the parameters (seed,
+ * zeta0, fit_*, eq22_level, nx, length, height, densities, Ri); it needs no
+ * particles, and its errors go to its message.  The quality items that need
+ * particle data are NaN.
+ */
+KHSPH_API int khsph_growth_of(const khsph_system *settings, size_t n, const double *tstar,
+                              const double *amplitude, const double *roughness,
+                              khsph_fit_model model, double *out, size_t count);
 
 #ifdef __cplusplus
 }

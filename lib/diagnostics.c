@@ -94,22 +94,23 @@ static int amplitudes(const khsph_system *s, double *zeta, double *hh)
  * e^{-i m1 k x}.  A square lattice, flat or bent by a smooth flow, has none
  * (each row's sum over an exact period vanishes), so it starts at round-off
  * and measures the grid-scale modes that the vortex sheet amplifies. */
-static int roughness(const khsph_system *s, double *value)
+double khsph__roughness_of(size_t n, const double *x, const int32_t *phase,
+                           const double *volume, double L, int nx, int *nomem)
 {
-    const int nx = (int)lround(s->L / s->dx);
     const int m1 = nx / 8 > 2 ? nx / 8 : 2, m2 = nx / 4 > m1 ? nx / 4 : m1;
     const int nm = m2 - m1 + 1;
     double *re = calloc(2 * (size_t)nm, sizeof *re);
+    *nomem = !re;
     if (!re)
-        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for %d Fourier modes", nm);
+        return NAN;
     double *im = re + nm;
-    const double k = 2.0 * KHSPH__PI / s->L;
-    for (size_t i = 0; i < s->n; i++) {
-        if (s->a.phase[i] != 2)
+    const double k = 2.0 * KHSPH__PI / L;
+    for (size_t i = 0; i < n; i++) {
+        if (phase[i] != 2)
             continue;
-        const double v = 1.0 / s->a.psi[i], x = s->a.x[i];
-        const double c1 = cos(k * x), s1 = -sin(k * x);
-        double c = v * cos(m1 * k * x), sn = -v * sin(m1 * k * x);
+        const double v = volume[i], xi = x[i];
+        const double c1 = cos(k * xi), s1 = -sin(k * xi);
+        double c = v * cos(m1 * k * xi), sn = -v * sin(m1 * k * xi);
         for (int m = 0; m < nm; m++) {
             re[m] += c;
             im[m] += sn;
@@ -122,8 +123,21 @@ static int roughness(const khsph_system *s, double *value)
     for (int m = 0; m < nm; m++)
         sum += re[m] * re[m] + im[m] * im[m];
     free(re);
-    *value = 2.0 / s->L * sqrt(sum);
-    return KHSPH_OK;
+    return 2.0 / L * sqrt(sum);
+}
+
+static int roughness(const khsph_system *s, double *value)
+{
+    double *vol = malloc(s->n * sizeof *vol);
+    int nomem = !vol;
+    if (vol) {
+        for (size_t i = 0; i < s->n; i++)
+            vol[i] = 1.0 / s->a.psi[i];
+        *value = khsph__roughness_of(s->n, s->a.x, s->a.phase, vol, s->L,
+                                     (int)lround(s->L / s->dx), &nomem);
+    }
+    free(vol);
+    return nomem ? khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the roughness") : KHSPH_OK;
 }
 
 KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)

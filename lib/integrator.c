@@ -240,14 +240,25 @@ static int one_step(khsph_system *s, double dt)
     return rc;
 }
 
+/* Has the time reached t_end (the landing tolerance of the step loop)? */
+static int at_target(const khsph_system *s, double t_end)
+{
+    return t_end >= 0.0 && t_end - s->t <= 1e-12 * (s->t > 1.0 ? s->t : 1.0);
+}
+
 int khsph__advance(khsph_system *s, int64_t nsteps, double t_end)
 {
+    if (s->stop != KHSPH_STOP_NONE)
+        return khsph__fail(s, KHSPH_STOPPED,
+                           "stop rule stop_%s was met at step %lld; set a stop parameter "
+                           "again to go on", khsph_stop_name(s->stop), (long long)s->steps);
+    const int64_t every = (int64_t)s->param[KHSPH_P_SAMPLE_EVERY];
     for (int64_t k = 0; nsteps < 0 || k < nsteps; k++) {
         double dt;
         KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, dt = khsph__compute_dt(s));
         if (t_end >= 0.0) {
             double left = t_end - s->t;
-            if (left <= 1e-12 * (s->t > 1.0 ? s->t : 1.0))
+            if (at_target(s, t_end))
                 break;
             if (dt >= left || left - dt < 1e-6 * dt)
                 dt = left;
@@ -275,7 +286,12 @@ int khsph__advance(khsph_system *s, int64_t nsteps, double t_end)
         s->t += dt;
         s->steps++;
         s->generation++;
+        if (every > 0 && ++s->since_sample >= every && (rc = khsph__sample(s)) != KHSPH_OK)
+            return rc;
     }
+    /* the end of a run that landed on its target is always in the history */
+    if (every > 0 && s->since_sample > 0 && at_target(s, t_end))
+        return khsph__sample(s);
     return KHSPH_OK;
 }
 
@@ -299,7 +315,7 @@ KHSPH_API int khsph_step(khsph_system *s, int64_t nsteps)
     return rc ? rc : khsph__advance(s, nsteps, -1.0);
 }
 
-KHSPH_API int khsph_advance_to(khsph_system *s, double t_end)
+KHSPH_API int khsph_advance(khsph_system *s, double t_end, int64_t max_steps)
 {
     if (!s)
         return KHSPH_ERR_NULL_ARG;
@@ -311,5 +327,10 @@ KHSPH_API int khsph_advance_to(khsph_system *s, double t_end)
         return khsph__fail(s, KHSPH_ERR_RANGE,
                            "t_end = %g must be finite and not before the current time %g", t_end,
                            s->t);
-    return khsph__advance(s, -1, t_end);
+    return khsph__advance(s, max_steps < 0 ? -1 : max_steps, t_end);
+}
+
+KHSPH_API int khsph_advance_to(khsph_system *s, double t_end)
+{
+    return khsph_advance(s, t_end, -1);
 }

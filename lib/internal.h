@@ -82,8 +82,10 @@ void khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t
 
 /* ---- the system ---- */
 struct khsph_system {
-    double param[KHSPH_P_COUNT_];
-    unsigned char user_set[KHSPH_P_COUNT_]; /* set explicitly by the caller */
+    double param[KHSPH_P_COUNT_];           /* effective values (params.c)    */
+    double user[KHSPH_P_COUNT_];            /* the caller's values            */
+    unsigned char user_set[KHSPH_P_COUNT_]; /* set explicitly by the caller   */
+    unsigned char source[KHSPH_P_COUNT_];   /* khsph_param_source of param    */
     char *msg;            /* KHSPH__MSG_LEN bytes; writable through a const handle */
 
     /* state */
@@ -125,6 +127,13 @@ struct khsph_system {
     int64_t steps;
     double dt_last;
     uint64_t generation;
+
+    /* the amplitude history (growth.c): hist_n rows of KHSPH_HIST_COUNT_ */
+    double *hist;
+    size_t hist_n, hist_cap;
+    int64_t since_sample; /* steps since the last sample */
+    double hist_peak;     /* largest sampled amplitude (stop_saturated) */
+    int stop;             /* khsph_stop met, KHSPH_STOP_NONE until then */
 };
 
 /* messages (system.c) */
@@ -140,9 +149,11 @@ int khsph__fail(const khsph_system *s, int code, const char *fmt, ...)
 void khsph__clear(const khsph_system *s);
 
 /* parameters (params.c) */
-void khsph__params_defaults(double *param);
-/* Recompute derived parameters (richardson or gravity/sigma). */
-void khsph__params_derive(khsph_system *s);
+/* Every parameter at its default or preset value, none set by the caller. */
+void khsph__params_init(khsph_system *s);
+/* Effective values and sources exactly as recorded (a checkpoint); the
+ * caller's values are those whose source is the caller. */
+void khsph__params_restore(khsph_system *s, const double *value, const unsigned char *source);
 int khsph__param_valid(khsph_param p);
 
 /* memory (system.c) */
@@ -177,6 +188,10 @@ double khsph__now(void);
         }                                                       \
     } while (0)
 
+/* theory.c: the fit window over amp[0, n): [*i0, *i1) from the first sample
+ * >= lo to before the first sample > hi (or <= 0) after it; KHSPH_OK when it
+ * holds at least 4 samples, else KHSPH_ERR_NODATA */
+int khsph__fit_window(const double *amp, size_t n, double lo, double hi, size_t *i0, size_t *i1);
 /* theory.c: the two roots of the linear dispersion relation, wc +- lam
  * (neutral) or wc +- i lam (*growing = 1) */
 int khsph__theory_roots(double rho1, double rho2, double u1, double u2, double g, double sigma,
@@ -213,7 +228,24 @@ double khsph__compute_dt(const khsph_system *s);
  * particle becomes (its rho field on entry) / psi, so that its density equals
  * that target at the given positions. */
 int khsph__evaluate(khsph_system *s, int set_mass);
+/* Take up to nsteps steps (< 0: no limit) or until t_end (< 0: none),
+ * sampling the history and checking the stop rules (growth.c). */
 int khsph__advance(khsph_system *s, int64_t nsteps, double t_end);
+
+/* history and growth measurement (growth.c) */
+/* Append a sample of the current state; KHSPH_STOPPED if it meets a stop
+ * rule (the message says which), KHSPH_ERR_NOMEM if the history cannot
+ * grow. */
+int khsph__sample(khsph_system *s);
+/* A new history: empty, then the set-up's sample (when sample_every > 0). */
+int khsph__history_start(khsph_system *s);
+void khsph__history_free(khsph_system *s);
+/* Replace the history with n rows (a checkpoint's), peak recomputed. */
+int khsph__history_restore(khsph_system *s, const double *rows, size_t n);
+/* The grid-scale roughness of heavy particles (KHSPH_DIAG_ROUGHNESS) for
+ * any data: modes m = max(2, nx/8) .. max(2, nx/4) of the heavy volume. */
+double khsph__roughness_of(size_t n, const double *x, const int32_t *phase,
+                           const double *volume, double L, int nx, int *nomem);
 
 
 #endif

@@ -2,6 +2,7 @@ khsph_sources = files(
   'cells.c',        # cell list (neighbour search)
   'diagnostics.c',  # amplitude, energies, momentum
   'forces.c',       # pair passes: density, colour, curvature, forces, XSPH
+  'growth.c',       # amplitude history, stop rules, measured growth rate
   'integrator.c',   # predictor-corrector, time step, failure checks
   'kernel.c',       # kernel set-up
   'params.c',       # parameter table

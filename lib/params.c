@@ -1,5 +1,7 @@
-/* params.c -- the parameter table: names, units, defaults, bounds, flags,
- * choices, and the derivation of Ri <-> (gravity, sigma) (eq. 21). */
+/* params.c -- the parameter table (names, units, defaults, bounds, flags,
+ * choices), the presets of the scheme parameter, the effective value and
+ * source of every parameter, and the derivation of Ri <-> (gravity, sigma)
+ * (eq. 21). */
 #include "internal.h"
 
 #include <math.h>
@@ -20,11 +22,15 @@ static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", 
 static const char *const pressure_rule_choices[] = {"scaled", "positive", NULL};
 static const char *const reference_choices[] = {"none", "light", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
+static const char *const scheme_choices[] = {"paper", "growth_rate", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
 #define I KHSPH_PFLAG_INTEGER
 #define C KHSPH_PFLAG_CHOICE
 #define D KHSPH_PFLAG_DERIVABLE
+#define G KHSPH_PFLAG_PRESET
+/* the default of a parameter the preset governs: the preset's value */
+#define BY_PRESET NAN
 
 /* Indexed by khsph_param; the order is the enum's. */
 static const param_def defs[KHSPH_P_COUNT_] = {
@@ -35,7 +41,7 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_VELOCITY] = {"velocity", "m/s", "U: upper fluid at +U, lower at -U (KHI set-up)",
                           0.5, 0, 100, S, NULL},
     [KHSPH_P_ZETA0] = {"zeta0", "1", "initial interface amplitude over H (KHI set-up)",
-                       0.03, 0, 0.25, S, NULL},
+                       BY_PRESET, 0, 0.25, S | G, NULL},
     [KHSPH_P_RICHARDSON] = {"richardson", "1",
                             "Richardson number of eq. 21; set it when ri_carrier is not 'given'",
                             0, 0, 100, D, NULL},
@@ -44,15 +50,15 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_SIGMA] = {"sigma", "N/m", "surface tension coefficient (CSF, eq. 12-15)",
                        0, 0, 1e6, D, NULL},
     [KHSPH_P_ALPHA] = {"alpha", "1", "artificial viscosity constant (eq. 10-11)",
-                       0.001, 0, 10, 0, NULL},
+                       BY_PRESET, 0, 10, G, NULL},
     [KHSPH_P_XSPH_EPSILON] = {"xsph_epsilon", "1", "XSPH velocity-averaging factor (eq. 19)",
                               0.1, 0, 1, 0, NULL},
     [KHSPH_P_SOUND_SPEED_FACTOR] = {"sound_speed_factor", "1",
                                     "c = factor * v_ref when sound_speed is 0", 20, 1, 1000, S,
                                     NULL},
     [KHSPH_P_BACKGROUND_PRESSURE] = {"background_pressure", "1",
-                                     "p0 of eq. 17 in units of rho_heavy c^2", 0.005, -1, 10, 0,
-                                     NULL},
+                                     "p0 of eq. 17 in units of rho_heavy c^2", BY_PRESET, -1, 10,
+                                     G, NULL},
     [KHSPH_P_KERNEL] = {"kernel", "1", "smoothing kernel: quintic (support 3h) or wendland2 (2h)",
                         KHSPH_KERNEL_QUINTIC, 0, 1, S | I | C, kernel_choices},
     [KHSPH_P_H_OVER_DX] = {"h_over_dx", "1", "smoothing length over particle spacing",
@@ -96,39 +102,152 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                       "eigenmode (plus the growing linear mode's velocity) or flow (a flat "
                       "interface started at the speed zeta0 G0: zeta0 (G0/G) sinh(G t), "
                       "G0 the rate without gravity and surface tension)",
-                      KHSPH_SEED_DISPLACEMENT, 0, 2, S | I | C, seed_choices},
+                      BY_PRESET, 0, 2, S | I | C | G, seed_choices},
     [KHSPH_P_HYDROSTATIC_COMPRESSION] = {"hydrostatic_compression", "1",
                                          "when > 0 and sound_speed is 0, c is at least "
                                          "sqrt(gravity height / this), so that the rest "
                                          "state's compression g H / c^2 stays within it; 0: off",
-                                         0, 0, 1, S, NULL},
+                                         BY_PRESET, 0, 1, S | G, NULL},
     [KHSPH_P_BACKGROUND_PRESSURE_RULE] = {"background_pressure_rule", "1",
                                           "scaled: p0 = background_pressure rho_heavy c^2 "
                                           "(eq. 17); positive: the least initial force "
                                           "pressure is lifted to rho_light v_ref^2, and "
                                           "background_pressure rho_heavy c^2 is added",
-                                          KHSPH_PRESSURE_SCALED, 0, 1, S | I | C,
+                                          BY_PRESET, 0, 1, S | I | C | G,
                                           pressure_rule_choices},
     [KHSPH_P_HYDROSTATIC_REFERENCE] = {"hydrostatic_reference", "1",
                                        "none: the pair force uses the pressure p; light: it "
                                        "uses p - rho_light g (H - y), and gravity acts as "
                                        "g (1 - rho_light/rho_i), the same equations with the "
                                        "light fluid's head taken out of the force",
-                                       KHSPH_REFERENCE_NONE, 0, 1, S | I | C,
+                                       BY_PRESET, 0, 1, S | I | C | G,
                                        reference_choices},
+    [KHSPH_P_SCHEME] = {"scheme", "1",
+                        "preset: paper (the published scheme and start) or growth_rate (set "
+                        "up to measure the linear growth rate); it fills in the parameters "
+                        "marked preset that the caller does not set",
+                        KHSPH_SCHEME_GROWTH_RATE, 0, 1, S | I | C, scheme_choices},
+    [KHSPH_P_SAMPLE_EVERY] = {"sample_every", "1",
+                              "steps between the samples of the amplitude history (0: no "
+                              "history)",
+                              5, 0, 1e6, I, NULL},
+    [KHSPH_P_FIT_LO] = {"fit_lo", "1",
+                        "bottom of the growth-rate fit window, fraction of H (0: the first "
+                        "sample's amplitude)",
+                        BY_PRESET, 0, 1, G, NULL},
+    [KHSPH_P_FIT_HI] = {"fit_hi", "1", "top of the growth-rate fit window, fraction of H",
+                        BY_PRESET, 1e-6, 1, G, NULL},
+    [KHSPH_P_FIT_ROUGHNESS] = {"fit_roughness", "1",
+                               "the fit window ends before the first sample whose interface "
+                               "roughness exceeds this many dx (0: off)",
+                               BY_PRESET, 0, 10, G, NULL},
+    [KHSPH_P_EQ22_LEVEL] = {"eq22_level", "1",
+                            "amplitude (fraction of H) at which the paper's eq. 22 is taken",
+                            0.1, 1e-6, 1, 0, NULL},
+    [KHSPH_P_STOP_AMPLITUDE] = {"stop_amplitude", "1",
+                                "stop rule: the amplitude exceeds this fraction of H (0: off)",
+                                0, 0, 1, 0, NULL},
+    [KHSPH_P_STOP_ROUGHNESS] = {"stop_roughness", "1",
+                                "stop rule: the interface roughness exceeds this many dx (0: "
+                                "off)",
+                                BY_PRESET, 0, 10, G, NULL},
+    [KHSPH_P_STOP_SATURATED] = {"stop_saturated", "1",
+                                "stop rule: past the fit window's top and twice its start, the "
+                                "amplitude has fallen this fraction below its peak (0: off)",
+                                0, 0, 0.99, 0, NULL},
 };
 
 #undef S
 #undef I
 #undef C
 #undef D
+#undef G
+#undef BY_PRESET
+
+/* The presets: the value of each governed parameter under each scheme
+ * (khsph.h says why), filled in in this order; a value with `of` >= 0 is a
+ * multiple of parameter `of`'s effective value (filled in before it), kept
+ * within the parameter's range. */
+typedef struct preset_value {
+    double v;
+    int of;
+} preset_value;
+
+static const struct {
+    khsph_param p;
+    preset_value by[2]; /* indexed by khsph_scheme */
+} presets[] = {
+    {KHSPH_P_SEED, {{KHSPH_SEED_DISPLACEMENT, -1}, {KHSPH_SEED_FLOW, -1}}},
+    {KHSPH_P_ZETA0, {{0.03, -1}, {0.01, -1}}},
+    {KHSPH_P_ALPHA, {{0.001, -1}, {0.0, -1}}},
+    {KHSPH_P_BACKGROUND_PRESSURE, {{0.005, -1}, {0.0, -1}}},
+    {KHSPH_P_BACKGROUND_PRESSURE_RULE,
+     {{KHSPH_PRESSURE_SCALED, -1}, {KHSPH_PRESSURE_POSITIVE, -1}}},
+    {KHSPH_P_HYDROSTATIC_REFERENCE, {{KHSPH_REFERENCE_NONE, -1}, {KHSPH_REFERENCE_LIGHT, -1}}},
+    {KHSPH_P_HYDROSTATIC_COMPRESSION, {{0.0, -1}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}}},
+    {KHSPH_P_FIT_LO, {{0.0, -1}, {0.2, KHSPH_P_ZETA0}}},
+    {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}}},
+    {KHSPH_P_FIT_ROUGHNESS, {{0.0, -1}, {0.001, -1}}},
+    {KHSPH_P_STOP_ROUGHNESS, {{0.0, -1}, {0.5, -1}}},
+};
+#define NPRESET (sizeof presets / sizeof presets[0])
 
 int khsph__param_valid(khsph_param p) { return (int)p >= 0 && (int)p < KHSPH_P_COUNT_; }
 
-void khsph__params_defaults(double *param)
+static int derive(double *param, char *buf, size_t len);
+static const char *const source_names[] = {"default", "preset", "caller", "derived"};
+
+/* The effective values and their sources from the caller's values (user,
+ * set) and the preset they choose: caller's value, else the preset's, else
+ * the default; then the derived Ri or forces.  Once particles exist
+ * (`fixed` non-NULL: the current effective values and sources) a structural
+ * parameter keeps its value: what it set up stays what it reports. */
+static int resolve(const double *user, const unsigned char *set, const double *fixed,
+                   const unsigned char *fixed_src, double *eff, unsigned char *src, char *why,
+                   size_t whylen)
 {
-    for (int i = 0; i < KHSPH_P_COUNT_; i++)
-        param[i] = defs[i].def;
+    for (int p = 0; p < KHSPH_P_COUNT_; p++) {
+        eff[p] = set[p] ? user[p] : defs[p].def;
+        src[p] = set[p] ? KHSPH_SOURCE_CALLER : KHSPH_SOURCE_DEFAULT;
+    }
+    const int scheme = (int)eff[KHSPH_P_SCHEME];
+    for (size_t k = 0; k < NPRESET; k++) {
+        const khsph_param p = presets[k].p;
+        const preset_value pv = presets[k].by[scheme];
+        if (set[p])
+            continue;
+        eff[p] = pv.of >= 0 ? fmin(pv.v * eff[pv.of], defs[p].max) : pv.v;
+        src[p] = KHSPH_SOURCE_PRESET;
+    }
+    if (fixed)
+        for (int p = 0; p < KHSPH_P_COUNT_; p++)
+            if (defs[p].flags & KHSPH_PFLAG_STRUCTURAL) {
+                eff[p] = fixed[p];
+                src[p] = fixed_src[p];
+            }
+    const int given = (int)eff[KHSPH_P_RI_CARRIER] == KHSPH_RI_GIVEN;
+    src[KHSPH_P_RICHARDSON] = given ? KHSPH_SOURCE_DERIVED : src[KHSPH_P_RICHARDSON];
+    if (!given)
+        src[KHSPH_P_GRAVITY] = src[KHSPH_P_SIGMA] = KHSPH_SOURCE_DERIVED;
+    return derive(eff, why, whylen);
+}
+
+void khsph__params_init(khsph_system *s)
+{
+    char why[8];
+    memset(s->user_set, 0, sizeof s->user_set);
+    for (int p = 0; p < KHSPH_P_COUNT_; p++)
+        s->user[p] = 0.0;
+    (void)resolve(s->user, s->user_set, NULL, NULL, s->param, s->source, why, sizeof why);
+}
+
+void khsph__params_restore(khsph_system *s, const double *value, const unsigned char *source)
+{
+    for (int p = 0; p < KHSPH_P_COUNT_; p++) {
+        s->param[p] = s->user[p] = value[p];
+        s->source[p] = source[p];
+        s->user_set[p] = source[p] == KHSPH_SOURCE_CALLER;
+    }
 }
 
 KHSPH_API int khsph_param_count(void) { return KHSPH_P_COUNT_; }
@@ -165,8 +284,13 @@ KHSPH_API int khsph_param_info(khsph_param p, double *def, double *min, double *
 {
     if (!khsph__param_valid(p))
         return KHSPH_ERR_PARAM;
-    if (def)
-        *def = defs[p].def;
+    if (def) { /* a new system's value */
+        double user[KHSPH_P_COUNT_] = {0}, eff[KHSPH_P_COUNT_];
+        unsigned char set[KHSPH_P_COUNT_] = {0}, src[KHSPH_P_COUNT_];
+        char why[8];
+        (void)resolve(user, set, NULL, NULL, eff, src, why, sizeof why);
+        *def = eff[p];
+    }
     if (min)
         *min = defs[p].min;
     if (max)
@@ -184,6 +308,30 @@ KHSPH_API const char *khsph_param_choice(khsph_param p, int value)
         if (i == value)
             return defs[p].choices[i];
     return NULL;
+}
+
+KHSPH_API const char *khsph_param_flag_name(int bit)
+{
+    static const char *const names[] = {"structural", "integer", "choice", "derivable",
+                                        "preset"};
+    return bit >= 0 && bit < (int)(sizeof names / sizeof names[0]) ? names[bit] : NULL;
+}
+
+KHSPH_API const char *khsph_param_source_name(int source)
+{
+    return source >= 0 && source <= KHSPH_SOURCE_DERIVED ? source_names[source] : NULL;
+}
+
+KHSPH_API int khsph_param_source(const khsph_system *s, khsph_param p,
+                                 khsph_source *source)
+{
+    if (!s || !source)
+        return KHSPH_ERR_NULL_ARG;
+    if (!khsph__param_valid(p))
+        return khsph__fail(s, KHSPH_ERR_PARAM, "unknown parameter %d (valid: 0 to %d)", (int)p,
+                           KHSPH_P_COUNT_ - 1);
+    *source = (khsph_source)s->source[p];
+    return KHSPH_OK;
 }
 
 /* Is p derived (not settable) under the current ri_carrier? */
@@ -236,12 +384,6 @@ static int derive(double *param, char *buf, size_t len)
     return KHSPH_OK;
 }
 
-void khsph__params_derive(khsph_system *s)
-{
-    char buf[8];
-    (void)derive(s->param, buf, sizeof buf);
-}
-
 /* Structural parameters lock once particles exist.  Ri may still be re-derived
  * after set-up: what it depends on (rho, U, L) is structural already. */
 static int is_locked(const khsph_system *s, khsph_param p)
@@ -277,15 +419,24 @@ KHSPH_API int khsph_set(khsph_system *s, khsph_param p, double value)
                            p == KHSPH_P_RICHARDSON
                                ? "set ri_carrier to gravity, sigma or split to set it"
                                : "set ri_carrier = given to set it directly");
-    double trial[KHSPH_P_COUNT_];
-    memcpy(trial, s->param, sizeof trial);
-    trial[p] = value;
+    double user[KHSPH_P_COUNT_], eff[KHSPH_P_COUNT_];
+    unsigned char set[KHSPH_P_COUNT_], src[KHSPH_P_COUNT_];
+    memcpy(user, s->user, sizeof user);
+    memcpy(set, s->user_set, sizeof set);
+    user[p] = value;
+    set[p] = 1;
     char why[256];
-    int rc = derive(trial, why, sizeof why);
+    int rc = resolve(user, set, s->have_particles ? s->param : NULL, s->source, eff, src, why,
+                     sizeof why);
     if (rc != KHSPH_OK)
         return khsph__fail(s, rc, "%s = %g rejected: %s", d->name, value, why);
-    memcpy(s->param, trial, sizeof trial);
-    s->user_set[p] = 1;
+    memcpy(s->user, user, sizeof user);
+    memcpy(s->user_set, set, sizeof set);
+    memcpy(s->param, eff, sizeof eff);
+    memcpy(s->source, src, sizeof src);
+    if (p == KHSPH_P_STOP_AMPLITUDE || p == KHSPH_P_STOP_ROUGHNESS ||
+        p == KHSPH_P_STOP_SATURATED)
+        s->stop = KHSPH_STOP_NONE; /* a stop rule set again is checked afresh */
     if (s->have_particles) {
         s->g = s->param[KHSPH_P_GRAVITY];
         s->sigma = s->param[KHSPH_P_SIGMA];

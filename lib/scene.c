@@ -180,6 +180,8 @@ static int finish(khsph_system *s, int set_mass)
     s->reflections = 0.0;
     s->generation++;
     int rc = khsph__evaluate(s, set_mass);
+    if (rc == KHSPH_OK)
+        rc = khsph__history_start(s);
     if (rc != KHSPH_OK)
         khsph__free_state(s); /* back to no particles; the message says why */
     return rc;

@@ -204,32 +204,73 @@ static double param_or(const khsph_snapshot *s, khsph_param p, double def)
     return s->has_param[p] ? s->param[p] : def;
 }
 
+/* The phases as int32 and the volumes (mass/density when both are present,
+ * else NULL: every particle L H / n) of a snapshot; NOMEM or NODATA. */
+static int phases_volumes(const khsph_snapshot *s, int32_t **phase, double **vol)
+{
+    const double *ph = s->field[KHSPH_FIELD_PHASE];
+    const double *m = s->field[KHSPH_FIELD_MASS], *rho = s->field[KHSPH_FIELD_DENSITY];
+    *phase = NULL;
+    *vol = NULL;
+    if (!s->field[KHSPH_FIELD_X] || !ph)
+        return KHSPH_ERR_NODATA;
+    *phase = malloc(s->n * sizeof **phase);
+    *vol = (m && rho) ? malloc(s->n * sizeof **vol) : NULL;
+    if (!*phase || ((m && rho) && !*vol)) {
+        free(*phase);
+        free(*vol);
+        *phase = NULL, *vol = NULL;
+        return KHSPH_ERR_NOMEM;
+    }
+    for (size_t i = 0; i < s->n; i++) {
+        (*phase)[i] = (int32_t)ph[i];
+        if (*vol)
+            (*vol)[i] = m[i] / rho[i];
+    }
+    return KHSPH_OK;
+}
+
 KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *s, double *zeta, double *halfheight)
 {
     if (!s)
         return KHSPH_ERR_NULL_ARG;
-    const double *x = s->field[KHSPH_FIELD_X], *ph = s->field[KHSPH_FIELD_PHASE];
-    const double *m = s->field[KHSPH_FIELD_MASS], *rho = s->field[KHSPH_FIELD_DENSITY];
-    if (!x || !ph)
-        return KHSPH_ERR_NODATA;
-    int32_t *phase = malloc(s->n * sizeof *phase);
-    double *vol = (m && rho) ? malloc(s->n * sizeof *vol) : NULL;
-    if (!phase || ((m && rho) && !vol)) {
-        free(phase);
-        free(vol);
-        return KHSPH_ERR_NOMEM;
-    }
-    for (size_t i = 0; i < s->n; i++) {
-        phase[i] = (int32_t)ph[i];
-        if (vol)
-            vol[i] = m[i] / rho[i];
-    }
+    int32_t *phase;
+    double *vol;
+    int rc = phases_volumes(s, &phase, &vol);
+    if (rc)
+        return rc;
     double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
     double w = s->has_param[KHSPH_P_NX] ? 2.0 * L / s->param[KHSPH_P_NX] : 0.0;
-    int rc = khsph_amplitude_of(s->n, x, phase, vol, L, H, w, zeta, halfheight);
+    rc = khsph_amplitude_of(s->n, s->field[KHSPH_FIELD_X], phase, vol, L, H, w, zeta,
+                            halfheight);
     free(phase);
     free(vol);
     return rc;
+}
+
+KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *s, double *roughness)
+{
+    if (!s || !roughness)
+        return KHSPH_ERR_NULL_ARG;
+    int32_t *phase;
+    double *vol;
+    int rc = phases_volumes(s, &phase, &vol);
+    if (rc)
+        return rc;
+    const double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
+    const double vdef = L * H / (double)s->n;
+    const int nx = s->has_param[KHSPH_P_NX] ? (int)s->param[KHSPH_P_NX]
+                                            : (int)lround(L / sqrt(vdef));
+    if (!vol && (vol = malloc(s->n * sizeof *vol)) != NULL)
+        for (size_t i = 0; i < s->n; i++)
+            vol[i] = vdef;
+    int nomem = !vol;
+    if (vol)
+        *roughness = khsph__roughness_of(s->n, s->field[KHSPH_FIELD_X], phase, vol, L,
+                                         nx > 1 ? nx : 1, &nomem);
+    free(phase);
+    free(vol);
+    return nomem ? KHSPH_ERR_NOMEM : KHSPH_OK;
 }
 
 /* ---- atomic files ---- */
@@ -413,6 +454,10 @@ static int write_field(hid_t file, const char *name, const double *v, size_t n, 
 typedef struct ckpt_extra {
     const double *ax, *ay, *psi;
     double c, p0_lift, dt_first, reflections;
+    double source[KHSPH_P_COUNT_]; /* khsph_param_source of each parameter */
+    const double *hist;            /* hist_n rows of KHSPH_HIST_COUNT_ */
+    size_t hist_n;
+    double since_sample, stop;
 } ckpt_extra;
 
 static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extra *ex, char *err,
@@ -479,6 +524,13 @@ static int write_file(const khsph_snapshot *s, const char *path, const ckpt_extr
         bad |= write_field(file, "ckpt_ax", ex->ax, s->n, 0);
         bad |= write_field(file, "ckpt_ay", ex->ay, s->n, 0);
         bad |= write_field(file, "ckpt_psi", ex->psi, s->n, 0);
+        bad |= write_field(file, "ckpt_param_source", ex->source, KHSPH_P_COUNT_, 1);
+        bad |= attr_double(file, "history_columns", KHSPH_HIST_COUNT_);
+        bad |= attr_double(file, "history_samples", (double)ex->hist_n);
+        bad |= attr_double(file, "history_since_sample", ex->since_sample);
+        bad |= attr_double(file, "stop_reason", ex->stop);
+        if (ex->hist_n)
+            bad |= write_field(file, "ckpt_history", ex->hist, ex->hist_n * KHSPH_HIST_COUNT_, 0);
     }
     void *image = NULL;
     ssize_t size = bad || H5Fflush(file, H5F_SCOPE_GLOBAL) < 0 ? -1
@@ -700,18 +752,23 @@ KHSPH_API int khsph_snapshot_read(const char *path, khsph_snapshot **out, char *
     return with_sealed_file(path, read_cb, out, err, errlen);
 }
 
-KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
-                                     size_t errlen)
+KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path)
 {
-    if (!sys || !path)
-        return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    if (!sys)
+        return KHSPH_ERR_NULL_ARG;
+    khsph__clear(sys);
+    if (!path)
+        return khsph__fail(sys, KHSPH_ERR_NULL_ARG, "NULL path");
     khsph_snapshot *s;
     int rc = khsph_snapshot_from_system(sys, &s);
     if (rc != KHSPH_OK)
-        return say(err, errlen, rc, "%s", khsph_errmsg(sys));
+        return rc;
     ckpt_extra ex = {sys->a.ax, sys->a.ay, sys->a.psi, sys->c, sys->p0_lift, sys->dt_first,
-                     sys->reflections};
-    rc = write_file(s, path, &ex, err, errlen);
+                     sys->reflections, {0}, sys->hist, sys->hist_n,
+                     (double)sys->since_sample, sys->stop};
+    for (int p = 0; p < KHSPH_P_COUNT_; p++)
+        ex.source[p] = sys->source[p];
+    rc = write_file(s, path, &ex, sys->msg, KHSPH__MSG_LEN);
     khsph_snapshot_free(s);
     return rc;
 }
@@ -742,7 +799,7 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
     int rc = read_snapshot(file, path, &s, err, errlen);
     if (rc)
         return rc;
-    double flag, c, p0_lift, dt_first, reflections;
+    double flag, c, p0_lift, dt_first, reflections, hcols, hn, since, stop;
     const double *f[KHSPH_FIELD_COUNT_];
     const int is_ckpt = read_attr_double(file, "checkpoint", &flag) == 0;
     for (int p = 0; is_ckpt && p < KHSPH_P_COUNT_; p++)
@@ -758,7 +815,15 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
                    isfinite(p0_lift) &&
                    read_attr_double(file, "dt_first", &dt_first) == 0 &&
                    read_attr_double(file, "wall_reflections", &reflections) == 0 && c > 0.0 &&
-                   reflections >= 0.0;
+                   reflections >= 0.0 &&
+                   read_attr_double(file, "history_columns", &hcols) == 0 &&
+                   hcols == KHSPH_HIST_COUNT_ &&
+                   read_attr_double(file, "history_samples", &hn) == 0 && hn >= 0 &&
+                   hn == floor(hn) && hn < 1e12 &&
+                   read_attr_double(file, "history_since_sample", &since) == 0 && since >= 0 &&
+                   since == floor(since) &&
+                   read_attr_double(file, "stop_reason", &stop) == 0 && stop >= 0 &&
+                   stop <= KHSPH_STOP_SATURATED && stop == floor(stop);
     for (int k = 0; complete && k < KHSPH_FIELD_COUNT_; k++)
         complete = khsph_snapshot_field(s, (khsph_field)k, &f[k]) == KHSPH_OK;
     if (!complete) {
@@ -766,21 +831,42 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
         return say(err, errlen, KHSPH_ERR_FORMAT,
                    "'%s' is a snapshot, not a checkpoint (no checkpoint state)", path);
     }
-    /* parameters exactly as they were (they were valid when written) */
+    /* parameters and sources exactly as they were (valid when written) */
+    double srcd[KHSPH_P_COUNT_];
+    unsigned char src[KHSPH_P_COUNT_];
+    if (read_f64(file, "ckpt_param_source", srcd, KHSPH_P_COUNT_)) {
+        khsph_snapshot_free(s);
+        return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': the parameters' sources are missing or "
+                   "invalid", path);
+    }
     for (int p = 0; p < KHSPH_P_COUNT_; p++) {
         double lo, hi;
         khsph_param_info((khsph_param)p, NULL, &lo, &hi, NULL);
-        if (!(s->param[p] >= lo && s->param[p] <= hi) && p != KHSPH_P_RICHARDSON) {
+        if ((!(s->param[p] >= lo && s->param[p] <= hi) && p != KHSPH_P_RICHARDSON) ||
+            !(srcd[p] >= 0 && srcd[p] <= KHSPH_SOURCE_DERIVED)) {
             khsph_snapshot_free(s);
             return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': parameter %s = %g is out of range",
                        path, khsph_param_name((khsph_param)p), s->param[p]);
         }
-        sys->param[p] = s->param[p];
+        src[p] = (unsigned char)srcd[p];
     }
+    const size_t nh = (size_t)hn;
+    double *hist = malloc((nh ? nh : 1) * KHSPH_HIST_COUNT_ * sizeof *hist);
+    if (!hist || (nh && read_f64(file, "ckpt_history", hist, nh * KHSPH_HIST_COUNT_))) {
+        free(hist);
+        khsph_snapshot_free(s);
+        return say(err, errlen, hist ? KHSPH_ERR_FORMAT : KHSPH_ERR_NOMEM,
+                   "'%s': the amplitude history is missing or invalid", path);
+    }
+    khsph__params_restore(sys, s->param, src);
     size_t n = s->n;
     rc = khsph__prepare(sys, n, 1.0);
+    if (rc == KHSPH_OK && (rc = khsph__history_restore(sys, hist, nh)) != KHSPH_OK)
+        khsph__free_state(sys);
+    free(hist);
     if (rc) {
         khsph_snapshot_free(s);
+        khsph__params_init(sys);
         return say(err, errlen, rc, "%s", khsph_errmsg(sys));
     }
     khsph__parts *A = &sys->a;
@@ -788,6 +874,8 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
         read_f64(file, "ckpt_psi", A->psi, n)) {
         khsph_snapshot_free(s);
         khsph__free_state(sys);
+        khsph__history_free(sys);
+        khsph__params_init(sys);
         return say(err, errlen, KHSPH_ERR_FORMAT, "'%s': checkpoint datasets are missing or "
                                                  "invalid", path);
     }
@@ -811,6 +899,8 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
     sys->steps = s->step;
     sys->dt_first = dt_first;
     sys->reflections = reflections;
+    sys->since_sample = (int64_t)since;
+    sys->stop = (int)stop;
     sys->generation++;
     khsph_snapshot_free(s);
     return KHSPH_OK;
@@ -821,29 +911,33 @@ static int restore_cb(hid_t file, const char *path, void *ctx, char *err, size_t
     return restore(ctx, file, path, err, errlen);
 }
 
-KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size_t errlen)
+KHSPH_API int khsph_restart(khsph_system *sys, const char *path)
 {
-    if (!sys || !path)
-        return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    if (!sys)
+        return KHSPH_ERR_NULL_ARG;
+    khsph__clear(sys);
+    if (!path)
+        return khsph__fail(sys, KHSPH_ERR_NULL_ARG, "NULL path");
     if (sys->have_particles)
-        return say(err, errlen, KHSPH_ERR_STAGE,
-                   "the system already has particles; restart into a new system");
-    return with_sealed_file(path, restore_cb, sys, err, errlen);
+        return khsph__fail(sys, KHSPH_ERR_STAGE,
+                           "the system already has particles; restart into a new system");
+    return with_sealed_file(path, restore_cb, sys, sys->msg, KHSPH__MSG_LEN);
 }
 
 #else /* no HDF5 */
 
-KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path, char *err,
-                                     size_t errlen)
+KHSPH_API int khsph_checkpoint_write(const khsph_system *sys, const char *path)
 {
-    (void)sys, (void)path;
-    return say(err, errlen, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5");
+    (void)path;
+    return sys ? khsph__fail(sys, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5")
+               : KHSPH_ERR_NULL_ARG;
 }
 
-KHSPH_API int khsph_restart(khsph_system *sys, const char *path, char *err, size_t errlen)
+KHSPH_API int khsph_restart(khsph_system *sys, const char *path)
 {
-    (void)sys, (void)path;
-    return say(err, errlen, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5");
+    (void)path;
+    return sys ? khsph__fail(sys, KHSPH_ERR_UNSUPPORTED, "libkhsph was built without HDF5")
+               : KHSPH_ERR_NULL_ARG;
 }
 
 KHSPH_API int khsph_snapshot_write(const khsph_snapshot *s, const char *path, char *err,

@@ -57,6 +57,8 @@ KHSPH_API const char *khsph_strerror(int code)
 {
     if (code == KHSPH_OK)
         return "success";
+    if (code == KHSPH_STOPPED)
+        return "stopped early by a stop rule (not an error)";
 #define KHSPH__ERR_TEXT(name, value, text) \
     if (code == (value))                   \
         return text;
@@ -69,6 +71,8 @@ KHSPH_API const char *khsph_errname(int code)
 {
     if (code == KHSPH_OK)
         return "KHSPH_OK";
+    if (code == KHSPH_STOPPED)
+        return "KHSPH_STOPPED";
 #define KHSPH__ERR_NAME(name, value, text) \
     if (code == (value))                   \
         return "KHSPH_ERR_" #name;
@@ -218,8 +222,7 @@ KHSPH_API int khsph_create(khsph_system **out)
         return KHSPH_ERR_NOMEM;
     }
     s->msg = msg;
-    khsph__params_defaults(s->param);
-    khsph__params_derive(s);
+    khsph__params_init(s);
     *out = s;
     return KHSPH_OK;
 }
@@ -229,6 +232,7 @@ KHSPH_API void khsph_destroy(khsph_system *s)
     if (!s)
         return;
     khsph__free_state(s);
+    khsph__history_free(s);
     free(s->msg);
     free(s);
 }
@@ -251,6 +255,19 @@ KHSPH_API int khsph_tstar(const khsph_system *s, double *ts)
 {
     KHSPH__CHECK(s, ts);
     *ts = s->t * 2.0 * s->param[KHSPH_P_VELOCITY] / s->param[KHSPH_P_HEIGHT];
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_time_of_tstar(const khsph_system *s, double tstar, double *t)
+{
+    KHSPH__CHECK(s, t);
+    const double U = s->param[KHSPH_P_VELOCITY], H = s->param[KHSPH_P_HEIGHT];
+    if (!(U > 0.0))
+        return khsph__fail(s, KHSPH_ERR_RANGE,
+                           "t* is undefined when velocity = 0 (t* = t |U1 - U2| / H)");
+    if (!isfinite(tstar))
+        return khsph__fail(s, KHSPH_ERR_RANGE, "t* = %g is not finite", tstar);
+    *t = tstar * (H / (2.0 * U));
     return KHSPH_OK;
 }
 

@@ -1,6 +1,6 @@
 /* theory.c -- linear stability theory of the two-layer KH problem and the
  * growth-rate measures (exponential fits, the paper's eq. 22).  Pure
- * functions; see THEORY.md in the reference folder for the facts used. */
+ * functions; docs/theory.md states the theory they follow. */
 #include "internal.h"
 
 #include <math.h>
@@ -98,10 +98,16 @@ KHSPH_API int khsph_linear_growth(const khsph_system *s, double *g_inf, double *
 }
 
 /* ---- fits ---- */
+KHSPH_API const char *khsph_fit_model_name(int model)
+{
+    static const char *const names[] = {"exp", "cosh", "sinh", "by_seed"};
+    return model >= 0 && model <= KHSPH_FIT_BY_SEED ? names[model] : NULL;
+}
+
 
 /* Window [i0, i1): from the first sample >= lo to before the first sample
  * > hi after it. */
-static int window(const double *amp, size_t n, double lo, double hi, size_t *i0, size_t *i1)
+int khsph__fit_window(const double *amp, size_t n, double lo, double hi, size_t *i0, size_t *i1)
 {
     size_t a = 0;
     while (a < n && !(amp[a] >= lo))
@@ -188,7 +194,7 @@ KHSPH_API int khsph_fit_growth(const double *t, const double *amp, size_t n, dou
         if (bad(t[i]) || bad(amp[i]))
             return KHSPH_ERR_RANGE;
     size_t i0, i1;
-    int rc = window(amp, n, lo, hi, &i0, &i1);
+    int rc = khsph__fit_window(amp, n, lo, hi, &i0, &i1);
     if (rc)
         return rc;
     /* log-linear least squares: the exponential rate and the start of the search */

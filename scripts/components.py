@@ -51,8 +51,8 @@ def _lattice(nx):
 
 def rest(nx, threads):
     g = 2.0
-    with khsph.System(nx=nx, density_ratio=2, velocity=0.0, zeta0=0.0, gravity=g,
-                      threads=threads) as s:
+    with khsph.System(scheme="paper", nx=nx, density_ratio=2, velocity=0.0, zeta0=0.0,
+                      gravity=g, threads=threads) as s:
         s.setup_khi()
         s.advance(t=1.0)
         v = np.hypot(s.field("vx", copy=True), s.field("vy", copy=True)).max()
@@ -83,14 +83,13 @@ def _wave(nx, threads, g, sigma):
     coth = 1.0 / math.tanh(K * 0.5)
     w2 = K * (g * (rho2 - rho1) + sigma * K * K) / (rho1 * coth + rho2 * coth)
     T = 2 * math.pi / math.sqrt(w2)
-    with khsph.System(nx=nx, density_ratio=2, velocity=0.0, gravity=g, sigma=sigma,
-                      threads=threads) as s:
+    with khsph.System(scheme="paper", nx=nx, density_ratio=2, velocity=0.0, gravity=g,
+                      sigma=sigma, sample_every=5, threads=threads) as s:
         s.setup_khi()
-        ts, amp = [], []
+        # the library's amplitude history, sampled every 5 steps (sample_every)
         dipped = False  # fell below half its start: the first minimum is near
         while s.time < 0.6 * T:
-            ts.append(s.time)
-            amp.append(s.diag("amplitude"))
+            amp = s.history("amplitude")
             # past the minimum: back above half the start (t = T/3 in theory, where
             # |cos w t| = 1/2 again); the rest of the run up to 0.6 T cannot hold a
             # smaller sample of a standing wave, so stopping leaves the result unchanged
@@ -98,6 +97,9 @@ def _wave(nx, threads, g, sigma):
             if dipped and amp[-1] >= 0.5 * amp[0]:
                 break
             s.step(5)
+        h = s.history()
+        keep = h["t"] < 0.6 * T
+        ts, amp = h["t"][keep], h["amplitude"][keep]
     tq, depth = _first_zero(np.array(ts), amp)
     return dict(measured=4 * tq, theory=T, unit="s", min_over_initial=depth,
                 note="period = 4 x the time of the first minimum of the first-mode amplitude "
@@ -129,8 +131,8 @@ def _drop_system(nx, threads, R, sigma, alpha, vel):
         r2o, xo, yo = r2[out], xr[out], yr[out]
         vx[out] = -A * R ** 4 * (2 * xo / r2o ** 2 - 4 * xo * (xo * xo - yo * yo) / r2o ** 3)
         vy[out] = -A * R ** 4 * (-2 * yo / r2o ** 2 - 4 * yo * (xo * xo - yo * yo) / r2o ** 3)
-    s = khsph.System(nx=nx, density_ratio=1.0, sigma=sigma, alpha=alpha, threads=threads,
-                     sound_speed=2.0, background_pressure=0.01)
+    s = khsph.System(scheme="paper", nx=nx, density_ratio=1.0, sigma=sigma, alpha=alpha,
+                     threads=threads, sound_speed=2.0, background_pressure=0.01)
     s.set_particles(x, y, vx, vy, phase)
     return s
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzz the readers of untrusted input with libFuzzer (clang), under
 # AddressSanitizer and UndefinedBehaviorSanitizer:
-#   case   the case-file reader (tools/common.c: inih + key handling)
+#   case   the case-file reader (tools/case.c: inih + key handling)
 #   csv    the CSV particle reader and its conversion into frames
 #   snap   the snapshot and checkpoint readers (lib/snapshot.c on HDF5)
 # Usage: ./scripts/fuzz.sh [SECONDS_PER_TARGET]   (default 30)
@@ -34,7 +34,7 @@ libs="$(pkg-config --libs hdf5 inih) -lm"
 for t in case csv snap; do
     src=$R/fuzz/fuzz_${t/snap/snapshot}.c
     # shellcheck disable=SC2086
-    clang $flags -o "$B/fuzz_$t" "$src" "$R"/lib/*.c "$R/tools/common.c" $libs
+    clang $flags -o "$B/fuzz_$t" "$src" "$R"/lib/*.c "$R"/tools/{tool,csv,case,frames,files}.c $libs
 done
 # seeds
 mkdir -p "$W/seed_snap"

@@ -2,48 +2,47 @@
 """Reproduce the paper (Shadloo & Yildiz, Figs. 2, 3a, 3b, the critical
 Richardson number) and validate against linear theory, with one command.
 
-    python3 scripts/reproduce.py --quick            # nx = 40, minutes on 2 cores
-    python3 scripts/reproduce.py --full             # the paper's 150 x 150 and 300 x 300 (1 h 45 min on 2 cores)
-    python3 scripts/reproduce.py --quick --scheme eigenmode  # the other presets (issue 8)
-    python3 scripts/reproduce.py --quick --scheme flow
+    python3 scripts/reproduce.py --quick                        # nx = 40, minutes on 2 cores
+    python3 scripts/reproduce.py --full                         # the paper's 150 x 150 and 300 x 300
+    python3 scripts/reproduce.py --quick --scheme growth_rate   # the same with the other preset
 
-Runs go through build/tools/khsph-run (KHI) and scripts/components.py (component scenes)
-in parallel processes (--jobs, default: the number of cores), each with --threads OpenMP
-threads (default 1).  A run whose result file exists with the same settings is not run
-again, so an interrupted study continues where it stopped: the same case and sets (run.json)
-and, for a KHI run, the same library parameters and runner keys as khsph-run resolves them
-now, presets and defaults included (a run of zero length tells), so that a changed preset
-or default makes a stored result stale.  Results go to
+--scheme is the library's preset (parameter scheme): paper (default here: the study
+reproduces the paper) or growth_rate (the library's default and its recommendation for
+growth rates).  Runs go through build/tools/khsph-run (KHI) and scripts/components.py
+(component scenes) in parallel processes (--jobs, default: the number of cores), each with
+--threads OpenMP threads (default 1).  A run whose result file exists with the same settings
+is not run again, so an interrupted study continues where it stopped: the same case and sets
+(run.json) and, for a KHI run, the same library parameters and runner keys as khsph-run
+resolves them now (khsph-run --print-settings), presets and defaults included, so that a
+changed preset or default makes a stored result stale.  Results go to
 out/reproduce/<mode>-<scheme>/<run>/, tables and figures to --docs (default
 docs/validation/<mode>-<scheme>/): fig2.png, fig3a.png, fig3b.png, resolution.png, and
 fig3a.csv, fig3b.csv, critical.csv, stable.csv (the oscillation beyond the critical Ri),
 resolution.csv, components.csv, and summary.json.
 
-Measures (THEORY.md, "Which growth rate"):
-  G_fit   cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H (the runner's fit);
-          accuracy is judged on it, against G_e with the walls at H/2.
-  G_eq22  the paper's secant (zeta/zeta0 - 1)/t* at zeta = 0.1 H, compared with its value for
-          the linear response from the run's start: G_e (z - 1)/arccosh(z) for the displacement
-          start (zeta0 cosh(G_e t*); 1.245 G_e at zeta0 = 0.03 H), G_e (z - 1)/ln(z) for the
-          eigenmode start, z = 0.1 H / zeta(0).
-  flow    the flow preset's G_fit is the signed sinh fit zeta = a sinh(G t*) over
-          0.2 zeta0..2 zeta0 and before the interface's grid-scale roughness passes 0.001 dx
-          (the runner's fit_roughness); G < 0 is the stable side's a sin(Omega t*),
-          Omega = -G (stable.csv compares it with G0 sqrt(Ri tanh(pi) - 1)); no eq. 22
-          (its zeta(0) is 0).  Its runs stop once the roughness passes 0.5 dx.
+Measures: the growth rate is the library's measurement of each run (summary.json's
+growth.rate, khsph_growth: the fit model of the seed, the preset's window; docs/theory.md,
+"Which growth rate"), judged against G_e with the walls at H/2:
+  paper        the cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H;
+               G_eq22 is the paper's secant (zeta/zeta0 - 1)/t* at zeta = 0.1 H, compared
+               with its value for the linear response from the run's start,
+               G_e (z - 1)/arccosh(z), z = 0.1 H / zeta(0) (1.245 G_e at zeta0 = 0.03 H).
+  growth_rate  the signed sinh fit zeta = a sinh(G t*) over 0.2 zeta0..2 zeta0, ended where
+               the grid-scale roughness passes 0.001 dx; G < 0 is the stable side's
+               a sin(Omega t*), Omega = -G (stable.csv compares it with
+               G0 sqrt(Ri tanh(pi) - 1)); no eq. 22 (its zeta(0) is 0).  Its runs stop once
+               the roughness passes 0.5 dx (the preset's stop_roughness; the Fig. 2 runs go on).
 Stability criterion for the critical Ri: a run is unstable when the first-mode amplitude
 reaches 2 zeta(0) before t* = T_END (the mode's t_end: 5 quick, 4 full) and before it has
 first fallen 10 % below its running peak; in linear theory that needs G_e > arccosh(2)/T_END
-(0.263 at 5, 0.329 at 4; ln 2 / T_END for the eigenmode seed), i.e. Ri below the criterion's own
-border Ri_crit_theory (density ratios 2, 5, 10: 0.996, 0.991, 0.982 at T_END = 5; 0.991,
-0.984, 0.970 at 4; critical.csv, column tstar_limit).  The border is the mid-point between
-the largest unstable and the smallest stable Ri of the scan; the scan's step is its
-resolution.  The full mode's coarse scan (step 0.2 to Ri = 0.8, then 1.2; the flow preset
-adds 0.9 and 1.0) is refined by bisection: as soon as a ratio's scan points have results, the
-mid-point of its bracket runs next, three times (step 0.05 between 0.8 and 1.2, 0.025 below
-0.8 and, for the flow preset, 0.025 between 1.0 and 1.2 or 0.0125 between 0.9 and 1.0).
-A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in theory)
-to zero.  For the flow preset a run is unstable when its signed rate is positive (no time
+(0.263 at 5, 0.329 at 4), i.e. Ri below the criterion's own border Ri_crit_theory (density
+ratios 2, 5, 10: 0.996, 0.991, 0.982 at T_END = 5; 0.991, 0.984, 0.970 at 4; critical.csv,
+column tstar_limit).  The border is the mid-point between the largest unstable and the
+smallest stable Ri of the scan; the scan's step is its resolution.  The full mode's coarse
+scan (step 0.2 to Ri = 0.8, then 1.2; growth_rate adds 0.9 and 1.0) is refined by
+bisection: as soon as a ratio's scan points have results, the mid-point of its bracket runs
+next, three times.  A second estimate, Ri_G2, extrapolates the fitted G^2 (linear in Ri in
+theory) to zero.  For growth_rate a run is unstable when its signed rate is positive (no time
 limit: the criterion's border is coth(pi)), and Ri_G2 fits the signed G^2 (-Omega^2 beyond)
 of every fitted run up to Ri = 1.2.
 """
@@ -55,48 +54,21 @@ import math
 import os
 import subprocess
 import sys
-import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
 CASES = os.path.join(ROOT, "examples", "cases")
-# a case file with no keys: khsph-run's defaults (same_settings)
-EMPTY_CASE = os.devnull
 RATIOS = (2, 5, 10)
 
 
-# Settings of each preset at resolution nx (applied after the study's own, so they win).
-# 'paper': the library's defaults, the paper's scheme with our choices where it gives none
-# (docs/VALIDATION.md).  'eigenmode' (issue 8): the growing mode's velocity seeded, a
-# smaller start (zeta0 = 0.01 H, or 1.2 dx where the lattice cannot resolve that) and the
-# exponential fit over zeta0..3 zeta0 (at most 0.05 H), inside the linear regime.  'flow'
-# (issue 8): khsph-run's preset itself (scheme = flow, tools/common.h): a flat interface and
-# the velocity that grows it as zeta0 (G0/G) sinh(G t*), zeta0 = 0.01 H at every nx, the
-# signed sinh fit over 0.2 zeta0..2 zeta0 ended by the roughness limit, c raised where gravity
-# would compress the rest state by more than 5 % (half the density bound; only ratio 2 from
-# Ri = 1.2 in these scans), the light fluid's hydrostatic head out of the pair force, p0 the
-# least that keeps the force pressure positive, and no artificial viscosity.  (The eigenmode
-# preset is spelt out key by key, as its stored studies were keyed.)
-def stop_sets(scheme):
-    """The flow preset's fits end where the sheet's grid-scale roughness passes 0.001 dx; its
-    measurement runs stop at 0.5 dx, when the interface is broken (the Fig. 2 runs go on)."""
-    return ["stop_roughness=0.5"] if scheme == "flow" else []
+def scheme_sets(scheme):
+    """The library preset of the study's runs."""
+    return [f"scheme={scheme}"]
 
 
-def scheme_sets(scheme, nx):
-    if scheme == "paper":
-        return []
-    if scheme == "flow":
-        return ["scheme=flow"]
-    z0 = max(0.01, 1.2 / nx)
-    return ["seed=eigenmode", f"zeta0={z0:.4g}", f"fit_hi={min(3 * z0, 0.05):.4g}"]
-
-
-SCHEMES = ("paper", "eigenmode", "flow")
-# the fit that matches each seed's linear response (summary.json's growth.fit_*), by seed
-FIT_OF_SEED = {0: "cosh", 1: "exp", 2: "sinh"}
+SCHEMES = ("paper", "growth_rate")
 
 MODES = {
     # quick: every figure and table at nx = 40 (coarse Ri grids)
@@ -119,15 +91,15 @@ MODES = {
 }
 ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
 COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
-# The flow preset's full scan adds Ri = 0.9, where issue 8 sets its 10 % target, and 1.0:
-# its border lies near theory's 1.0037, and a bisection of 0.8..1.2 would pass 0.9 by (the
-# other presets' borders lie below 0.8, where the grid's step is already 0.2).
-FLOW_EXTRA_RI = {"quick": (), "full": (0.9, 1.0)}
+# growth_rate's full scan adds Ri = 0.9 and 1.0: its border lies near theory's 1.0037, and a
+# bisection of 0.8..1.2 would pass 0.9 by (the paper preset's border lies below 0.8, where
+# the grid's step is already 0.2).
+GROWTH_EXTRA_RI = {"quick": (), "full": (0.9, 1.0)}
 
 
 def ri_grid(mode, scheme):
     """The gravity-carried Ri scan of Fig. 3a and the critical Ri (before any bisection)."""
-    extra = FLOW_EXTRA_RI[mode] if scheme == "flow" else ()
+    extra = GROWTH_EXTRA_RI[mode] if scheme == "growth_rate" else ()
     return tuple(sorted(MODES[mode]["ri"] + extra))
 
 
@@ -137,9 +109,9 @@ def khi(name, group, sets, case="base.ini", **meta):
 
 
 def base_alpha(scheme):
-    """The artificial viscosity of the study's Fig. 3a runs: the flow preset's own 0, else the
-    paper's 0.001."""
-    return 0.0 if scheme == "flow" else 1e-3
+    """The artificial viscosity of the study's Fig. 3a runs: the preset's (growth_rate: 0,
+    paper: 0.001)."""
+    return 0.0 if scheme == "growth_rate" else 1e-3
 
 
 def gravity_run(ratio, ri, base, tail, alpha):
@@ -153,13 +125,11 @@ def khi_base(mode, scheme, nx_override=None):
     """The settings every KHI run of the study shares, and the preset's (applied last)."""
     m = MODES[mode]
     nx = nx_override or m["nx"]
-    # the flow preset sets alpha = 0 itself (a case's or a set's alpha would win over it)
-    base = ([f"nx={nx}"] + ([] if scheme == "flow" else ["alpha=0.001"]) +
-            [f"t_star_end={m['t_end']:g}", "stop_amplitude=0.11", "snapshot_every=0",
-             f"sample_every={m['sample_every']}"])
+    base = [f"nx={nx}", f"t_star_end={m['t_end']:g}", "stop_amplitude=0.11", "snapshot_every=0",
+            f"sample_every={m['sample_every']}"]
     if m["stop_saturated"] > 0:
         base.append(f"stop_saturated={m['stop_saturated']:g}")
-    return base, scheme_sets(scheme, nx) + stop_sets(scheme)
+    return base, scheme_sets(scheme)
 
 
 def table(mode, scheme, nx_override=None):
@@ -190,13 +160,13 @@ def table(mode, scheme, nx_override=None):
         # only the fitted rate is needed: stop past the fit window (0.05 H)
         sets = [s for s in base if not s.startswith(("nx=", "stop_amplitude=", "t_star_end="))] + [
             f"nx={n}", "density_ratio=2", "ri_carrier=gravity", "richardson=0.3",
-            "stop_amplitude=0.06", "t_star_end=2"] + scheme_sets(scheme, n) + stop_sets(scheme)
+            "stop_amplitude=0.06", "t_star_end=2"] + scheme_sets(scheme)
         runs.append(khi(f"res_nx{n}", "resolution", sets, ratio=2, ri=0.3, carrier="gravity",
                         alpha=a0, nx=n))
     f2 = nx_override or m["fig2"]
-    for r in (2, 10):  # Fig. 2
+    for r in (2, 10):  # Fig. 2: the roll-up goes on past the measurement's stop rules
         runs.append(khi(f"fig2_r{r}", "fig2", [f"nx={f2}", "snapshot_every=1", "t_star_end=4"]
-                        + scheme_sets(scheme, f2),
+                        + scheme_sets(scheme) + ["stop_roughness=0"],
                         case=f"fig2_ratio{r}.ini", ratio=r))
     for c in COMPONENTS:
         runs.append(dict(kind="component", name=f"comp_{c}", group="components", check=c,
@@ -259,43 +229,37 @@ def key_path(run, out):
     return os.path.join(result_path(run, out)[0], "run.json")
 
 
-# Keys of summary.json's "parameters" and "runner" that do not change a run's result (threads:
-# results are thread-independent) or that the probe below sets itself (the run's own value of
-# these is in its sets, which run.json records).
-PROBE_IGNORED = {"threads", "t_star_end", "snapshot_every"}
+# Keys of summary.json's "parameters" that do not change a run's result (threads: results
+# are thread-independent).
+PROBE_IGNORED = {"threads"}
 _resolved = {}
 
 
 def probe(case, sets):
-    """What khsph-run makes of a case file and --set list now, preset and defaults included:
-    summary.json's (parameters, runner) of a run of zero length, or None where it fails."""
+    """What khsph-run makes of a case file and --set list now, preset and defaults included
+    (khsph-run --print-settings): (parameters, runner), or None where it fails."""
     key = json.dumps([case, sets])
     if key not in _resolved:
-        with tempfile.TemporaryDirectory() as d:
-            cmd = [RUN, case, "--quiet", "--out", d]
-            for kv in list(sets) + ["t_star_end=0", "snapshot_every=0"]:
-                cmd += ["--set", kv]
-            subprocess.run(cmd, capture_output=True, text=True)
-            f = os.path.join(d, "summary.json")
-            s = json.load(open(f)) if os.path.exists(f) else None
-        _resolved[key] = None if s is None else (s.get("parameters", {}), s.get("runner", {}))
+        cmd = [RUN, case, "--print-settings"]
+        for kv in sets:
+            cmd += ["--set", kv]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        s = json.loads(p.stdout) if p.returncode == 0 else None
+        _resolved[key] = None if s is None else (s["parameters"], s["runner"])
     return _resolved[key]
 
 
 def same_settings(stored, run):
     """True when a stored summary.json was made with the settings that the run's case and
-    sets resolve to now.  A preset (scheme = flow) or a default that changed since makes the
-    stored result stale although its sets are the same.  A key the stored summary lacks (a
-    parameter or runner key added later) counts as its default then, which is what the
-    runner gives a case that does not set it (every key is added with its old behaviour as
-    the default)."""
-    now, defaults = probe(os.path.join(CASES, run["case"]), run["sets"]), probe(EMPTY_CASE, [])
-    if now is None or defaults is None:
+    sets resolve to now: every library parameter (but threads) and runner key the same.  A
+    preset (scheme) or a default that changed since makes the stored result stale although
+    its sets are the same; so does a key the stored summary lacks."""
+    now = probe(os.path.join(CASES, run["case"]), run["sets"])
+    if now is None:
         return False
-    for i, have in enumerate((stored.get("parameters", {}), stored.get("runner", {}))):
-        part, dflt = now[i], defaults[i]
+    for have, part in zip((stored.get("parameters", {}), stored.get("runner", {})), now):
         for k, v in part.items():
-            if k not in PROBE_IGNORED and have.get(k, dflt.get(k)) != v:
+            if k not in PROBE_IGNORED and have.get(k) != v:
                 return False
     return True
 
@@ -342,70 +306,59 @@ def g_theory(ratio, ri):
 
 
 def khi_row(run, out):
+    """One table row from a run's summary.json: the library's measurement (growth.rate,
+    khsph_growth with the seed's model) and the study's own reading of it."""
     s = json.load(open(result_path(run, out)[1]))
-    # the cosh model is the linear response to the displacement-only start; with the
-    # eigenmode seed the response is a pure exponential, with the flow seed
-    # zeta0 (G0/G) sinh(G t*)
-    model = FIT_OF_SEED[int(s["parameters"].get("seed", 0))]
-    eigen = model == "exp"
-    fit = s["growth"]["fit_" + model]
-    fexp = s["growth"]["fit_exp"]
-    eq = s["growth"]["eq22"]
+    rate = s["growth"]["rate"]
+    model = rate["model"]  # cosh: the displacement start; exp: the eigenmode; sinh: flow
+    fitted = "fitted" in rate["flags"]
     ge = s["theory"]["G_e_walls"]
+    height = s["parameters"]["height"]
     amp = read_amplitude(os.path.join(out, run["name"], "amplitude.csv"))
     # the start: the measured amplitude, or for the flow seed (flat, 0) its scale zeta0
-    z0 = (s["parameters"]["zeta0"] * s["parameters"]["height"] if model == "sinh"
+    z0 = (s["parameters"]["zeta0"] * height if model == "sinh"
           else amp[0][1] if amp else float("nan"))
     doubled = first_doubling(amp, z0)
-    # a fit is a growth rate only if the amplitude crossed the window (not on the stable side);
-    # the flow seed's signed sinh fit is one on both sides (G < 0: the stable side's
-    # oscillation at Omega = -G) wherever its window, ended by the roughness limit, has samples
-    reached = bool(amp) and max(a for _, a in amp) >= s["runner"]["fit_hi"] * s["parameters"]["height"]
-    if model == "sinh":
-        reached = fit is not None
-    if not reached:
-        fit = fexp = None
+    # a fit is a growth rate only if the amplitude grew through the window (not on the
+    # stable side); the signed sinh fit is one on both sides (G < 0: the stable side's
+    # oscillation at Omega = -G) wherever its window has samples
+    reached = fitted if model == "sinh" else "top_reached" in rate["flags"]
+    g_fit = rate["rate"] if fitted and reached else None
+    g_exp = s["growth"]["fits"]["exp"]["rate"] if reached else None
     # stopped by a failure (density bound, a particle through a wall) before the window: no
     # measurement, neither a rate nor "no growth"
     failed = s["status"] != "ok" and not reached
-    # the flow preset's rate comes from the curvature of a sinh(G t*) over a short window:
-    # the same fit over the first 3/4 of that window shows how much the rate depends on its end
-    g_short = float("nan")
-    lim = (s["growth"].get("roughness_limit") or {}).get("tstar")
-    if model == "sinh" and fit and lim:
-        import khsph
-        pts = [(t, a) for t, a in amp if t < 0.75 * lim]
-        try:
-            g_short = khsph.fit_growth([p[0] for p in pts], [p[1] for p in pts], 0.2 * z0,
-                                       s["runner"]["fit_hi"] * s["parameters"]["height"],
-                                       model="sinh")[0]
-        except khsph.Error:
-            pass
     # eq. 22's value for the linear response from this start: zeta0 cosh(G t*) for the
-    # displacement start (1.245 G at zeta0 = 0.03 H, THEORY.md), zeta0 exp(G t*) for the mode
-    # (no value for the flow seed: eq. 22 divides by zeta(0) = 0)
-    z = (s["runner"]["eq22_level"] * s["parameters"]["height"] / s["growth"]["zeta0"]
-         if model != "sinh" else float("nan"))
-    eq22_factor = (z - 1) / (math.log(z) if eigen else math.acosh(z)) if z > 1 else float("nan")
+    # displacement start (1.245 G at zeta0 = 0.03 H), zeta0 exp(G t*) for the mode (no value
+    # for the flow seed: eq. 22 divides by zeta(0) = 0)
+    z = (rate["eq22_level"] / rate["zeta0"] if model != "sinh" else float("nan"))
+    eq22_factor = ((z - 1) / (math.log(z) if model == "exp" else math.acosh(z)) if z > 1
+                   else float("nan"))
+    nan = float("nan")
     row = dict(run=run["name"], **run["meta"], status=s["status"],
                # no growth through the window counts as G = 0 (error -100 % where theory grows)
-               G_fit=fit["G"] if fit else (0.0 if not (reached or failed) else float("nan")),
+               G_fit=g_fit if g_fit is not None else (0.0 if not (reached or failed) else nan),
                fit_model=model,
-               G_exp=fexp["G"] if fexp else float("nan"),
-               G_eq22=eq["G_n"] if eq else float("nan"), G_e=ge, eq22_expected=eq22_factor * ge,
-               eq22_factor=eq22_factor,
-               error_fit=((fit["G"] if fit else 0.0) / ge - 1)
-               if (fit or not (reached or failed)) and ge > 0 else float("nan"),
-               omega_fit=-fit["G"] if fit and model == "sinh" and fit["G"] < 0 else float("nan"),
-               G_fit_short=g_short,
-               tstar_doubled=doubled if doubled is not None else float("nan"),
+               G_exp=g_exp if g_exp is not None else nan,
+               G_eq22=rate["eq22"] if rate["eq22"] is not None else nan, G_e=ge,
+               eq22_expected=eq22_factor * ge, eq22_factor=eq22_factor,
+               error_fit=((g_fit or 0.0) / ge - 1)
+               if (g_fit is not None or not (reached or failed)) and ge > 0 else nan,
+               omega_fit=-g_fit if g_fit is not None and model == "sinh" and g_fit < 0 else nan,
+               # the early rate (the same fit over 3/4 of the window): how much the rate
+               # moves with the window's end
+               G_fit_short=(rate["rate_early"] if model == "sinh" and g_fit is not None
+                            and rate["rate_early"] is not None else nan),
+               tstar_doubled=doubled if doubled is not None else nan,
                # the flow seed: unstable when its signed rate is positive
-               unstable=int(fit["G"] > 0 if model == "sinh" and fit else doubled is not None),
+               unstable=int(g_fit > 0 if model == "sinh" and g_fit is not None
+                            else doubled is not None),
                reached_fit_window=int(reached),
-               tstar_rough=lim or float("nan"),
+               tstar_rough=(rate["roughness_tstar"] if rate["roughness_tstar"] is not None
+                            else nan),
                failed_before_window=int(failed),
-               tstar_end=s["tstar"], max_density_deviation=s["quality"]["max_density_deviation"],
-               wall_reflections=s["quality"].get("wall_reflections", 0),
+               tstar_end=s["tstar"], max_density_deviation=rate["max_density_deviation"],
+               wall_reflections=rate["wall_reflections"],
                wall_seconds=s["wall_seconds"], particles=s["particles"],
                message=s["message"].split(";")[0] if s["status"] != "ok" else "",
                amplitude=amp)  # (t*, zeta) samples, for the stable-side table; not a CSV column
@@ -561,7 +514,7 @@ def plots(rows, fig2runs, out, docs, label):
     # Fig. 3b
     fig, ax = plt.subplots(figsize=(5.5, 4.3))
     ax.plot(ri_t, [g_theory(10, x) for x in ri_t], "k-", lw=1, label="linear theory")
-    # the study's own Fig. 3a alpha too (the flow preset's 0 is not one of ALPHAS)
+    # the study's own Fig. 3a alpha too (growth_rate's 0 is not one of ALPHAS)
     alphas = sorted(set(ALPHAS) | {x["alpha"] for x in rows if x["group"] == "fig3a"})
     for k, al in enumerate(alphas):
         pts = sorted((x for x in rows if x["ratio"] == 10 and x["carrier"] == "gravity"
@@ -629,7 +582,7 @@ def analyse(runs, out, docs, label, t_end):
     keys = ["run", "ratio", "ri", "carrier", "alpha", "status", "fit_model", "G_fit", "G_e",
             "error_fit", "G_exp", "G_eq22", "eq22_expected", "eq22_factor", "unstable", "reached_fit_window", "failed_before_window", "tstar_doubled", "tstar_end",
             "max_density_deviation", "wall_reflections", "wall_seconds", "particles", "message"]
-    if any(r["fit_model"] == "sinh" for r in rows):  # the flow preset's signed fit and its end
+    if any(r["fit_model"] == "sinh" for r in rows):  # the signed fit and its end
         keys[keys.index("error_fit") + 1:keys.index("error_fit") + 1] = ["omega_fit", "tstar_rough",
                                                                           "G_fit_short"]
     f3a = [r for r in rows if r["group"] == "fig3a"]

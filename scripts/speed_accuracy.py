@@ -31,9 +31,8 @@ CONFIGS = ([("paper", "quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
            [("paper", "quintic", 1.3, nx) for nx in (40, 60, 80, 100)] +
            [("paper", "wendland2", 1.3, nx) for nx in (40, 60, 80, 100, 150)] +
            [("paper", "wendland2", 1.6, nx) for nx in (40, 60, 80, 100)] +
-           [("flow", "quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
-           [("flow", "wendland2", 1.6, nx) for nx in (40, 60, 80, 100, 150)])
-FIT = {"paper": "fit_cosh", "flow": "fit_sinh"}
+           [("growth_rate", "quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
+           [("growth_rate", "wendland2", 1.6, nx) for nx in (40, 60, 80, 100, 150)])
 
 
 def run(scheme, kernel, hdx, nx, threads):
@@ -44,15 +43,13 @@ def run(scheme, kernel, hdx, nx, threads):
         sets = [f"scheme={scheme}", f"nx={nx}", f"kernel={kernel}", f"h_over_dx={hdx}",
                 "density_ratio=2", "richardson=0.3", "t_star_end=0.6", "stop_amplitude=0.06",
                 "snapshot_every=0", f"threads={threads}", "sample_every=2"]
-        if scheme == "flow":
-            sets.append("stop_roughness=0.5")
         cmd = [RUN, CASE, "--quiet", "--out", out]
         for s in sets:
             cmd += ["--set", s]
         subprocess.run(cmd, check=False, env=dict(os.environ, OMP_WAIT_POLICY="PASSIVE"))
     s = json.load(open(summ))
-    fit = s["growth"][FIT[scheme]]
-    G = fit["G"] if fit else float("nan")
+    G = s["growth"]["rate"]["rate"]  # the library's measurement by the preset's rules
+    G = float("nan") if G is None else G
     ge = s["theory"]["G_e_walls"]
     return dict(name=name, scheme=scheme, kernel=kernel, h_over_dx=hdx, nx=nx,
                 particles=s["particles"], status=s["status"], wall_seconds=s["wall_seconds"],

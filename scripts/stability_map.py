@@ -40,14 +40,15 @@ def run(name, sets, threads):
     summ = os.path.join(out, "summary.json")
     if not os.path.exists(summ):
         cmd = [RUN, os.path.join(ROOT, "examples", "cases", "base.ini"), "--quiet", "--out", out]
-        for s in ["nx=40", "richardson=0.01", "t_star_end=1.5", "stop_amplitude=0.1",
+        for s in ["scheme=paper", "nx=40", "richardson=0.01", "t_star_end=1.5", "stop_amplitude=0.1",
                   "snapshot_every=0", f"threads={threads}", "sample_every=2",
                   "walls=ghost"] + sets:
             cmd += ["--set", s]
         subprocess.run(cmd, capture_output=True, env=dict(os.environ, OMP_WAIT_POLICY="PASSIVE"))
     s = json.load(open(summ))
-    fit = s["growth"]["fit_cosh"]
-    G = fit["G"] if fit else float("nan")
+    rate = s["growth"]["rate"]  # the library's measurement (the paper's cosh fit)
+    fit = "fitted" in rate["flags"]
+    G = rate["rate"] if fit else float("nan")
     ge = s["theory"]["G_e_walls"]
     err = abs(G / ge - 1) if fit else float("nan")
     noisy = any("interface noise" in w for w in s["quality"]["warnings"])
@@ -59,7 +60,7 @@ def run(name, sets, threads):
         cls = "stable, accurate"
     msg = s["message"].split(";")[0] if s["status"] != "ok" else ""
     return dict(name=name, status=s["status"], cls=cls, G=G, G_e=ge, error=err,
-                max_density_deviation=s["quality"]["max_density_deviation"], steps=s["steps"],
+                max_density_deviation=rate["max_density_deviation"], steps=s["steps"],
                 message=msg)
 
 

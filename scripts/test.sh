@@ -40,6 +40,6 @@ if command -v valgrind >/dev/null 2>&1; then
         rc=$vrc
     fi
 fi
-KHSPH_LIBRARY="$KHSPH_BUILD/lib/libkhsph.so" PYTHONPATH="$KHSPH_ROOT/python" \
+KHSPH_BUILD="$KHSPH_BUILD" KHSPH_LIBRARY="$KHSPH_BUILD/lib/libkhsph.so" PYTHONPATH="$KHSPH_ROOT/python" \
     python -m pytest -q -p no:cacheprovider "$KHSPH_ROOT/python/tests" || rc=$?
 exit $rc

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The README's C example is examples/quickstart.c verbatim, and it runs.
+# The README's C example is examples/quickstart.c verbatim, it runs, and it
+# prints exactly the output the README shows under it.
 set -euo pipefail
 quickstart=$1 readme=$2 source=$3
 got=$(awk '/^```c$/{f=1;next} /^```$/{if(f){exit}} f' "$readme")
@@ -9,9 +10,12 @@ if [ "$got" != "$want" ]; then
     diff <(echo "$want") <(echo "$got") || true
     exit 1
 fi
+shown=$(awk '/^```c$/{c=1} c && /^```text$/{f=1;next} f && /^```$/{exit} f' "$readme")
 out=$("$quickstart")
 echo "$out"
-case "$out" in
-    "amplitude "*", linear theory G_e = "*) echo "1 passed, 0 failed" ;;
-    *) echo "unexpected output"; exit 1 ;;
-esac
+if [ "$out" != "$shown" ]; then
+    echo "the README shows another output:"
+    diff <(echo "$shown") <(echo "$out") || true
+    exit 1
+fi
+echo "1 passed, 0 failed"

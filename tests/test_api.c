@@ -132,10 +132,12 @@ static void test_param_table(void **state)
             assert_true(v == def);
         assert_int_equal(khsph_get_by_name(s, name, &v), KHSPH_OK);
     }
-    /* the paper's defaults */
+    /* the defaults: the growth_rate preset's and the paper's own */
     double v;
+    assert_int_equal(khsph_get_by_name(s, "scheme", &v), KHSPH_OK);
+    assert_true(v == KHSPH_SCHEME_GROWTH_RATE);
     assert_int_equal(khsph_get_by_name(s, "alpha", &v), KHSPH_OK);
-    assert_true(v == 0.001);
+    assert_true(v == 0.0);
     assert_int_equal(khsph_get_by_name(s, "xsph_epsilon", &v), KHSPH_OK);
     assert_true(v == 0.1);
     assert_int_equal(khsph_get_by_name(s, "sound_speed_factor", &v), KHSPH_OK);
@@ -359,6 +361,7 @@ static void test_setup_errors(void **state)
 {
     (void)state;
     khsph_system *s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 8), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_ZETA0, 0.1), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 1.5), KHSPH_OK);
@@ -532,6 +535,299 @@ static void test_fits(void **state)
 
 /* Snapshots: a system's state survives a write and a read bit for bit; every
  * error path returns its code and says what was wrong. */
+static double get(const khsph_system *s, khsph_param p)
+{
+    double v = NAN;
+    assert_int_equal(khsph_get(s, p, &v), KHSPH_OK);
+    return v;
+}
+
+static khsph_source source(const khsph_system *s, khsph_param p)
+{
+    khsph_source src = (khsph_source)-1;
+    assert_int_equal(khsph_param_source(s, p, &src), KHSPH_OK);
+    return src;
+}
+
+/* Presets work like zstd's compression level: the preset fills in every
+ * parameter it governs (flag KHSPH_PFLAG_PRESET) unless the caller set it,
+ * before or after choosing the preset; khsph_get returns the effective
+ * value and khsph_param_source where it came from. */
+static void test_presets(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    /* a new system: the default preset, growth_rate, governs */
+    assert_true(get(s, KHSPH_P_SCHEME) == KHSPH_SCHEME_GROWTH_RATE);
+    assert_int_equal(source(s, KHSPH_P_SCHEME), KHSPH_SOURCE_DEFAULT);
+    int governed = 0;
+    for (int i = 0; i < khsph_param_count(); i++) {
+        khsph_param p = (khsph_param)i;
+        unsigned flags;
+        double def;
+        assert_int_equal(khsph_param_info(p, &def, NULL, NULL, &flags), KHSPH_OK);
+        khsph_source want = (flags & KHSPH_PFLAG_PRESET) ? KHSPH_SOURCE_PRESET
+                          : p == KHSPH_P_RICHARDSON ? KHSPH_SOURCE_DERIVED
+                                                      : KHSPH_SOURCE_DEFAULT;
+        governed += (flags & KHSPH_PFLAG_PRESET) != 0;
+        assert_int_equal(source(s, p), want);
+        assert_true(get(s, p) == def || p == KHSPH_P_RICHARDSON);
+    }
+    assert_int_equal(governed, 11);
+    assert_true(get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_ALPHA) == 0.0 &&
+                get(s, KHSPH_P_ZETA0) == 0.01 && get(s, KHSPH_P_FIT_HI) == 0.02 &&
+                get(s, KHSPH_P_FIT_LO) == 0.2 * 0.01 &&
+                get(s, KHSPH_P_HYDROSTATIC_COMPRESSION) == 0.05 &&
+                get(s, KHSPH_P_HYDROSTATIC_REFERENCE) == KHSPH_REFERENCE_LIGHT &&
+                get(s, KHSPH_P_STOP_ROUGHNESS) == 0.5);
+    /* a value set before the preset is chosen wins over it */
+    assert_int_equal(khsph_set(s, KHSPH_P_ALPHA, 0.002), KHSPH_OK);
+    assert_int_equal(khsph_set_text(s, "scheme", "paper"), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_ALPHA) == 0.002);
+    assert_int_equal(source(s, KHSPH_P_ALPHA), KHSPH_SOURCE_CALLER);
+    assert_true(get(s, KHSPH_P_BACKGROUND_PRESSURE) == 0.005 && get(s, KHSPH_P_ZETA0) == 0.03 &&
+                get(s, KHSPH_P_SEED) == KHSPH_SEED_DISPLACEMENT && get(s, KHSPH_P_FIT_LO) == 0 &&
+                get(s, KHSPH_P_FIT_HI) == 0.05);
+    assert_int_equal(source(s, KHSPH_P_ZETA0), KHSPH_SOURCE_PRESET);
+    assert_int_equal(source(s, KHSPH_P_SCHEME), KHSPH_SOURCE_CALLER);
+    khsph_destroy(s);
+    /* ... and so does one set after it */
+    s = new_sys();
+    assert_int_equal(khsph_set_by_name(s, "scheme", KHSPH_SCHEME_PAPER), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_ALPHA, 0.003), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_GROWTH_RATE), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_ALPHA) == 0.003);
+    assert_int_equal(source(s, KHSPH_P_ALPHA), KHSPH_SOURCE_CALLER);
+    /* a preset value that follows another parameter follows the caller's value */
+    assert_int_equal(khsph_set(s, KHSPH_P_ZETA0, 0.02), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_FIT_HI) == 0.04 && get(s, KHSPH_P_FIT_LO) == 0.2 * 0.02);
+    assert_int_equal(source(s, KHSPH_P_FIT_HI), KHSPH_SOURCE_PRESET);
+    assert_int_equal(khsph_set(s, KHSPH_P_MAX_DENSITY_DEVIATION, 0.3), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_HYDROSTATIC_COMPRESSION) == 0.15);
+    assert_int_equal(khsph_set(s, KHSPH_P_MAX_DENSITY_DEVIATION, 4.0), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_HYDROSTATIC_COMPRESSION) == 1.0); /* within its range */
+    assert_int_equal(khsph_set(s, KHSPH_P_MAX_DENSITY_DEVIATION, 0.1), KHSPH_OK);
+    /* the caller's own and derived values */
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 16), KHSPH_OK);
+    assert_int_equal(source(s, KHSPH_P_NX), KHSPH_SOURCE_CALLER);
+    assert_int_equal(khsph_set_text(s, "ri_carrier", "gravity"), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.2), KHSPH_OK);
+    assert_int_equal(source(s, KHSPH_P_RICHARDSON), KHSPH_SOURCE_CALLER);
+    assert_int_equal(source(s, KHSPH_P_GRAVITY), KHSPH_SOURCE_DERIVED);
+    /* once particles exist the preset is locked, and so are the structural
+     * values it filled in, even where they follow a changed parameter */
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_ERR_STAGE);
+    assert_msg_has(s, "scheme is structural");
+    assert_int_equal(khsph_set(s, KHSPH_P_MAX_DENSITY_DEVIATION, 0.2), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_HYDROSTATIC_COMPRESSION) == 0.05);
+    assert_int_equal(source(s, KHSPH_P_HYDROSTATIC_COMPRESSION), KHSPH_SOURCE_PRESET);
+    assert_int_equal(khsph_set(s, KHSPH_P_ALPHA, 0.01), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_ALPHA) == 0.01);
+    /* names from the library */
+    assert_string_equal(khsph_param_source_name(KHSPH_SOURCE_PRESET), "preset");
+    assert_string_equal(khsph_param_source_name(KHSPH_SOURCE_DERIVED), "derived");
+    assert_null(khsph_param_source_name(4));
+    assert_string_equal(khsph_param_flag_name(4), "preset");
+    assert_null(khsph_param_flag_name(5));
+    assert_string_equal(khsph_param_choice(KHSPH_P_SCHEME, 1), "growth_rate");
+    khsph_source src;
+    assert_int_equal(khsph_param_source(s, KHSPH_P_COUNT_, &src), KHSPH_ERR_PARAM);
+    assert_int_equal(khsph_param_source(s, KHSPH_P_NX, NULL), KHSPH_ERR_NULL_ARG);
+    khsph_destroy(s);
+}
+
+static size_t history_count(const khsph_system *s)
+{
+    size_t n = 0;
+    assert_int_equal(khsph_history_count(s, &n), KHSPH_OK);
+    return n;
+}
+
+static double history_at(const khsph_system *s, int column, size_t i)
+{
+    double v = NAN;
+    assert_int_equal(khsph_history(s, column, i, 1, &v), KHSPH_OK);
+    return v;
+}
+
+/* The library samples its history after set-up, every sample_every steps
+ * and where a call lands on its target time; the stop rules end a call with
+ * KHSPH_STOPPED after the sample that meets them and stay met until a stop
+ * parameter is set again. */
+static void test_history_and_stops(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 20), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(history_count(s), 1);
+    assert_true(history_at(s, KHSPH_HIST_STEP, 0) == 0 && history_at(s, KHSPH_HIST_TIME, 0) == 0);
+    double zeta;
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_AMPLITUDE, &zeta), KHSPH_OK);
+    assert_true(history_at(s, KHSPH_HIST_AMPLITUDE, 0) == zeta);
+    assert_int_equal(khsph_step(s, 12), KHSPH_OK);
+    assert_int_equal(history_count(s), 3); /* steps 0, 5, 10 */
+    assert_true(history_at(s, KHSPH_HIST_STEP, 2) == 10);
+    double t, target;
+    assert_int_equal(khsph_time(s, &t), KHSPH_OK);
+    assert_int_equal(khsph_advance(s, t + 1.0, 1), KHSPH_OK); /* one step, not landed */
+    assert_int_equal(history_count(s), 3);
+    assert_int_equal(khsph_time_of_tstar(s, 0.05, &target), KHSPH_OK);
+    assert_true(target == 0.05 * (1.0 / (2.0 * 0.5)));
+    assert_int_equal(khsph_advance_to(s, target), KHSPH_OK);
+    size_t n = history_count(s);
+    assert_true(history_at(s, KHSPH_HIST_TIME, n - 1) == target); /* the landing */
+    assert_string_equal(khsph_history_column_name(KHSPH_HIST_TSTAR), "tstar");
+    assert_string_equal(khsph_history_column_name(KHSPH_HIST_ROUGHNESS), "roughness");
+    assert_null(khsph_history_column_name(KHSPH_HIST_COUNT_));
+    double v[4];
+    assert_int_equal(khsph_history(s, KHSPH_HIST_COUNT_, 0, 1, v), KHSPH_ERR_PARAM);
+    assert_int_equal(khsph_history(s, 0, n - 1, 2, v), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "but the history has");
+    /* a stop rule: the amplitude (0.03 H at the start) above 0.01 H */
+    assert_int_equal(khsph_set(s, KHSPH_P_STOP_AMPLITUDE, 0.01), KHSPH_OK);
+    int64_t st0, st1;
+    assert_int_equal(khsph_step_count(s, &st0), KHSPH_OK);
+    assert_int_equal(khsph_step(s, 100), KHSPH_STOPPED);
+    assert_int_equal(khsph_step_count(s, &st1), KHSPH_OK);
+    assert_true(st1 > st0 && st1 <= st0 + 5);
+    khsph_stop why;
+    assert_int_equal(khsph_stop_reason(s, &why), KHSPH_OK);
+    assert_int_equal(why, KHSPH_STOP_AMPLITUDE);
+    assert_msg_has(s, "reached stop_amplitude = 0.01 H");
+    assert_int_equal(khsph_step(s, 100), KHSPH_STOPPED); /* stays met: no step */
+    assert_int_equal(khsph_step_count(s, &st0), KHSPH_OK);
+    assert_true(st0 == st1);
+    assert_int_equal(khsph_set(s, KHSPH_P_STOP_AMPLITUDE, 0.0), KHSPH_OK);
+    assert_int_equal(khsph_stop_reason(s, &why), KHSPH_OK);
+    assert_int_equal(why, KHSPH_STOP_NONE);
+    assert_int_equal(khsph_step(s, 5), KHSPH_OK);
+    assert_string_equal(khsph_errname(KHSPH_STOPPED), "KHSPH_STOPPED");
+    assert_string_not_equal(khsph_strerror(KHSPH_STOPPED), "unknown error code");
+    assert_string_equal(khsph_stop_name(KHSPH_STOP_SATURATED), "saturated");
+    assert_null(khsph_stop_name(4));
+    khsph_destroy(s);
+    /* chunked calls of khsph_advance give one khsph_advance_to's steps and samples */
+    khsph_system *a = new_sys(), *b = new_sys();
+    for (int k = 0; k < 2; k++) {
+        khsph_system *x = k ? b : a;
+        assert_int_equal(khsph_set(x, KHSPH_P_NX, 16), KHSPH_OK);
+        assert_int_equal(khsph_set(x, KHSPH_P_SAMPLE_EVERY, 3), KHSPH_OK);
+        assert_int_equal(khsph_setup_khi(x), KHSPH_OK);
+    }
+    assert_int_equal(khsph_time_of_tstar(a, 0.1, &target), KHSPH_OK);
+    assert_int_equal(khsph_advance_to(a, target), KHSPH_OK);
+    int rc;
+    while ((rc = khsph_advance(b, target, 7)) == KHSPH_OK && (khsph_time(b, &t), t < target))
+        ;
+    assert_int_equal(rc, KHSPH_OK);
+    assert_int_equal(khsph_advance(b, target, 7), KHSPH_OK); /* landed already: no sample */
+    n = history_count(a);
+    assert_int_equal(history_count(b), n);
+    for (int c = 0; c < KHSPH_HIST_COUNT_; c++)
+        for (size_t i = 0; i < n; i++)
+            assert_true(history_at(a, c, i) == history_at(b, c, i));
+    khsph_destroy(a);
+    khsph_destroy(b);
+}
+
+/* The measured growth rate by the library's rules (khsph.h) on synthetic
+ * histories, where the answer is known exactly. */
+static void test_growth_measure(void **state)
+{
+    (void)state;
+    enum { N = 101 };
+    double t[N], z[N], r[N], v[KHSPH_GROWTH_COUNT_];
+    khsph_system *s = new_sys(); /* growth_rate: seed flow, sinh model, 0.002..0.02 H */
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
+    for (int i = 0; i < N; i++) {
+        t[i] = 0.01 * i;
+        z[i] = 0.01 * sinh(2.0 * t[i]) / 2.0 * 2.0; /* zeta0 (G0/G) sinh(G t), G0/G = 1 */
+        r[i] = t[i] < 0.5 ? 0.0 : 1.0;              /* rough from t* = 0.5 */
+    }
+    assert_int_equal(khsph_growth_of(s, N, t, z, NULL, KHSPH_FIT_BY_SEED, v, KHSPH_GROWTH_COUNT_),
+                     KHSPH_OK);
+    assert_true(fabs(v[KHSPH_GROWTH_RATE] - 2.0) < 1e-6);
+    assert_true(fabs(v[KHSPH_GROWTH_RATE_EARLY] - 2.0) < 1e-6);
+    assert_true(v[KHSPH_GROWTH_MODEL] == KHSPH_FIT_SINH);
+    assert_true(v[KHSPH_GROWTH_AMP_FROM] == 0.002 && v[KHSPH_GROWTH_AMP_TO] == 0.02);
+    int inside = 0;
+    for (int i = 0; i < N && z[i] <= 0.02; i++)
+        inside += z[i] >= 0.002;
+    assert_true(v[KHSPH_GROWTH_SAMPLES] == inside);
+    unsigned f = (unsigned)v[KHSPH_GROWTH_FLAGS];
+    assert_true((f & KHSPH_GROWTH_FITTED) && (f & KHSPH_GROWTH_TOP_REACHED) &&
+                !(f & KHSPH_GROWTH_ROUGHNESS_ENDED));
+    /* G_e = 2.962 for density ratio 2 at Ri = 0: 2 is 32 % off */
+    assert_true(f & KHSPH_GROWTH_FAR_FROM_THEORY);
+    double ge;
+    assert_int_equal(khsph_theory_growth_rate(2.0, 0.0, 1, &ge), KHSPH_OK);
+    assert_true(fabs(v[KHSPH_GROWTH_THEORY] - ge) < 1e-12 && fabs(ge - 2.962) < 1e-3);
+    assert_true(isnan(v[KHSPH_GROWTH_MAX_DENSITY_DEVIATION]) &&
+                isnan(v[KHSPH_GROWTH_WALL_REFLECTIONS]));
+    /* the roughness limit (fit_roughness dx = 0.001 / 40) ends the window at t* = 0.5 */
+    assert_int_equal(khsph_growth_of(s, N, t, z, r, KHSPH_FIT_BY_SEED, v, KHSPH_GROWTH_COUNT_),
+                     KHSPH_OK);
+    f = (unsigned)v[KHSPH_GROWTH_FLAGS];
+    assert_true(f & KHSPH_GROWTH_ROUGHNESS_ENDED);
+    assert_true(v[KHSPH_GROWTH_ROUGHNESS_TSTAR] == t[50] && v[KHSPH_GROWTH_TSTAR_TO] == t[49]);
+    assert_true(fabs(v[KHSPH_GROWTH_RATE] - 2.0) < 1e-6);
+    /* the paper's start zeta0 cosh(G t*): the cosh model from zeta(0), and eq. 22 */
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
+    for (int i = 0; i < N; i++)
+        z[i] = 0.03 * cosh(1.5 * t[i]);
+    assert_int_equal(khsph_growth_of(s, N, t, z, r, KHSPH_FIT_BY_SEED, v, KHSPH_GROWTH_COUNT_),
+                     KHSPH_OK);
+    assert_true(v[KHSPH_GROWTH_MODEL] == KHSPH_FIT_COSH && fabs(v[KHSPH_GROWTH_RATE] - 1.5) < 1e-6);
+    assert_true(v[KHSPH_GROWTH_AMP_FROM] == 0.03 && v[KHSPH_GROWTH_ZETA0] == 0.03);
+    double gn, ta;
+    assert_int_equal(khsph_growth_eq22(t, z, N, 0.03, 0.1, &gn, &ta), KHSPH_ERR_NODATA);
+    assert_true(isnan(v[KHSPH_GROWTH_EQ22]));
+    /* a caller's model, and the quality of a noisy history */
+    z[60] *= 1.1;
+    assert_int_equal(khsph_growth_of(s, N, t, z, NULL, KHSPH_FIT_EXP, v, KHSPH_GROWTH_COUNT_),
+                     KHSPH_OK);
+    assert_true(v[KHSPH_GROWTH_MODEL] == KHSPH_FIT_EXP);
+    assert_true((unsigned)v[KHSPH_GROWTH_FLAGS] & KHSPH_GROWTH_NOISY);
+    assert_true(v[KHSPH_GROWTH_MAX_AMPLITUDE_JUMP] > 0.09);
+    /* too few samples: every item written, the rate NaN, the reason given */
+    for (int k = 0; k < KHSPH_GROWTH_COUNT_; k++)
+        v[k] = -1.0;
+    assert_int_equal(khsph_growth_of(s, 3, t, z, NULL, KHSPH_FIT_BY_SEED, v, KHSPH_GROWTH_COUNT_),
+                     KHSPH_ERR_NODATA);
+    assert_true(isnan(v[KHSPH_GROWTH_RATE]) && v[KHSPH_GROWTH_SAMPLES] == 0 &&
+                v[KHSPH_GROWTH_HISTORY_SAMPLES] == 3);
+    assert_msg_has(s, "samples in the window");
+    /* count: only the first items are written */
+    double w[2] = {-1, -1};
+    assert_int_equal(khsph_growth_of(s, N, t, z, NULL, KHSPH_FIT_BY_SEED, w, 1), KHSPH_OK);
+    assert_true(w[0] > 0 && w[1] == -1);
+    /* bad input */
+    assert_int_equal(khsph_set(s, KHSPH_P_FIT_LO, 0.06), KHSPH_OK);
+    assert_int_equal(khsph_growth_of(s, N, t, z, NULL, KHSPH_FIT_BY_SEED, v, KHSPH_GROWTH_COUNT_),
+                     KHSPH_ERR_RANGE);
+    assert_msg_has(s, "is not below its top");
+    assert_int_equal(khsph_set(s, KHSPH_P_FIT_LO, 0.0), KHSPH_OK);
+    assert_int_equal(khsph_growth_of(s, N, t, z, NULL, (khsph_fit_model)7, v, 1), KHSPH_ERR_RANGE);
+    t[5] = t[4];
+    assert_int_equal(khsph_growth_of(s, N, t, z, NULL, KHSPH_FIT_EXP, v, 1), KHSPH_ERR_RANGE);
+    assert_msg_has(s, "t* increasing");
+    assert_int_equal(khsph_growth_of(s, N, NULL, z, NULL, KHSPH_FIT_EXP, v, 1), KHSPH_ERR_NULL_ARG);
+    /* a system without samples */
+    assert_int_equal(khsph_set(s, KHSPH_P_SAMPLE_EVERY, 0), KHSPH_OK);
+    assert_int_equal(khsph_growth(s, KHSPH_FIT_BY_SEED, v, KHSPH_GROWTH_COUNT_), KHSPH_ERR_NODATA);
+    assert_string_equal(khsph_growth_item_name(KHSPH_GROWTH_RATE), "rate");
+    assert_string_equal(khsph_growth_item_name(KHSPH_GROWTH_HISTORY_SAMPLES), "history_samples");
+    assert_null(khsph_growth_item_name(KHSPH_GROWTH_COUNT_));
+    assert_string_equal(khsph_growth_flag_name(2), "roughness_ended");
+    assert_null(khsph_growth_flag_name(8));
+    assert_string_equal(khsph_fit_model_name(KHSPH_FIT_BY_SEED), "by_seed");
+    assert_null(khsph_fit_model_name(4));
+    khsph_destroy(s);
+}
+
 static void test_snapshots(void **state)
 {
     (void)state;
@@ -646,6 +942,9 @@ int main(void)
         cmocka_unit_test(test_setup_errors),
         cmocka_unit_test(test_theory),
         cmocka_unit_test(test_fits),
+        cmocka_unit_test(test_presets),
+        cmocka_unit_test(test_history_and_stops),
+        cmocka_unit_test(test_growth_measure),
         cmocka_unit_test(test_snapshots),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

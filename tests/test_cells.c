@@ -124,6 +124,7 @@ static void test_interface_marking(void **state)
     }
     khsph_system *s = NULL;
     assert_int_equal(khsph_create(&s), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_SIGMA, 1.0), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 2.0), KHSPH_OK);
@@ -174,6 +175,8 @@ static void test_simd_walk(void **state)
         }
         khsph_system *s = NULL;
         assert_int_equal(khsph_create(&s), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
         assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
         assert_int_equal(khsph_set(s, KHSPH_P_KERNEL, kern ? KHSPH_KERNEL_WENDLAND2
                                                            : KHSPH_KERNEL_QUINTIC), KHSPH_OK);

@@ -18,6 +18,13 @@
 #include "khsph.h"
 
 #define OK(call) assert_int_equal((call), KHSPH_OK)
+/* A new system with the paper's preset: the tests of the scheme's pieces
+ * check the published scheme (each sets what else it needs). */
+#define CREATE_PAPER(sp)                                          \
+    do {                                                          \
+        OK(khsph_create(sp));                                     \
+        OK(khsph_set(*(sp), KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER)); \
+    } while (0)
 
 static int trap_fpe(void **state)
 {
@@ -29,7 +36,7 @@ static int trap_fpe(void **state)
 static khsph_system *khi(int nx, double ratio, const char *carrier, double ri)
 {
     khsph_system *s = NULL;
-    OK(khsph_create(&s));
+    CREATE_PAPER(&s);
     OK(khsph_set(s, KHSPH_P_NX, nx));
     OK(khsph_set(s, KHSPH_P_DENSITY_RATIO, ratio));
     OK(khsph_set_text(s, "ri_carrier", carrier));
@@ -90,7 +97,7 @@ static void test_conservation(void **state)
 static khsph_system *still_layers(int nx, double zeta0)
 {
     khsph_system *s = NULL;
-    OK(khsph_create(&s));
+    CREATE_PAPER(&s);
     OK(khsph_set(s, KHSPH_P_NX, nx));
     OK(khsph_set(s, KHSPH_P_VELOCITY, 0.0));
     OK(khsph_set(s, KHSPH_P_ZETA0, zeta0));
@@ -268,7 +275,7 @@ static void test_pressure_rule(void **state)
         ph[i] = i < 40 ? 2 : 1;
     }
     khsph_system *c = NULL;
-    OK(khsph_create(&c));
+    CREATE_PAPER(&c);
     OK(khsph_set(c, KHSPH_P_NX, 20));
     OK(khsph_set(c, KHSPH_P_DENSITY_RATIO, 10.0));
     OK(khsph_set(c, KHSPH_P_BACKGROUND_PRESSURE, 0.0));
@@ -621,7 +628,7 @@ static void test_laplace_drop(void **state)
         ph[k] = hypot(x[k] - 0.5, y[k] - 0.5) < R ? 2 : 1;
     }
     khsph_system *s = NULL;
-    OK(khsph_create(&s));
+    CREATE_PAPER(&s);
     OK(khsph_set(s, KHSPH_P_NX, NX));
     OK(khsph_set(s, KHSPH_P_DENSITY_RATIO, 1.0));
     OK(khsph_set(s, KHSPH_P_SIGMA, sigma));
@@ -670,10 +677,10 @@ static void test_restart_bitwise(void **state)
     OK(khsph_set(a, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT));
     OK(khsph_setup_khi(a));
     OK(khsph_step(a, 40));
-    assert_int_equal(khsph_checkpoint_write(a, path, err, sizeof err), KHSPH_OK);
+    assert_int_equal(khsph_checkpoint_write(a, path), KHSPH_OK);
     OK(khsph_step(a, 30));
-    OK(khsph_create(&b));
-    assert_int_equal(khsph_restart(b, path, err, sizeof err), KHSPH_OK);
+    CREATE_PAPER(&b);
+    assert_int_equal(khsph_restart(b, path), KHSPH_OK);
     OK(khsph_set(b, KHSPH_P_THREADS, 1));
     int64_t sb;
     OK(khsph_step_count(b, &sb));
@@ -693,17 +700,38 @@ static void test_restart_bitwise(void **state)
     OK(khsph_time(a, &ta));
     OK(khsph_time(b, &tb));
     assert_true(ta == tb);
+    /* the amplitude history and every parameter's source come back too */
+    size_t ha, hb;
+    OK(khsph_history_count(a, &ha));
+    OK(khsph_history_count(b, &hb));
+    assert_int_equal(ha, hb);
+    assert_true(ha == 1 + 70 / 5);
+    for (int c = 0; c < KHSPH_HIST_COUNT_; c++) {
+        double *fa = malloc(ha * sizeof *fa), *fb = malloc(ha * sizeof *fb);
+        OK(khsph_history(a, c, 0, ha, fa));
+        OK(khsph_history(b, c, 0, hb, fb));
+        assert_memory_equal(fa, fb, ha * sizeof *fa);
+        free(fa);
+        free(fb);
+    }
+    for (int p = 0; p < KHSPH_P_COUNT_; p++) {
+        khsph_source sa, sb2;
+        OK(khsph_param_source(a, (khsph_param)p, &sa));
+        OK(khsph_param_source(b, (khsph_param)p, &sb2));
+        if (p != KHSPH_P_THREADS)
+            assert_int_equal(sa, sb2);
+    }
     /* a checkpoint is not restored over particles, and a snapshot is no checkpoint */
-    assert_int_equal(khsph_restart(b, path, err, sizeof err), KHSPH_ERR_STAGE);
+    assert_int_equal(khsph_restart(b, path), KHSPH_ERR_STAGE);
     khsph_snapshot *snap;
     OK(khsph_snapshot_from_system(a, &snap));
     snprintf(path, sizeof path, "%s/s.h5", dir);
     assert_int_equal(khsph_snapshot_write(snap, path, err, sizeof err), KHSPH_OK);
     khsph_snapshot_free(snap);
     khsph_system *c;
-    OK(khsph_create(&c));
-    assert_int_equal(khsph_restart(c, path, err, sizeof err), KHSPH_ERR_FORMAT);
-    assert_non_null(strstr(err, "not a checkpoint"));
+    CREATE_PAPER(&c);
+    assert_int_equal(khsph_restart(c, path), KHSPH_ERR_FORMAT);
+    assert_non_null(strstr(khsph_errmsg(c), "not a checkpoint"));
     khsph_destroy(c);
     khsph_destroy(a);
     khsph_destroy(b);

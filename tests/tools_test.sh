@@ -29,15 +29,19 @@ expect() {
 }
 
 cat > case.ini <<'EOF'
-# tiny KHI case for the tool tests
+# tiny KHI case for the tool tests (the paper's scheme)
+scheme = paper
 nx = 20
 density_ratio = 2
 ri_carrier = gravity
 richardson = 0.2
 t_star_end = 0.2
 snapshot_every = 0.1
-sample_every = 2
+sample_every = 1
 EOF
+
+# js SUMMARY EXPR: a Python expression over the JSON file's object j, printed
+js() { python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"; }
 
 # ---- khsph-run ----
 if "$RUN" case.ini --out run --quiet; then ok "khsph-run tiny case exits 0"; else bad "khsph-run tiny case"; fi
@@ -56,6 +60,7 @@ rows=$(($(wc -l < run/amplitude.csv) - 1))
 ls run/snapshots | grep -q tmp && bad "temporary files left behind" || ok "no temporary files left"
 
 # ---- the extractor reproduces the runner's amplitudes from its snapshots ----
+# (every step is sampled here, so every snapshot's time is a row of amplitude.csv)
 # The runner uses particle volumes 1/psi, the snapshot mass/density = 1/psi to
 # 1 ulp; the Fourier sum cancels to zeta ~ 0.04 out of a heavy volume ~ 0.5,
 # so round-off of ~25 * 1e-16 per term: bound 1e-10 relative.
@@ -101,106 +106,75 @@ awk -v z="$z" 'BEGIN { exit !(z > 0.045 && z < 0.055) }' &&
 # At nx = 20, Ri = 0.2 the amplitude passes fit_hi and twice its start, peaks and
 # falls back by t* = 1.7; the full run goes to t* = 8.  The fits read only samples
 # before the first one above fit_hi, so both runs must report the same bits.
+fits_of() { js "$1" '[j["growth"]["rate"][k] for k in ("rate", "tstar_from", "tstar_to", "eq22")] + [f["rate"] for f in j["growth"]["fits"].values()]'; }
 if "$RUN" case.ini --out sat0 --quiet --set snapshot_every=0 --set t_star_end=8 &&
    "$RUN" case.ini --out sat1 --quiet --set snapshot_every=0 --set t_star_end=8 --set stop_saturated=0.05; then
-    f0=$(grep '"fit_cosh"\|"fit_exp"\|"eq22"' sat0/summary.json)
-    f1=$(grep '"fit_cosh"\|"fit_exp"\|"eq22"' sat1/summary.json)
-    ts1=$(sed -n 's/^  "tstar": \([0-9.e+-]*\),$/\1/p' sat1/summary.json)
+    f0=$(fits_of sat0/summary.json)
+    f1=$(fits_of sat1/summary.json)
+    ts1=$(js sat1/summary.json 'j["tstar"]')
     if [ -n "$f0" ] && [ "$f0" = "$f1" ] && grep -q 'saturated: 0.05 below its peak' sat1/summary.json &&
-       grep -q '"status": "ok"' sat1/summary.json && awk -v t="$ts1" 'BEGIN { exit !(t > 0.5 && t < 4) }'; then
+       grep -q '"status": "ok"' sat1/summary.json && [ "$(js sat1/summary.json 'j["stop"]')" = saturated ] &&
+       awk -v t="$ts1" 'BEGIN { exit !(t > 0.5 && t < 4) }'; then
         ok "stop_saturated stops at t* = $ts1 of 8 with the full run's fits, bit for bit"
     else
         bad "stop_saturated: t* '$ts1', fits '$f1' against '$f0'"
     fi
 else bad "khsph-run with stop_saturated"; fi
-expect 2 "--set: key 'stop_saturated': 1 is out of range; allowed range [0, 0.99]" \
+expect 2 "--set: key 'stop_saturated': stop_saturated = 1 is out of range; allowed range [0, 0.99]" \
     "stop_saturated range" "$RUN" case.ini --out x11 --set stop_saturated=1
 
-# ---- scheme presets: eigenmode sets the seed, zeta0 and the fit window; the case's keys win ----
-if "$RUN" case.ini --out sch1 --quiet --set nx=150 --set scheme=eigenmode --set t_star_end=0; then
-    grep -q '"seed": 1' sch1/summary.json && grep -q '"zeta0": 0.01,' sch1/summary.json &&
-        grep -Eq '"fit_hi": 0\.0(3,|29999)' sch1/summary.json && grep -q '"scheme": "eigenmode"' sch1/summary.json &&
-        ok "scheme = eigenmode at nx = 150: seed, zeta0 = 0.01, fit_hi = 0.03" || bad "scheme = eigenmode keys"
-else bad "khsph-run scheme = eigenmode"; fi
-if "$RUN" case.ini --out sch2 --quiet --set scheme=eigenmode --set nx=40 --set zeta0=0.04; then
-    grep -Eq '"zeta0": 0\.04(,|0000)' sch2/summary.json && grep -Eq '"fit_hi": 0\.05(,|0000)' sch2/summary.json &&
-        grep -q '"from": "fit_exp"' sch2/summary.json &&
-        ok "scheme = eigenmode: an explicit zeta0 wins, fit_hi capped at 0.05, exponential rate" ||
-        bad "scheme = eigenmode with explicit zeta0"
-else bad "khsph-run scheme with zeta0"; fi
-grep -q '"from": "fit_cosh"' run/summary.json && ok "paper scheme reports the cosh rate" || bad "paper rate"
-expect 2 "key 'scheme': 'eigen' is not a preset; allowed: paper, eigenmode, flow" "unknown scheme" \
-    "$RUN" case.ini --out x0 --set scheme=eigen
-
-# ---- scheme = flow: flat start, signed sinh rate, and the roughness limit of the fits ----
-# The flow seed starts flat (amplitude 0 in the first row of amplitude.csv, whose last
-# column is the roughness).  With fit_roughness tiny the window must end at the first
-# sample above it (roughness_limit.tstar), before the unlimited run's window ends.
-if "$RUN" case.ini --out fl0 --quiet --set scheme=flow --set t_star_end=1 --set snapshot_every=0 &&
-   "$RUN" case.ini --out fl1 --quiet --set scheme=flow --set t_star_end=1 --set snapshot_every=0 \
-       --set fit_roughness=1e-9 &&
-   "$RUN" case.ini --out fl2 --quiet --set scheme=flow --set t_star_end=1 --set snapshot_every=0 \
-       --set stop_roughness=1e-9; then
-    grep -q '"seed": 2' fl0/summary.json && grep -Eq '"zeta0": 0\.01(,|0000)' fl0/summary.json &&
-        grep -Eq '"fit_hi": 0\.02(,|0000)' fl0/summary.json &&
-        grep -Eq '"fit_roughness": 0\.001(,|0000)' fl0/summary.json &&
-        grep -q '"from": "fit_sinh"' fl0/summary.json &&
-        ok "scheme = flow: seed, zeta0 = 0.01, fit_hi = 0.02, fit_roughness = 0.001, sinh rate" ||
-        bad "scheme = flow keys"
-    head -1 fl0/amplitude.csv | grep -q ',density_deviation,roughness$' &&
-        awk -F, 'NR == 2 { exit !($4 < 1e-12 && $10 < 1e-12) }' fl0/amplitude.csv &&
-        ok "flow seed: amplitude and roughness 0 at t = 0, roughness column logged" ||
-        bad "flow seed first row: $(sed -n 2p fl0/amplitude.csv)"
-    tr=$(python3 -c 'import json,sys; g=json.load(open(sys.argv[1]))["growth"]; print(g["roughness_limit"]["tstar"], g["fit_sinh"]["tstar_to"] if g["fit_sinh"] else "null")' fl1/summary.json)
-    t0=$(python3 -c 'import json,sys; g=json.load(open(sys.argv[1]))["growth"]; print(g["fit_sinh"]["tstar_to"])' fl0/summary.json)
-    if awk -v a="${tr% *}" -v b="${tr#* }" -v c="$t0" 'BEGIN { exit !(a + 0 > 0 && (b == "null" || b + 0 < a + 0) && a + 0 < c + 0) }'; then
-        ok "fit_roughness ends the fit window before t* = ${tr% *} (unlimited window to $t0)"
-    else bad "fit_roughness window: limit/fit end '$tr', unlimited $t0"; fi
-    grep -q 'reached stop_roughness = 1e-09 dx' fl2/summary.json &&
-        ok "stop_roughness stops the run" || bad "stop_roughness"
-else bad "khsph-run scheme = flow"; fi
-# The flow preset bounds the rest state's compression by half the density bound
-# (hydrostatic_compression), unless the case sets it.
+# ---- presets: the library's scheme parameter; the case's keys win ----
 # params_of SUMMARY KEY...: the run's resolved library parameters, %g, joined by '/'
 params_of() { python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; print("/".join("%g" % p[k] for k in sys.argv[2:]))' "$@"; }
-hc_of() { params_of "$1" hydrostatic_compression; }
-if "$RUN" case.ini --out hc0 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 &&
-   "$RUN" case.ini --out hc1 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
-       --set max_density_deviation=0.2 &&
-   "$RUN" case.ini --out hc2 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
-       --set hydrostatic_compression=0 &&
-   "$RUN" case.ini --out hc3 --quiet --set t_star_end=0.01 --set snapshot_every=0; then
-    hc="$(hc_of hc0/summary.json) $(hc_of hc1/summary.json) $(hc_of hc2/summary.json) $(hc_of hc3/summary.json)"
-    [ "$hc" = "0.05 0.1 0 0" ] &&
-        ok "scheme = flow: hydrostatic_compression = max_density_deviation / 2; the case's value wins; paper: 0" ||
-        bad "hydrostatic_compression of flow, flow with bound 0.2, flow with 0, paper: $hc"
-else bad "khsph-run scheme = flow with hydrostatic_compression"; fi
-# ... and puts p0 at the least that keeps the pressure positive
-# (background_pressure_rule = positive, background_pressure = 0), unless the
-# case sets either key; the paper preset keeps p0 = 0.005 rho_heavy c^2.
-p0_of() { params_of "$1" background_pressure_rule background_pressure; }
-if "$RUN" case.ini --out p04 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
-       --set background_pressure=0.002 &&
-   "$RUN" case.ini --out p05 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
-       --set background_pressure_rule=scaled; then
-    p0="$(p0_of hc0/summary.json) $(p0_of p04/summary.json) $(p0_of p05/summary.json) $(p0_of hc3/summary.json)"
-    [ "$p0" = "1/0 0/0.002 0/0.005 0/0.005" ] &&
-        ok "scheme = flow: background_pressure_rule = positive with background_pressure 0; the case's keys win; paper: scaled 0.005" ||
-        bad "background_pressure_rule/background_pressure of flow, flow with p0 0.002, flow with scaled, paper: $p0"
-else bad "khsph-run scheme = flow with background_pressure"; fi
-# ... takes the light fluid's head out of the pair force and the artificial
-# viscosity off, unless the case sets either; the paper preset keeps 0 and 0.001.
-ra_of() { params_of "$1" hydrostatic_reference alpha; }
-if "$RUN" case.ini --out ra1 --quiet --set scheme=flow --set t_star_end=0.01 --set snapshot_every=0 \
-       --set alpha=0.002 --set hydrostatic_reference=none; then
-    ra="$(ra_of hc0/summary.json) $(ra_of ra1/summary.json) $(ra_of hc3/summary.json)"
-    [ "$ra" = "1/0 0/0.002 0/0.001" ] &&
-        ok "scheme = flow: hydrostatic_reference = light, alpha = 0; the case's keys win; paper: none, 0.001" ||
-        bad "hydrostatic_reference/alpha of flow, flow with both set, paper: $ra"
-else bad "khsph-run scheme = flow with hydrostatic_reference and alpha"; fi
-printf 'step,t,tstar,amplitude,amplitude_halfheight,kinetic_energy,potential_energy,momentum_x,density_deviation\n0,0,0,0.03,0.03,1,1,0,0\n' > fl0/amplitude.csv
-expect 2 "a run of an older version cannot be continued" "restart refuses a 9-column amplitude.csv" \
-    "$RUN" case.ini --out fl0 --restart fl0/checkpoint.h5
+sources_of() { python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["sources"]; print("/".join(p[k] for k in sys.argv[2:]))' "$@"; }
+GOVERNED="seed zeta0 alpha background_pressure background_pressure_rule hydrostatic_reference hydrostatic_compression fit_lo fit_hi fit_roughness stop_roughness"
+printf 'nx = 20\nt_star_end = 0\n' > plain.ini
+if "$RUN" plain.ini --print-settings > pr0.json &&
+   "$RUN" plain.ini --print-settings --set scheme=paper > pr1.json &&
+   "$RUN" plain.ini --print-settings --set zeta0=0.04 --set alpha=0.002 --set max_density_deviation=0.2 > pr2.json; then
+    v0=$(params_of pr0.json scheme $GOVERNED) v1=$(params_of pr1.json scheme $GOVERNED)
+    v2=$(params_of pr2.json zeta0 fit_lo fit_hi alpha hydrostatic_compression)
+    [ "$v0" = "1/2/0.01/0/0/1/1/0.05/0.002/0.02/0.001/0.5" ] &&
+        ok "default scheme growth_rate: seed flow, zeta0 0.01, alpha 0, p0 positive/0, light reference, hc 0.05, window 0.2..2 zeta0, roughness 0.001/0.5" ||
+        bad "growth_rate preset values: $v0"
+    [ "$v1" = "0/0/0.03/0.001/0.005/0/0/0/0/0.05/0/0" ] &&
+        ok "scheme = paper: displacement, zeta0 0.03, alpha 0.001, p0 0.005 scaled, no reference, window zeta(0)..0.05" ||
+        bad "paper preset values: $v1"
+    [ "$v2" = "0.04/0.008/0.08/0.002/0.1" ] &&
+        ok "the case's zeta0, alpha and density bound win; the window and hc follow them" ||
+        bad "caller's values with growth_rate: $v2"
+    [ "$(sources_of pr0.json scheme seed nx richardson)" = "default/preset/caller/derived" ] &&
+        [ "$(sources_of pr2.json zeta0 fit_hi alpha)" = "caller/preset/caller" ] &&
+        ok "summary sources: default, preset, caller, derived" || bad "sources: $(sources_of pr2.json zeta0 fit_hi alpha)"
+    [ ! -e out ] && ok "--print-settings writes no output folder" || bad "--print-settings made out/"
+else bad "khsph-run --print-settings"; fi
+grep -q '"model": "cosh"' run/summary.json && ok "paper scheme reports the cosh rate" || bad "paper rate"
+expect 2 "key 'scheme': scheme = 'eigen' is not one of: paper, growth_rate" "unknown scheme" \
+    "$RUN" case.ini --out x0 --set scheme=eigen
+
+# ---- scheme = growth_rate: flat start, signed sinh rate, and the roughness limit ----
+# The flow seed starts flat (amplitude and roughness 0 in the first row of
+# amplitude.csv).  With fit_roughness tiny the window must end at the first
+# sample above it (rate.roughness_tstar), before the unlimited run's window ends.
+if "$RUN" case.ini --out fl0 --quiet --set scheme=growth_rate --set t_star_end=1 --set snapshot_every=0 &&
+   "$RUN" case.ini --out fl1 --quiet --set scheme=growth_rate --set t_star_end=1 --set snapshot_every=0 \
+       --set fit_roughness=1e-9 &&
+   "$RUN" case.ini --out fl2 --quiet --set scheme=growth_rate --set t_star_end=1 --set snapshot_every=0 \
+       --set stop_roughness=1e-9; then
+    [ "$(js fl0/summary.json 'j["growth"]["rate"]["model"]')" = sinh ] &&
+        ok "scheme = growth_rate reports the signed sinh rate" || bad "growth_rate model"
+    head -1 fl0/amplitude.csv | grep -q ',density_deviation,roughness,max_neighbours,wall_reflections$' &&
+        awk -F, 'NR == 2 { exit !($4 < 1e-12 && $10 < 1e-12) }' fl0/amplitude.csv &&
+        ok "flow seed: amplitude and roughness 0 at t = 0, every history column logged" ||
+        bad "flow seed first row: $(sed -n 2p fl0/amplitude.csv)"
+    tr=$(js fl1/summary.json 'j["growth"]["rate"]["roughness_tstar"], j["growth"]["rate"]["tstar_to"]')
+    t0=$(js fl0/summary.json 'j["growth"]["rate"]["tstar_to"]')
+    if python3 -c 'import sys; a, b = eval(sys.argv[1]); c = float(sys.argv[2]); sys.exit(not (a > 0 and (b is None or b < a) and a < c))' "$tr" "$t0"; then
+        ok "fit_roughness ends the fit window before t* = $tr (unlimited window to $t0)"
+    else bad "fit_roughness window: limit/fit end '$tr', unlimited $t0"; fi
+    grep -q 'reached stop_roughness = 1e-09 dx' fl2/summary.json && [ "$(js fl2/summary.json 'j["stop"]')" = roughness ] &&
+        ok "stop_roughness stops the run" || bad "stop_roughness"
+else bad "khsph-run scheme = growth_rate"; fi
 
 # ---- bad input: one message, exit 2 ----
 expect 2 "cannot open case file" "missing case file" "$RUN" nosuch.ini --out x1
@@ -220,7 +194,9 @@ expect 2 "--set: key 'kernel': kernel = 'cubic' is not one of: quintic, wendland
 expect 2 "--set: expected key=value" "--set without =" "$RUN" case.ini --set nx --out x9
 expect 2 "expected one case file" "no case file" "$RUN"
 expect 2 "richardson is derived" "derived key" bash -c "printf 'richardson = 0.3\n' > der.ini; '$RUN' der.ini --out x10"
-for d in x1 x2 x3 x4 x5 x6 x7 x8 x9 x10 x11; do [ -e "$d" ] && bad "bad input left output folder $d"; done
+mkdir -p folder.ini
+expect 2 "folder.ini: is a folder, not a case file" "a folder as the case file" "$RUN" folder.ini --out x12
+for d in x1 x2 x3 x4 x5 x6 x7 x8 x9 x10 x11 x12; do [ -e "$d" ] && bad "bad input left output folder $d"; done
 ok "no output folder for rejected cases"
 
 expect 2 "cannot read 'missing.h5'" "missing snapshot" "$AMP" missing.h5
@@ -246,7 +222,7 @@ expect 2 "unknown field 'rho'" "dump unknown field" "$DUMP" csv --fields x,rho r
 expect 2 "not a number" "non-numeric option" "$AMP" --fit-hi lots run/snapshots/snap_000000.h5
 
 # ---- a run that blows up: exit 1, last good state and summary written ----
-printf 'nx = 20\ndensity_ratio = 10\nalpha = 0\ndt = 0.02\nt_star_end = 5\n' > blow.ini
+printf 'scheme = paper\nnx = 20\ndensity_ratio = 10\nalpha = 0\ndt = 0.02\nt_star_end = 5\n' > blow.ini
 expect 1 "simulation failed" "unstable run exits 1" "$RUN" blow.ini --out blow --quiet
 grep -q '"status": "unstable"' blow/summary.json && ok "summary status unstable" || bad "unstable summary"
 grep -q 'particle id' blow/summary.json && ok "summary names the particle" || bad "unstable message"
@@ -254,7 +230,7 @@ last=$(ls blow/snapshots/*.h5 | tail -1)
 "$DUMP" list "$last" > /dev/null && ok "last good state readable ($last)" || bad "last snapshot"
 
 # ---- Ctrl-C: clean stop with last snapshot and summary ----
-printf 'nx = 40\nt_star_end = 1000\nsnapshot_every = 1000\n' > long.ini
+printf 'scheme = paper\nnx = 40\nt_star_end = 1000\nsnapshot_every = 1000\n' > long.ini
 "$RUN" long.ini --out long --quiet & pid=$!
 sleep 2
 kill -INT $pid
@@ -265,7 +241,7 @@ grep -q '"status": "interrupted"' long/summary.json && ok "summary status interr
 [ "$(ls long/snapshots/*.h5 | wc -l)" -eq 2 ] && ok "first and last state snapshotted" || bad "interrupted snapshots"
 
 # ---- SIGKILL mid-run, then --restart: nothing lost, bit for bit ----
-printf 'nx = 40\nri_carrier = split\nrichardson = 0.3\nt_star_end = 0.3\nsnapshot_every = 0.05\n' > k.ini
+printf 'nx = 40\nri_carrier = split\nrichardson = 0.3\nt_star_end = 0.3\nsnapshot_every = 0.05\nstop_roughness = 0\n' > k.ini
 "$RUN" k.ini --out full --quiet || bad "uninterrupted run"
 "$RUN" k.ini --out part --quiet & pid=$!
 for i in $(seq 1 200); do

@@ -6,7 +6,11 @@
  *   khsph-dump init CASE.ini [--set k=v]... (--csv | --h5) -o OUT
  *   khsph-dump convert IN.csv -o OUT.h5 [--time T] [--length L] [--height H]
  */
-#include "common.h"
+#include "case.h"
+#include "csv.h"
+#include "files.h"
+#include "frames.h"
+#include "tool.h"
 
 #include <getopt.h>
 #include <math.h>

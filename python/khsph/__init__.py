@@ -2,21 +2,25 @@
 instability (Shadloo & Yildiz), through ctypes.
 
     import khsph
-    with khsph.System(nx=60, density_ratio=2, ri_carrier="gravity", richardson=0.01) as s:
+    with khsph.System(nx=60, density_ratio=2, ri_carrier="gravity", richardson=0.3) as s:
         s.setup_khi()
-        s.advance(t_star=0.5)
-        print(s.diag("amplitude"), s.linear_growth())
+        s.advance(t_star=1.0)
+        g = s.growth()                 # the library's measured rate (preset growth_rate)
+        print(g["rate"], g["theory"])
 
 The library is found through KHSPH_LIBRARY (a path to libkhsph.so), then this
 checkout's build*/lib folders, then the system library path.
 """
 
 from ._lib import Error, path as library_path, version_string as _vs
-from .core import (DIAGNOSTICS, FIELDS, FieldView, Snapshot, StaleFieldError, System,
-                   fit_growth, growth_eq22, growth_rate, parameters, richardson)
+from .core import (DIAGNOSTICS, FIELDS, FIT_MODELS, GROWTH_FLAGS, GROWTH_ITEMS, HISTORY_COLUMNS,
+                   PARAM_FLAGS, SOURCES, STATUS, STOPS, TIMERS, FieldView, Snapshot,
+                   StaleFieldError, System, fit_growth, growth_eq22, growth_rate, parameters,
+                   richardson)
 
 __version__ = _vs().decode()
 
 __all__ = ["Error", "StaleFieldError", "System", "Snapshot", "FieldView", "parameters",
            "growth_rate", "richardson", "fit_growth", "growth_eq22", "FIELDS", "DIAGNOSTICS",
-           "library_path", "__version__"]
+           "TIMERS", "STATUS", "PARAM_FLAGS", "SOURCES", "FIT_MODELS", "STOPS",
+           "HISTORY_COLUMNS", "GROWTH_ITEMS", "GROWTH_FLAGS", "library_path", "__version__"]

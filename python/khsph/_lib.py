@@ -89,17 +89,18 @@ def raise_for(code, message=""):
 
 
 def _check_handle(result, func, args):
-    """errcheck for calls whose first argument is a system handle."""
-    if result != 0:
+    """errcheck for calls whose first argument is a system handle: a negative
+    status raises; KHSPH_STOPPED (positive, not an error) passes through."""
+    if result < 0:
         raise_for(result, errmsg(args[0]).decode())
-    return args
+    return result
 
 
 def _check_plain(result, func, args):
     """errcheck for calls without a handle."""
-    if result != 0:
+    if result < 0:
         raise_for(result, "")
-    return args
+    return result
 
 
 ERRBUF = 1024
@@ -107,10 +108,10 @@ ERRBUF = 1024
 
 def _check_errbuf(result, func, args):
     """errcheck for calls that report into a char *err buffer (second to last)."""
-    if result != 0:
+    if result < 0:
         buf = args[-2]
         raise_for(result, buf.value.decode() if buf is not None else "")
-    return args
+    return result
 
 
 H, P, E = _check_handle, _check_plain, _check_errbuf
@@ -137,12 +138,23 @@ param_units = _decl("khsph_param_units", cp, i)
 param_description = _decl("khsph_param_description", cp, i)
 param_info = _decl("khsph_param_info", i, i, dp, dp, dp, ctypes.POINTER(u), errcheck=P)
 param_choice = _decl("khsph_param_choice", cp, i, i)
+param_flag_name = _decl("khsph_param_flag_name", cp, i)
+param_source = _decl("khsph_param_source", i, _SystemP, i, ctypes.POINTER(ctypes.c_int),
+                     errcheck=H)
+param_source_name = _decl("khsph_param_source_name", cp, i)
 
 setup_khi = _decl("khsph_setup_khi", i, _SystemP, errcheck=H)
 set_particles = _decl("khsph_set_particles", i, _SystemP, sz, f64_in, f64_in, f64_in, f64_in,
                       i32_in, vp, errcheck=H)
 step = _decl("khsph_step", i, _SystemP, ctypes.c_int64, errcheck=H)
 advance_to = _decl("khsph_advance_to", i, _SystemP, d, errcheck=H)
+advance = _decl("khsph_advance", i, _SystemP, d, ctypes.c_int64, errcheck=H)
+time_of_tstar = _decl("khsph_time_of_tstar", i, _SystemP, d, dp, errcheck=H)
+stop_reason = _decl("khsph_stop_reason", i, _SystemP, ctypes.POINTER(ctypes.c_int), errcheck=H)
+stop_name = _decl("khsph_stop_name", cp, i)
+history_column_name = _decl("khsph_history_column_name", cp, i)
+history_count = _decl("khsph_history_count", i, _SystemP, szp, errcheck=H)
+history = _decl("khsph_history", i, _SystemP, i, sz, sz, f64_in, errcheck=H)
 
 time = _decl("khsph_time", i, _SystemP, dp, errcheck=H)
 tstar = _decl("khsph_tstar", i, _SystemP, dp, errcheck=H)
@@ -184,6 +196,7 @@ snapshot_set_field = _decl("khsph_snapshot_set_field", i, _SnapshotP, i, f64_in,
 snapshot_param = _decl("khsph_snapshot_param", i, _SnapshotP, i, dp, errcheck=P)
 snapshot_set_param = _decl("khsph_snapshot_set_param", i, _SnapshotP, i, d, errcheck=P)
 snapshot_amplitude = _decl("khsph_snapshot_amplitude", i, _SnapshotP, dp, dp, errcheck=P)
+snapshot_roughness = _decl("khsph_snapshot_roughness", i, _SnapshotP, dp, errcheck=P)
 xdmf_write = _decl("khsph_xdmf_write", i, cp, sz, ctypes.POINTER(cp), dp, szp,
                    ctypes.c_char_p, sz, errcheck=E)
 
@@ -193,6 +206,50 @@ theory_growth_rate = _decl("khsph_theory_growth_rate", i, d, d, i, dp, errcheck=
 linear_growth = _decl("khsph_linear_growth", i, _SystemP, dp, dp, errcheck=H)
 fit_growth = _decl("khsph_fit_growth", i, f64_in, f64_in, sz, d, d, i, dp, dp, dp, errcheck=P)
 growth_eq22 = _decl("khsph_growth_eq22", i, f64_in, f64_in, sz, d, d, dp, dp, errcheck=P)
+fit_model_name = _decl("khsph_fit_model_name", cp, i)
+growth_item_name = _decl("khsph_growth_item_name", cp, i)
+growth_flag_name = _decl("khsph_growth_flag_name", cp, i)
+# khsph_growth and khsph_growth_of return KHSPH_ERR_NODATA with every item
+# written: their callers check the status themselves
+growth = _decl("khsph_growth", i, _SystemP, i, f64_in, sz)
+growth_of = _decl("khsph_growth_of", i, _SystemP, sz, f64_in, f64_in, vp, i, f64_in, sz)
+checkpoint_write = _decl("khsph_checkpoint_write", i, _SystemP, cp, errcheck=H)
+restart = _decl("khsph_restart", i, _SystemP, cp, errcheck=H)
+
+
+
+def names(fn):
+    """The names a library name function gives for 0, 1, 2, ... up to its
+    first NULL: the constants of an enumeration, in value order."""
+    out, k = [], 0
+    while fn(k):
+        out.append(fn(k).decode())
+        k += 1
+    return tuple(out)
+
+
+def _status_codes():
+    """Every status code by name (KHSPH_OK, KHSPH_STOPPED, KHSPH_ERR_*), from
+    the library: the codes run without a gap from the most negative up."""
+    out, code = {}, 0
+    while errname(code).decode() != "KHSPH_ERR_UNKNOWN":
+        out[errname(code).decode()] = code
+        code -= 1
+    code = 1
+    while errname(code).decode() != "KHSPH_ERR_UNKNOWN":
+        out[errname(code).decode()] = code
+        code += 1
+    return out
+
+
+STATUS = _status_codes()
+PARAM_FLAGS = {name: 1 << bit for bit, name in enumerate(names(param_flag_name))}
+SOURCES = names(param_source_name)
+FIT_MODELS = names(fit_model_name)
+STOPS = names(stop_name)
+HISTORY_COLUMNS = names(history_column_name)
+GROWTH_ITEMS = names(growth_item_name)
+GROWTH_FLAGS = {name: 1 << bit for bit, name in enumerate(names(growth_flag_name))}
 
 _major = version_number() // 10000
 if _major != SUPPORTED_MAJOR:

@@ -1,4 +1,6 @@
-"""System, Snapshot and helpers over the C library."""
+"""System, Snapshot and helpers over the C library.  Every constant (status
+codes, parameter flags, choices, sources, fit models, stop rules, history
+columns, growth items and flags) is read from the library at import."""
 
 import ctypes
 import math
@@ -8,17 +10,24 @@ import numpy as np
 from . import _lib
 from ._lib import Error
 
-def _names(fn):
-    out, k = [], 0
-    while fn(k):
-        out.append(fn(k).decode())
-        k += 1
-    return tuple(out)
+FIELDS = _lib.names(_lib.field_name)
+DIAGNOSTICS = _lib.names(_lib.diag_name)
+TIMERS = _lib.names(_lib.timer_name)
+STATUS = _lib.STATUS
+PARAM_FLAGS = _lib.PARAM_FLAGS
+SOURCES = _lib.SOURCES
+FIT_MODELS = _lib.FIT_MODELS
+STOPS = _lib.STOPS
+HISTORY_COLUMNS = _lib.HISTORY_COLUMNS
+GROWTH_ITEMS = _lib.GROWTH_ITEMS
+GROWTH_FLAGS = _lib.GROWTH_FLAGS
 
 
-FIELDS = _names(_lib.field_name)
-DIAGNOSTICS = _names(_lib.diag_name)
-TIMERS = _names(_lib.timer_name)
+def _error(name, message):
+    """A khsph.Error of the status `name` (e.g. "KHSPH_ERR_PARAM") raised by
+    this package itself, with the library's text for it."""
+    code = STATUS[name]
+    return Error(code, name, _lib.strerror(code).decode(), message)
 
 
 class StaleFieldError(RuntimeError):
@@ -46,8 +55,9 @@ def _field_index(name):
 
 
 def parameters():
-    """Every library parameter: {name: dict(default, min, max, units, flags,
-    choices, description)}."""
+    """Every library parameter: {name: dict(default, min, max, units, one
+    boolean per parameter flag (structural, integer, choice, derivable,
+    preset), choices, description)}.  The default is a new system's value."""
     out = {}
     for p in range(_lib.param_count()):
         dv, lo, hi, fl = ctypes.c_double(), ctypes.c_double(), ctypes.c_double(), ctypes.c_uint()
@@ -55,11 +65,11 @@ def parameters():
         choices = []
         while _lib.param_choice(p, len(choices)):
             choices.append(_lib.param_choice(p, len(choices)).decode())
-        out[_lib.param_name(p).decode()] = dict(
-            default=dv.value, min=lo.value, max=hi.value, units=_lib.param_units(p).decode(),
-            structural=bool(fl.value & 1), integer=bool(fl.value & 2),
-            derivable=bool(fl.value & 8), choices=choices or None,
-            description=_lib.param_description(p).decode())
+        info = dict(default=dv.value, min=lo.value, max=hi.value,
+                    units=_lib.param_units(p).decode(), choices=choices or None,
+                    description=_lib.param_description(p).decode())
+        info.update({flag: bool(fl.value & bit) for flag, bit in PARAM_FLAGS.items()})
+        out[_lib.param_name(p).decode()] = info
     return out
 
 
@@ -156,16 +166,28 @@ class FieldView(np.ndarray):
 
 
 class System:
-    """A particle system (khsph_system).  ``System(nx=80, density_ratio=5,
-    ri_carrier="gravity", richardson=0.3)`` sets parameters by their library
-    names; ``ri_carrier`` is applied first.  Use as a context manager or call
-    close()."""
+    """A particle system (khsph_system).  ``System(scheme="growth_rate", nx=80,
+    density_ratio=5, ri_carrier="gravity", richardson=0.3)`` sets parameters
+    by their library names; ``ri_carrier`` is applied first.  The preset
+    (``scheme``: "growth_rate", the default, or "paper") fills in what the
+    caller does not set.  Use as a context manager or call close()."""
 
     def __init__(self, **params):
         self._owner = _Owner()
         items = sorted(params.items(), key=lambda kv: kv[0] != "ri_carrier")
         for name, value in items:
             self.set(name, value)
+
+    @classmethod
+    def restart(cls, path, **params):
+        """A system restored from a checkpoint (parameters with their sources,
+        particles, time, history, stop state); params (e.g. threads) are set
+        after it.  It continues bit for bit as the run that wrote it."""
+        s = cls()
+        _lib.restart(s._h, str(path).encode())
+        for name, value in params.items():
+            s.set(name, value)
+        return s
 
     # -- lifetime --
     def close(self):
@@ -183,8 +205,7 @@ class System:
     @property
     def _h(self):
         if self._owner.closed:
-            raise Error(-5, "KHSPH_ERR_STAGE", "call not allowed at this stage of the system",
-                        "the system is closed")
+            raise _error("KHSPH_ERR_STAGE", "the system is closed")
         return self._owner.ptr
 
     # -- parameters --
@@ -205,8 +226,20 @@ class System:
 
     @property
     def params(self):
-        """All parameters as a dict {name: value}."""
+        """All parameters as a dict {name: value} (effective values)."""
         return {name: self.get(name) for name in parameters()}
+
+    def source(self, name):
+        """Where a parameter's value comes from: "default", "preset", "caller"
+        or "derived"."""
+        v = ctypes.c_int()
+        _lib.param_source(self._h, _param_index(name), ctypes.byref(v))
+        return SOURCES[v.value]
+
+    @property
+    def sources(self):
+        """Every parameter's source as a dict {name: source}."""
+        return {name: self.source(name) for name in parameters()}
 
     # -- set-up and stepping --
     def setup_khi(self):
@@ -230,20 +263,85 @@ class System:
                            m.ctypes.data_as(ctypes.c_void_p) if m is not None else None)
         return self
 
-    def step(self, n=1):
-        """Advance n steps (stops at the first failure; state of the last good step)."""
-        _lib.step(self._h, int(n))
+    def _stopped(self, rc):
+        return self.stop_reason if rc == STATUS["KHSPH_STOPPED"] else None
 
-    def advance(self, t=None, t_star=None):
-        """Advance to time t [s] or to dimensionless time t_star (one of them)."""
+    def step(self, n=1):
+        """Advance n steps.  A failure raises khsph.Error (the state stays that
+        of the last good step); a stop rule that ends the call early returns
+        its name ("amplitude", "roughness", "saturated"), else None."""
+        return self._stopped(_lib.step(self._h, int(n)))
+
+    def time_of(self, t_star):
+        """The time t [s] of a dimensionless time t* (the library's conversion)."""
+        v = ctypes.c_double()
+        _lib.time_of_tstar(self._h, float(t_star), ctypes.byref(v))
+        return v.value
+
+    def advance(self, t=None, t_star=None, max_steps=None):
+        """Advance to time t [s] or to dimensionless time t_star (one of
+        them), landing on it; at most max_steps steps in this call when
+        given.  Returns the stop rule that ended it early, or None."""
         if (t is None) == (t_star is None):
             raise TypeError("give exactly one of t and t_star")
         if t is None:
-            U, H = self.get("velocity"), self.get("height")
-            if not U > 0:
-                raise ValueError("t_star needs velocity > 0")
-            t = t_star * H / (2 * U)
-        _lib.advance_to(self._h, float(t))
+            t = self.time_of(t_star)
+        steps = -1 if max_steps is None else int(max_steps)
+        return self._stopped(_lib.advance(self._h, float(t), steps))
+
+    @property
+    def stop_reason(self):
+        """The stop rule that has been met ("amplitude", "roughness",
+        "saturated"), or None."""
+        v = ctypes.c_int()
+        _lib.stop_reason(self._h, ctypes.byref(v))
+        return STOPS[v.value] if v.value else None
+
+    def history(self, column=None):
+        """The amplitude history the library recorded: {column: array} for
+        every column (khsph.HISTORY_COLUMNS: step, t, tstar, amplitude, ...),
+        or one column's array."""
+        n = ctypes.c_size_t()
+        _lib.history_count(self._h, ctypes.byref(n))
+        cols = HISTORY_COLUMNS if column is None else (column,)
+        out = {}
+        for name in cols:
+            if name not in HISTORY_COLUMNS:
+                raise _error("KHSPH_ERR_PARAM", f"unknown history column '{name}' (columns: "
+                                                f"{', '.join(HISTORY_COLUMNS)})")
+            a = np.empty(n.value, dtype=np.float64)
+            _lib.history(self._h, HISTORY_COLUMNS.index(name), 0, n.value, a)
+            out[name] = a
+        return out if column is None else out[column]
+
+    def growth(self, model="by_seed"):
+        """The library's measured growth rate of this system's history (khsph.h,
+        "the measured growth rate"): a dict of every item by name (rate,
+        model, tstar_from, tstar_to, amp_from, amp_to, samples, flags, theory,
+        eq22, ...), the model by name, the flags as a list of names, and
+        "message": why no rate could be fitted ("" when one was)."""
+        v = np.empty(len(GROWTH_ITEMS), dtype=np.float64)
+        rc = _lib.growth(self._h, _fit_model_index(model), v, v.size)
+        return _growth_result(self, rc, v)
+
+    def growth_of(self, t_star, amplitude, roughness=None, model="by_seed"):
+        """The same measurement for an amplitude history from elsewhere, with
+        this system's parameters as its settings (no particles needed)."""
+        t = np.ascontiguousarray(t_star, dtype=np.float64)
+        a = np.ascontiguousarray(amplitude, dtype=np.float64)
+        r = None if roughness is None else np.ascontiguousarray(roughness, dtype=np.float64)
+        if a.shape != t.shape or (r is not None and r.shape != t.shape):
+            raise ValueError("t_star, amplitude and roughness must have one length")
+        v = np.empty(len(GROWTH_ITEMS), dtype=np.float64)
+        rc = _lib.growth_of(self._h, t.size, t, a,
+                            None if r is None else r.ctypes.data_as(ctypes.c_void_p),
+                            _fit_model_index(model), v, v.size)
+        return _growth_result(self, rc, v)
+
+    def checkpoint(self, path):
+        """Write a checkpoint (HDF5, atomically) that System.restart continues
+        bit for bit."""
+        _lib.checkpoint_write(self._h, str(path).encode())
 
     # -- queries --
     def _double(self, fn):
@@ -257,18 +355,21 @@ class System:
 
     @property
     def step_count(self):
+        """Steps taken since set-up."""
         v = ctypes.c_int64()
         _lib.step_count(self._h, ctypes.byref(v))
         return v.value
 
     @property
     def particle_count(self):
+        """Number of particles."""
         v = ctypes.c_size_t()
         _lib.particle_count(self._h, ctypes.byref(v))
         return v.value
 
     @property
     def generation(self):
+        """Incremented by every call that moves or replaces particle data."""
         v = ctypes.c_uint64()
         _lib.generation(self._h, ctypes.byref(v))
         return v.value
@@ -299,13 +400,14 @@ class System:
         kinetic_energy, potential_energy, momentum_x, momentum_y, density_deviation, mass,
         pairs, max_neighbours, wall_reflections, roughness."""
         if name not in DIAGNOSTICS:
-            raise Error(-3, "KHSPH_ERR_PARAM", "unknown parameter, field or diagnostic",
-                        f"unknown diagnostic '{name}' (diagnostics: {', '.join(DIAGNOSTICS)})")
+            raise _error("KHSPH_ERR_PARAM",
+                         f"unknown diagnostic '{name}' (diagnostics: {', '.join(DIAGNOSTICS)})")
         v = ctypes.c_double()
         _lib.get_diag(self._h, DIAGNOSTICS.index(name), ctypes.byref(v))
         return v.value
 
     def diagnostics(self):
+        """Every diagnostic as a dict {name: value}."""
         return {name: self.diag(name) for name in DIAGNOSTICS}
 
     def timers(self):
@@ -430,6 +532,12 @@ class Snapshot:
         _lib.snapshot_amplitude(self._p, ctypes.byref(z), ctypes.byref(h))
         return z.value, h.value
 
+    def roughness(self):
+        """The interface's grid-scale roughness [m] (diagnostic 'roughness')."""
+        r = ctypes.c_double()
+        _lib.snapshot_roughness(self._p, ctypes.byref(r))
+        return r.value
+
 
 # ---- theory and measurement ----
 def growth_rate(density_ratio, richardson, walls=True):
@@ -447,6 +555,26 @@ def richardson(rho1, rho2, du, g, sigma, k=2 * math.pi):
     return r.value
 
 
+def _fit_model_index(model):
+    if model not in FIT_MODELS:
+        raise _error("KHSPH_ERR_RANGE",
+                     f"unknown fit model '{model}' (models: {', '.join(FIT_MODELS)})")
+    return FIT_MODELS.index(model)
+
+
+def _growth_result(system, rc, v):
+    """khsph_growth's items as a dict; KHSPH_ERR_NODATA is a result (no rate),
+    any other failure raises."""
+    if rc < 0 and rc != STATUS["KHSPH_ERR_NODATA"]:
+        _lib.raise_for(rc, _lib.errmsg(system._h).decode())
+    out = dict(zip(GROWTH_ITEMS, v.tolist()))
+    out["model"] = FIT_MODELS[int(out["model"])]
+    bits = int(out["flags"])
+    out["flags"] = [name for name, bit in GROWTH_FLAGS.items() if bits & bit]
+    out["message"] = _lib.errmsg(system._h).decode() if rc < 0 else ""
+    return out
+
+
 def fit_growth(t_star, amplitude, lo, hi, model="cosh"):
     """Fitted growth rate over amplitudes in [lo, hi]: model 'cosh'
     (a e^{Gt} + b e^{-Gt}), 'exp', or 'sinh' (a sinh(G t) from t = 0, the flow seed's
@@ -454,7 +582,7 @@ def fit_growth(t_star, amplitude, lo, hi, model="cosh"):
     t = np.ascontiguousarray(t_star, dtype=np.float64)
     a = np.ascontiguousarray(amplitude, dtype=np.float64)
     g, t0, t1 = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
-    _lib.fit_growth(t, a, t.size, lo, hi, {"exp": 0, "cosh": 1, "sinh": 2}[model], ctypes.byref(g),
+    _lib.fit_growth(t, a, t.size, lo, hi, _fit_model_index(model), ctypes.byref(g),
                     ctypes.byref(t0), ctypes.byref(t1))
     return g.value, t0.value, t1.value
 

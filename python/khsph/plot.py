@@ -2,7 +2,7 @@
 
 plot_snapshot: particles coloured by phase and velocity vectors, as in the
 paper's Fig. 2.  plot_amplitude: an amplitude history with the linear-theory
-line zeta0 cosh(G_e t*) (the linear response to the displacement-only start).
+line of the seed's linear response (the fit models of khsph.FIT_MODELS).
 """
 
 import numpy as np
@@ -63,10 +63,26 @@ def plot_snapshot(source, path=None, vectors=True, ax=None, every=1):
     return fig
 
 
+def _theory_line(t, model, growth, zeta0, g0):
+    """The linear response of each start at rate `growth`: zeta0 cosh(G t*)
+    (displacement), zeta0 e^{G t*} (eigenmode), zeta0 (G0/G) sinh(G t*) (the
+    flow seed, which starts flat at the speed zeta0 G0)."""
+    if model == "exp":
+        return zeta0 * np.exp(growth * t)
+    if model == "sinh":
+        if g0 is None:
+            raise ValueError("model 'sinh' needs g0, the rate without gravity and surface "
+                             "tension (khsph.growth_rate(density_ratio, 0))")
+        return zeta0 * g0 / growth * np.sinh(growth * t)
+    return zeta0 * np.cosh(growth * t)
+
+
 def plot_amplitude(t_star, amplitude, growth=None, zeta0=None, path=None, ax=None,
-                   label="SPH"):
-    """Amplitude history (log scale) with the linear-theory line
-    zeta0 cosh(G t*) for G = growth.  Saves to path if given; returns the figure."""
+                   label="SPH", model="cosh", g0=None):
+    """Amplitude history (log scale) with the linear-theory line of rate
+    `growth` for the seed's model ("cosh", "exp" or "sinh"; zeta0 defaults to
+    the first amplitude, "sinh" needs g0).  Saves to path if given; returns
+    the figure."""
     plt = _plt()
     t = np.asarray(t_star, dtype=float)
     a = np.asarray(amplitude, dtype=float)
@@ -74,10 +90,13 @@ def plot_amplitude(t_star, amplitude, growth=None, zeta0=None, path=None, ax=Non
         fig, ax = plt.subplots(figsize=(5.5, 4))
     else:
         fig = ax.figure
-    ax.semilogy(t, a, "o", ms=3, label=label)
-    if growth is not None:
+    # the flow seed starts flat: its zeta(0) is round-off, of no use on a log scale
+    keep = a > 1e-9 * a.max() if a.size else a > 0
+    ax.semilogy(t[keep], a[keep], "o", ms=3, label=label)
+    if growth is not None and growth > 0:
         z0 = a[0] if zeta0 is None else zeta0
-        ax.semilogy(t, z0 * np.cosh(growth * t), "-", label=f"linear theory, G_e = {growth:.3f}")
+        line = _theory_line(t, model, growth, z0, g0)
+        ax.semilogy(t[line > 0], line[line > 0], "-", label=f"linear theory, G_e = {growth:.3f}")
     ax.set_xlabel("t*")
     ax.set_ylabel("amplitude [m]")
     ax.legend()

@@ -10,7 +10,7 @@ from khsph import _lib
 
 
 def small(**kw):
-    p = dict(nx=20, density_ratio=2)
+    p = dict(scheme="paper", nx=20, density_ratio=2)
     p.update(kw)
     return khsph.System(**p).setup_khi()
 
@@ -47,7 +47,8 @@ def test_fields_match_the_c_api():
 def test_errors_map_to_exceptions():
     with pytest.raises(khsph.Error) as e:
         khsph.System(alpha=20.0)
-    assert e.value.code == -4 and e.value.name == "KHSPH_ERR_RANGE"
+    assert e.value.code == khsph.STATUS["KHSPH_ERR_RANGE"] == -4
+    assert e.value.name == "KHSPH_ERR_RANGE"
     assert e.value.text == "value out of range or not finite"
     assert e.value.message == "alpha = 20 is out of range; allowed range [0, 10]"
     with pytest.raises(khsph.Error) as e:
@@ -91,7 +92,10 @@ def test_parameter_round_trip():
             "h_over_dx", "cfl", "threads"} <= set(table)
     assert table["kernel"]["choices"] == ["quintic", "wendland2"]
     assert table["background_pressure_rule"]["choices"] == ["scaled", "positive"]
-    assert table["alpha"]["default"] == 0.001 and table["alpha"]["max"] == 10
+    # a new system's values: the default preset (growth_rate) governs alpha
+    assert table["alpha"]["default"] == 0.0 and table["alpha"]["max"] == 10
+    assert table["alpha"]["preset"] and not table["nx"]["preset"]
+    assert table["scheme"]["choices"] == ["paper", "growth_rate"]
     s = khsph.System(ri_carrier="split", richardson=0.6, ri_gravity_fraction=0.5,
                      kernel="wendland2", alpha=0.0123, nx=48, threads=2)
     p = s.params
@@ -148,8 +152,8 @@ def test_growth_rate_matches_theory():
     """Same case and tolerance as the C physics test: density ratio 2,
     Ri = 0.01 by gravity, nx = 40, cosh fit below 0.05 H, within 20 % of
     G_e = 2.947 (THEORY.md)."""
-    with khsph.System(nx=40, density_ratio=2, ri_carrier="gravity", richardson=0.01,
-                      threads=2) as s:
+    with khsph.System(scheme="paper", nx=40, density_ratio=2, ri_carrier="gravity",
+                      richardson=0.01, threads=2) as s:
         s.setup_khi()
         ts, amp = [], []
         while s.t_star < 0.6:
@@ -244,9 +248,79 @@ def test_example_script(tmp_path):
     import sys
     root = pathlib.Path(__file__).resolve().parents[2]
     env = dict(os.environ, PYTHONPATH=str(root / "python"))
-    r = subprocess.run([sys.executable, str(root / "examples" / "kh_python.py"), "40",
+    r = subprocess.run([sys.executable, str(root / "examples" / "kh_python.py"), "24",
                         str(tmp_path)], env=env, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
-    assert "linear theory G_e = 2.9471" in r.stdout
+    assert "linear theory G_e = 2.4801" in r.stdout and "sinh fit" in r.stdout
     assert (tmp_path / "snapshot.png").stat().st_size > 5000
     assert (tmp_path / "amplitude.png").stat().st_size > 5000
+
+
+def test_constants_come_from_the_library():
+    """The binding re-encodes no constant: each table is the library's names."""
+    assert khsph.STATUS["KHSPH_OK"] == 0 and khsph.STATUS["KHSPH_STOPPED"] == 1
+    for name, code in khsph.STATUS.items():
+        assert _lib.errname(code).decode() == name
+    assert khsph.PARAM_FLAGS == {"structural": 1, "integer": 2, "choice": 4, "derivable": 8,
+                                 "preset": 16}
+    assert khsph.SOURCES == ("default", "preset", "caller", "derived")
+    assert khsph.FIT_MODELS == ("exp", "cosh", "sinh", "by_seed")
+    assert khsph.STOPS == ("none", "amplitude", "roughness", "saturated")
+    assert khsph.HISTORY_COLUMNS[:4] == ("step", "t", "tstar", "amplitude")
+    assert "rate" in khsph.GROWTH_ITEMS and khsph.GROWTH_FLAGS["fitted"] == 1
+
+
+def test_presets_and_sources():
+    """A caller's value wins over the preset, set before or after it; every
+    parameter says where its value comes from."""
+    with khsph.System(alpha=0.002, scheme="paper") as s:
+        assert s.get("alpha") == 0.002 and s.source("alpha") == "caller"
+        assert s.get("zeta0") == 0.03 and s.source("zeta0") == "preset"
+        assert s.get("seed") == "displacement"
+    with khsph.System() as s:
+        assert s.get("scheme") == "growth_rate" and s.source("scheme") == "default"
+        s.set("scheme", "paper")
+        s.set("alpha", 0.004)
+        s.set("scheme", "growth_rate")
+        src = s.sources
+        assert s.get("alpha") == 0.004 and src["alpha"] == "caller"
+        assert src["richardson"] == "derived" and src["nx"] == "default"
+        governed = [n for n, i in khsph.parameters().items() if i["preset"]]
+        assert {src[n] for n in governed if n != "alpha"} == {"preset"}
+
+
+def test_history_stop_rules_and_growth(tmp_path):
+    """The library records the history, a stop rule ends advance() with its
+    name, and growth() measures the history; a checkpoint continues the run,
+    its history and its stop state bit for bit."""
+    with small(stop_amplitude=0.045) as s:
+        assert s.advance(t_star=1.0) == "amplitude"
+        assert s.stop_reason == "amplitude"
+        h = s.history()
+        assert set(h) == set(khsph.HISTORY_COLUMNS)
+        assert h["amplitude"][-1] > 0.045 and (h["amplitude"][:-1] <= 0.045).all()
+        assert s.advance(t_star=1.0) == "amplitude"  # stays met, no step
+        assert s.step_count == h["step"][-1]
+        s.set("stop_amplitude", 0.0)
+        assert s.step(3) is None
+        s.checkpoint(tmp_path / "c.h5")
+        s.step(20)
+        with khsph.System.restart(tmp_path / "c.h5", threads=2) as r:
+            assert r.source("scheme") == "caller" and r.get("threads") == 2
+            r.step(20)
+            for name, a in r.history().items():
+                assert np.array_equal(a, s.history(name)), name
+            assert np.array_equal(r.field("x", copy=True), s.field("x", copy=True))
+        g = s.growth()
+        assert g["model"] == "cosh" and g["message"] == ""
+        assert "fitted" in g["flags"] and math.isfinite(g["rate"])
+        same = s.growth_of(h["tstar"], h["amplitude"], model="exp")
+        assert same["model"] == "exp" and same["samples"] >= 4
+        none = s.growth_of([0.0, 0.1], [0.03, 0.031])
+        assert math.isnan(none["rate"]) and "samples in the window" in none["message"]
+    with pytest.raises(khsph.Error) as e:
+        khsph.System.restart(tmp_path / "missing.h5")
+    assert e.value.name == "KHSPH_ERR_IO" and "missing.h5" in e.value.message
+    with pytest.raises(khsph.Error) as e:
+        khsph.System().growth(model="linear")
+    assert "unknown fit model" in e.value.message

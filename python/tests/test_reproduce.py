@@ -10,6 +10,8 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+import khsph  # noqa: E402
+
 
 def _load(name):
     spec = importlib.util.spec_from_file_location(name, os.path.join(ROOT, "scripts", name + ".py"))
@@ -55,22 +57,18 @@ def test_laplace_component():
     assert res["error"] < 0.05, json.dumps(res)
 
 
-@pytest.mark.skipif(not os.path.exists(reproduce.RUN), reason="build/tools/khsph-run not built")
-@pytest.mark.parametrize("nx", [40, 150])
-def test_driver_preset_is_the_runners(tmp_path, nx):
-    """The driver's 'eigenmode' settings are exactly what khsph-run's scheme = eigenmode
-    gives (one definition of the preset, written twice)."""
-    import subprocess
-    out = tmp_path / "run"
-    subprocess.run([reproduce.RUN, os.path.join(reproduce.CASES, "base.ini"), "--quiet",
-                    "--out", str(out), "--set", f"nx={nx}", "--set", "scheme=eigenmode",
-                    "--set", "t_star_end=0"], check=True)
-    s = json.load(open(out / "summary.json"))
-    want = dict(kv.split("=") for kv in reproduce.scheme_sets("eigenmode", nx))
-    assert want["seed"] == "eigenmode" and s["parameters"]["seed"] == 1
-    assert math.isclose(s["parameters"]["zeta0"], float(want["zeta0"]), rel_tol=1e-3)
-    assert math.isclose(s["runner"]["fit_hi"], float(want["fit_hi"]), rel_tol=1e-3)
-    assert reproduce.scheme_sets("paper", nx) == []
+def test_driver_names_the_library_preset():
+    """The study sets no preset value itself: each of its KHI runs names the library's
+    preset (scheme), whose values live in the library alone; only the Fig. 3b scan sets
+    alpha (its subject), and the Fig. 2 roll-up turns the measurement's stop rule off."""
+    governed = {n for n, i in khsph.parameters().items() if i["preset"]}
+    for scheme in reproduce.SCHEMES:
+        for r in reproduce.table("quick", scheme):
+            if r["kind"] == "khi":
+                assert f"scheme={scheme}" in r["sets"], r["name"]
+                own = {"fig3b": {"alpha"}, "fig2": {"stop_roughness"}}.get(r["group"], set())
+                keys = {kv.split("=")[0] for kv in r["sets"]}
+                assert not (keys & governed) - own, (r["name"], keys & governed)
 
 
 def _standing_wave(omega, dt, t_end, zeta0=0.03, floor=0.004, dip=None):
@@ -120,11 +118,11 @@ def test_bisection_ignores_folders_of_another_design(tmp_path):
     assert reproduce.bisection_runs(runs, "full", "paper", None, str(tmp_path)) == []
 
 
-def test_flow_full_scan_adds_the_border_points():
-    """The flow preset's full scan adds Ri = 0.9 (issue 8's 10 % target) and 1.0 to the other
-    presets' grid, for every density ratio, so that three bisection rounds of [1.0, 1.2] reach
-    step 0.025; the paper preset's scan, whose border lies below 0.8, is unchanged, and the
-    quick grid (already step 0.1 there) has no extra points."""
+def test_growth_rate_full_scan_adds_the_border_points():
+    """The growth_rate study's full scan adds Ri = 0.9 and 1.0 to the paper study's grid, for
+    every density ratio, so that three bisection rounds of [1.0, 1.2] reach step 0.025; the
+    paper preset's scan, whose border lies below 0.8, is unchanged, and the quick grid
+    (already step 0.1 there) has no extra points."""
     def grid(mode, scheme):
         rs = [r for r in reproduce.table(mode, scheme) if r["group"] == "fig3a"
               and r["meta"]["carrier"] == "gravity"]
@@ -132,8 +130,8 @@ def test_flow_full_scan_adds_the_border_points():
                 for q in reproduce.RATIOS}
     paper = [0.0, 0.2, 0.4, 0.6, 0.8, 1.2]
     assert all(v == paper for v in grid("full", "paper").values())
-    assert all(v == sorted(paper + [0.9, 1.0]) for v in grid("full", "flow").values())
-    assert grid("quick", "flow") == grid("quick", "paper")
+    assert all(v == sorted(paper + [0.9, 1.0]) for v in grid("full", "growth_rate").values())
+    assert grid("quick", "growth_rate") == grid("quick", "paper")
     assert 0.2 / 2 ** reproduce.MODES["full"]["bisect"] == 0.025
 
 
@@ -151,8 +149,8 @@ def test_first_doubling_is_the_first_rise():
     assert t is not None and abs(t - math.asinh(2.0)) < 0.1
 
 
-def test_flow_criterion_is_the_sign_and_signed_g2():
-    """For the flow preset (signed sinh fit) a run is unstable when its rate is positive, and
+def test_growth_rate_criterion_is_the_sign_and_signed_g2():
+    """For the growth_rate preset (signed sinh fit) a run is unstable when its rate is positive, and
     Ri_G2 fits the signed G^2 (-Omega^2 beyond the border) over every fitted run of the Fig. 3a
     scan: fed linear theory's own G^2 = G0^2 (1 - Ri tanh pi) it must return coth(pi) = 1.0037,
     the sign bracket must hold the border, and a run of another group must not count."""
@@ -185,27 +183,26 @@ def test_flow_criterion_is_the_sign_and_signed_g2():
 @pytest.mark.skipif(not os.path.exists(reproduce.RUN), reason="build/tools/khsph-run not built")
 def test_cache_sees_a_changed_preset():
     """A stored result counts only if the run's case and sets resolve, now, to the settings it
-    was made with: the flow study passes scheme = flow, so a change of the preset (here: the
-    positive background pressure, absent from an older summary, so its default 'scaled')
-    makes the result stale with the same sets; a key absent whose value now is its default (a
-    paper run made before the key existed) does not; threads do not count."""
-    base, tail = reproduce.khi_base("quick", "flow")
-    run = reproduce.gravity_run(2, 0.6, base, tail, reproduce.base_alpha("flow"))
+    was made with (khsph-run --print-settings): a change of what the preset sets (here: the
+    positive background pressure) makes the result stale with the same sets, and so does a
+    key the stored result lacks (a run made before the key existed); threads do not count."""
+    base, tail = reproduce.khi_base("quick", "growth_rate")
+    run = reproduce.gravity_run(2, 0.6, base, tail, reproduce.base_alpha("growth_rate"))
     params, runner = reproduce.probe(os.path.join(reproduce.CASES, run["case"]), run["sets"])
-    assert params["background_pressure_rule"] == 1 and runner["scheme"] == "flow"
+    assert params["background_pressure_rule"] == 1 and params["scheme"] == 1
     same = {"parameters": dict(params, threads=7), "runner": dict(runner)}
     assert reproduce.same_settings(same, run)
-    older = {"parameters": {k: v for k, v in params.items() if k != "background_pressure_rule"},
-             "runner": runner}
-    assert not reproduce.same_settings(older, run)
     changed = {"parameters": dict(params, background_pressure=0.005), "runner": runner}
     assert not reproduce.same_settings(changed, run)
-    changed = {"parameters": params, "runner": dict(runner, fit_roughness=0.01)}
+    changed = {"parameters": dict(params, fit_roughness=0.01), "runner": runner}
+    assert not reproduce.same_settings(changed, run)
+    changed = {"parameters": params, "runner": dict(runner, t_star_end=9)}
     assert not reproduce.same_settings(changed, run)
     base, tail = reproduce.khi_base("quick", "paper")
     paper = reproduce.gravity_run(2, 0.6, base, tail, reproduce.base_alpha("paper"))
     params, runner = reproduce.probe(os.path.join(reproduce.CASES, paper["case"]), paper["sets"])
     assert params["background_pressure_rule"] == 0
-    older = {"parameters": {k: v for k, v in params.items() if k != "background_pressure_rule"},
-             "runner": {k: v for k, v in runner.items() if k != "stop_roughness"}}
-    assert reproduce.same_settings(older, paper)
+    older = {"parameters": {k: v for k, v in params.items() if k != "stop_roughness"},
+             "runner": runner}
+    assert not reproduce.same_settings(older, paper)
+    assert reproduce.same_settings({"parameters": params, "runner": runner}, paper)
