@@ -230,28 +230,10 @@ static int phases_volumes(const khsph_snapshot *s, int32_t **phase, double **vol
     return KHSPH_OK;
 }
 
-KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *s, double *zeta, double *halfheight)
+/* The amplitudes and the roughness of a snapshot, each when asked for. */
+static int interface_of(const khsph_snapshot *s, double *zeta, double *halfheight,
+                        double *roughness)
 {
-    if (!s)
-        return KHSPH_ERR_NULL_ARG;
-    int32_t *phase;
-    double *vol;
-    int rc = phases_volumes(s, &phase, &vol);
-    if (rc)
-        return rc;
-    double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
-    double w = s->has_param[KHSPH_P_NX] ? 2.0 * L / s->param[KHSPH_P_NX] : 0.0;
-    rc = khsph_amplitude_of(s->n, s->field[KHSPH_FIELD_X], phase, vol, L, H, w, zeta,
-                            halfheight);
-    free(phase);
-    free(vol);
-    return rc;
-}
-
-KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *s, double *roughness)
-{
-    if (!s || !roughness)
-        return KHSPH_ERR_NULL_ARG;
     int32_t *phase;
     double *vol;
     int rc = phases_volumes(s, &phase, &vol);
@@ -259,18 +241,36 @@ KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *s, double *roughnes
         return rc;
     const double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
     const double vdef = L * H / (double)s->n;
-    const int nx = s->has_param[KHSPH_P_NX] ? (int)s->param[KHSPH_P_NX]
-                                            : (int)lround(L / sqrt(vdef));
-    if (!vol && (vol = malloc(s->n * sizeof *vol)) != NULL)
-        for (size_t i = 0; i < s->n; i++)
-            vol[i] = vdef;
-    int nomem = !vol;
-    if (vol)
-        *roughness = khsph__roughness_of(s->n, s->field[KHSPH_FIELD_X], phase, vol, L,
-                                         nx > 1 ? nx : 1, &nomem);
+    if (zeta || halfheight) {
+        double w = s->has_param[KHSPH_P_NX] ? 2.0 * L / s->param[KHSPH_P_NX] : 0.0;
+        rc = khsph_amplitude_of(s->n, s->field[KHSPH_FIELD_X], phase, vol, L, H, w, zeta,
+                                halfheight);
+    }
+    if (rc == KHSPH_OK && roughness) {
+        const int nx = s->has_param[KHSPH_P_NX] ? (int)s->param[KHSPH_P_NX]
+                                                : (int)lround(L / sqrt(vdef));
+        if (!vol && (vol = malloc(s->n * sizeof *vol)) != NULL)
+            for (size_t i = 0; i < s->n; i++)
+                vol[i] = vdef;
+        int nomem = !vol;
+        if (vol)
+            *roughness = khsph__roughness_of(s->n, s->field[KHSPH_FIELD_X], phase, vol, L,
+                                             nx > 1 ? nx : 1, &nomem);
+        rc = nomem ? KHSPH_ERR_NOMEM : KHSPH_OK;
+    }
     free(phase);
     free(vol);
-    return nomem ? KHSPH_ERR_NOMEM : KHSPH_OK;
+    return rc;
+}
+
+KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *s, double *zeta, double *halfheight)
+{
+    return s ? interface_of(s, zeta, halfheight, NULL) : KHSPH_ERR_NULL_ARG;
+}
+
+KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *s, double *roughness)
+{
+    return s && roughness ? interface_of(s, NULL, NULL, roughness) : KHSPH_ERR_NULL_ARG;
 }
 
 /* ---- atomic files ---- */

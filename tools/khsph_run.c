@@ -42,8 +42,7 @@ typedef struct run {
     FILE *csv;
     char csvpath[4200];
     size_t csv_rows;        /* history rows written to amplitude.csv */
-    char **snap_names;
-    double *snap_t;
+    double *snap_t;         /* snapshot k (SNAP_NAME): its t* and particle count */
     size_t *snap_n;
     size_t nsnap;
     int snap_taken;         /* the current state is in the last snapshot */
@@ -172,16 +171,16 @@ static int append_history(run *r)
     return 0;
 }
 
-static int add_snapshot_name(run *r, const char *rel, double ts, size_t n)
+/* Snapshot k's file, relative to the output folder. */
+#define SNAP_NAME "snapshots/snap_%06zu.h5"
+
+static int add_snapshot(run *r, double ts, size_t n)
 {
-    char **names = realloc(r->snap_names, (r->nsnap + 1) * sizeof *names);
-    double *tt = names ? realloc(r->snap_t, (r->nsnap + 1) * sizeof *tt) : NULL;
+    double *tt = realloc(r->snap_t, (r->nsnap + 1) * sizeof *tt);
     size_t *nn = tt ? realloc(r->snap_n, (r->nsnap + 1) * sizeof *nn) : NULL;
-    if (names)
-        r->snap_names = names;
     if (tt)
         r->snap_t = tt;
-    if (!nn || !(names[r->nsnap] = strdup(rel)))
+    if (!nn)
         return -1;
     r->snap_n = nn;
     r->snap_t[r->nsnap] = ts;
@@ -189,13 +188,34 @@ static int add_snapshot_name(run *r, const char *rel, double ts, size_t n)
     return 0;
 }
 
+/* DIR/snapshots.xdmf over every snapshot so far. */
+static int write_xdmf(run *r)
+{
+    char (*names)[48] = malloc(r->nsnap * sizeof *names);
+    const char **list = malloc(r->nsnap * sizeof *list);
+    int rc = names && list ? 0 : -1;
+    for (size_t k = 0; rc == 0 && k < r->nsnap; k++) {
+        snprintf(names[k], sizeof names[k], SNAP_NAME, k);
+        list[k] = names[k];
+    }
+    char path[4300];
+    snprintf(path, sizeof path, "%s/snapshots.xdmf", r->out);
+    if (rc == 0 && khsph_xdmf_write(path, r->nsnap, list, r->snap_t, r->snap_n, r->err,
+                                    sizeof r->err) != KHSPH_OK)
+        rc = -1;
+    else if (rc)
+        snprintf(r->err, sizeof r->err, "out of memory");
+    free(names);
+    free(list);
+    return rc;
+}
+
 /* A snapshot of the current state, the XDMF over all of them, and the
  * checkpoint. */
 static int snapshot(run *r)
 {
-    char rel[64], path[4300];
-    snprintf(rel, sizeof rel, "snapshots/snap_%06zu.h5", r->nsnap);
-    snprintf(path, sizeof path, "%s/%s", r->out, rel);
+    char path[4300];
+    snprintf(path, sizeof path, "%s/" SNAP_NAME, r->out, r->nsnap);
     khsph_snapshot *s;
     if (khsph_snapshot_from_system(r->sys, &s) != KHSPH_OK) {
         snprintf(r->err, sizeof r->err, "snapshot: %s", khsph_errmsg(r->sys));
@@ -209,13 +229,11 @@ static int snapshot(run *r)
     khsph_snapshot_free(s);
     if (rc != KHSPH_OK)
         return -1;
-    if (add_snapshot_name(r, rel, ts, n) != 0) {
+    if (add_snapshot(r, ts, n) != 0) {
         snprintf(r->err, sizeof r->err, "out of memory");
         return -1;
     }
-    snprintf(path, sizeof path, "%s/snapshots.xdmf", r->out);
-    if (khsph_xdmf_write(path, r->nsnap, (const char *const *)r->snap_names, r->snap_t,
-                         r->snap_n, r->err, sizeof r->err) != KHSPH_OK)
+    if (write_xdmf(r))
         return -1;
     snprintf(path, sizeof path, "%s/checkpoint.h5", r->out);
     if (khsph_checkpoint_write(r->sys, path) != KHSPH_OK) {
@@ -232,9 +250,8 @@ static int resume_snapshots(run *r)
     int64_t step0;
     khsph_step_count(r->sys, &step0);
     for (size_t k = 0;; k++) {
-        char rel[64], path[4300], err[16];
-        snprintf(rel, sizeof rel, "snapshots/snap_%06zu.h5", k);
-        snprintf(path, sizeof path, "%s/%s", r->out, rel);
+        char path[4300], err[16];
+        snprintf(path, sizeof path, "%s/" SNAP_NAME, r->out, k);
         khsph_snapshot *s;
         if (khsph_snapshot_read(path, &s, err, sizeof err) != KHSPH_OK)
             return 0;
@@ -246,7 +263,7 @@ static int resume_snapshots(run *r)
         khsph_snapshot_free(s);
         if (st > step0)
             return 0;
-        if (add_snapshot_name(r, rel, ts, n) != 0) {
+        if (add_snapshot(r, ts, n) != 0) {
             snprintf(r->err, sizeof r->err, "out of memory");
             return -1;
         }
@@ -397,8 +414,11 @@ static int write_summary(FILE *f, const void *ctx)
     json_number(&j, "particle_steps_per_second",
                 r->wall > 0 ? (double)(steps - r->steps0) * (double)n / r->wall : NAN);
     json_array(&j, "snapshots", 1);
-    for (size_t k = 0; k < r->nsnap; k++)
-        json_string(&j, NULL, r->snap_names[k]);
+    for (size_t k = 0; k < r->nsnap; k++) {
+        char name[48];
+        snprintf(name, sizeof name, SNAP_NAME, k);
+        json_string(&j, NULL, name);
+    }
     json_end(&j);
     json_end(&j);
     return json_finish(&j);
@@ -592,9 +612,6 @@ static int finish(run *r, int code)
 
 static void release(run *r)
 {
-    for (size_t k = 0; k < r->nsnap; k++)
-        free(r->snap_names[k]);
-    free(r->snap_names);
     free(r->snap_t);
     free(r->snap_n);
     free(r->sets);
