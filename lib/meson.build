@@ -30,19 +30,34 @@ khsph_internal = static_library('khsph_internal', khsph_sources,
   pic : true,
   gnu_symbol_visibility : 'hidden')
 
-khsph_lib = shared_library('khsph',
-  link_whole : khsph_internal,
-  dependencies : khsph_deps,
-  version : meson.project_version(),
-  soversion : khsph_major,
-  gnu_symbol_visibility : 'hidden',
-  install : true)
+if python_package
+  # pip install .: one unversioned file inside the khsph package, found by the
+  # package itself (importlib.resources), never by the system's loader
+  py = import('python').find_installation(pure : false)
+  khsph_lib = shared_library('khsph',
+    link_whole : khsph_internal,
+    dependencies : khsph_deps,
+    gnu_symbol_visibility : 'hidden',
+    install : true,
+    install_dir : py.get_install_dir() / 'khsph')
+else
+  khsph_lib = shared_library('khsph',
+    link_whole : khsph_internal,
+    dependencies : khsph_deps,
+    version : meson.project_version(),
+    soversion : khsph_major,
+    gnu_symbol_visibility : 'hidden',
+    install : true)
+endif
 
 khsph_dep = declare_dependency(link_with : khsph_lib, include_directories : inc)
 khsph_internal_dep = declare_dependency(link_with : khsph_internal,
   include_directories : [inc, include_directories('.')],
   dependencies : khsph_deps)
 
-install_headers('../include/khsph.h')
-pkg = import('pkgconfig')
-pkg.generate(khsph_lib, name : 'khsph', description : 'SPH Kelvin-Helmholtz instability library')
+if not python_package
+  install_headers('../include/khsph.h')
+  pkg = import('pkgconfig')
+  pkg.generate(khsph_lib, name : 'khsph',
+    description : 'SPH Kelvin-Helmholtz instability library')
+endif

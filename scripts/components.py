@@ -8,7 +8,7 @@ with the shear switched off) and each with only the physics it needs.
 NAME is one of:
   rest            two layers at rest under gravity (density ratio 2, g = 2 m/s^2, flat
                   interface, 1 s): max |v| against sqrt(g H) and the mid-layer pressures
-                  against the hydrostatic ones (THEORY.md, "Checks for the pieces").
+                  against the hydrostatic ones (docs/theory.md, "Checks of the pieces").
   wave_gravity    shear-free interfacial gravity wave (U = 0, zeta0 = 0.03 H, g = 2 m/s^2,
                   density ratio 2): period from the first zero of the standing wave against
                   w^2 = k g (rho2 - rho1) / (rho1 coth k h1 + rho2 coth k h2).

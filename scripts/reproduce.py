@@ -22,7 +22,7 @@ resolution.csv, components.csv, and summary.json.
 
 Measures: the growth rate is the library's measurement of each run (summary.json's
 growth.rate, khsph_growth: the fit model of the seed, the preset's window; docs/theory.md,
-"Which growth rate"), judged against G_e with the walls at H/2:
+"What each start grows as"), judged against G_e with the walls at H/2:
   paper        the cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H;
                G_eq22 is the paper's secant (zeta/zeta0 - 1)/t* at zeta = 0.1 H, compared
                with its value for the linear response from the run's start,
@@ -435,7 +435,7 @@ def critical(rows, ratio, t_end):
 
 def stable_side(row):
     """Beyond the critical Ri the displacement start oscillates as |zeta0 cos(Omega t*)|, with
-    Omega = G0 sqrt(Ri tanh(pi) - 1) (walls at H/2; THEORY.md, "Stable side"): the first
+    Omega = G0 sqrt(Ri tanh(pi) - 1) (walls at H/2; docs/theory.md, "Stable side"): the first
     minimum of the amplitude falls at T/4 = pi / (2 Omega).  The first minimum: from the first
     sample below zeta(0)/2, the smallest sample before the amplitude has risen 0.1 zeta(0)
     above it (a fixed count of samples would be a resolution-dependent span of t*)."""
@@ -619,7 +619,7 @@ def analyse(runs, out, docs, label, t_end):
                                                 "error", "unit", "wall_seconds", "note")})
     if comp:
         write_csv(os.path.join(docs, "components.csv"), comp)
-    # the headline numbers against the issue's targets
+    # the headline numbers
     summ = dict(label=label)
     for r in RATIOS:
         pts = [x for x in f3a if x["ratio"] == r and x["carrier"] == "gravity"]

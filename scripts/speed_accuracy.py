@@ -1,17 +1,17 @@
 #!/usr/bin/env python3
 """Speed against accuracy on one KHI case (density ratio 2, Ri = 0.3 carried
 by gravity): growth-rate error against linear theory versus wall time, over
-the two presets (paper, flow), resolutions, both kernels and a few h/dx, with
-the Pareto front marked.
+the two presets (paper, growth_rate), resolutions, both kernels and a few h/dx,
+with the Pareto front marked.
 
     python3 scripts/speed_accuracy.py [--threads 2] [--out docs]
 
 Each configuration runs through build/tools/khsph-run to t* = 0.6 (stopping
-at 0.06 H).  The rate is the preset's own fit (summary.json): for the paper
-preset the cosh fit zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H, for
-the flow preset (scheme = flow, which also stops once the grid-scale roughness
-passes 0.5 dx) the signed sinh fit over 0.2 zeta0..2 zeta0 ended by its
-roughness limit; the error is |G/G_e - 1| with G_e = 2.480 (walls at H/2),
+at 0.06 H).  The rate is the library's measurement by the preset's rules
+(summary.json's growth.rate): for the paper preset the cosh fit
+zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H, for growth_rate (which also
+stops once the grid-scale roughness passes 0.5 dx) the signed sinh fit over
+0.2 zeta0..2 zeta0 ended by its roughness limit; the error is |G/G_e - 1| with G_e = 2.480 (walls at H/2),
 the cost the run's wall time (the whole run, as a user pays it).  The library's
 default walls (reflect).  Runs already done (out/speed_accuracy/NAME/
 summary.json) are reused: delete that folder to re-measure after a change of
@@ -99,12 +99,12 @@ def main():
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     styles = {("paper", "quintic", 1.0): "o", ("paper", "quintic", 1.3): "s",
               ("paper", "wendland2", 1.3): "^", ("paper", "wendland2", 1.6): "v",
-              ("flow", "quintic", 1.0): "D", ("flow", "wendland2", 1.6): "P"}
+              ("growth_rate", "quintic", 1.0): "D", ("growth_rate", "wendland2", 1.6): "P"}
     for (sc, k, h), m in styles.items():
         sel = [r for r in rows if r["scheme"] == sc and r["kernel"] == k and r["h_over_dx"] == h
                and r["error"] == r["error"]]
         ax.loglog([r["wall_seconds"] for r in sel], [100 * r["error"] for r in sel], m,
-                  label=f"{sc}: {k}, h/dx = {h:g}", fillstyle="full" if sc == "flow" else "none")
+                  label=f"{sc}: {k}, h/dx = {h:g}", fillstyle="full" if sc == "growth_rate" else "none")
         for r in sel:
             ax.annotate(str(r["nx"]), (r["wall_seconds"], 100 * r["error"]), fontsize=7,
                         xytext=(3, 3), textcoords="offset points")

@@ -4,13 +4,20 @@
 # second build with AddressSanitizer and UndefinedBehaviorSanitizer (leak
 # checks on, every UB report fatal; skip with KHSPH_NO_SANITIZE=1), the API
 # tests under valgrind when it is installed (errors and definite leaks fail),
-# and the Python package's pytest suite (python/tests).  Installs what it needs first (see scripts/setup.sh;
-# numpy, pytest and matplotlib go into .venv).  Extra arguments go to
-# `meson test`, e.g. ./scripts/test.sh --suite unit
+# the Python package's pytest suite (python/tests), and the package as a user
+# installs it (tests/install_test.sh: pip install . and pip wheel . into fresh
+# virtual environments, meson install and a program built against the
+# installed pkg-config file; skip with KHSPH_NO_INSTALL_TEST=1).  Installs what
+# it needs first (see scripts/setup.sh; numpy, pytest, matplotlib and, where it
+# installs, vtk go into .venv).  Extra arguments go to `meson test`, e.g.
+# ./scripts/test.sh --suite unit
 set -euo pipefail
 . "$(dirname "$0")/setup.sh"
 khsph_install_system
 khsph_install_python numpy pytest matplotlib
+# VTK's XDMF reader checks snapshots.xdmf (python/tests/test_xdmf_vtk.py); the
+# test is skipped with a message where no vtk wheel installs
+khsph_install_python vtk || echo "test: vtk cannot be installed here; the XDMF test is skipped"
 khsph_configure
 export OMP_WAIT_POLICY=PASSIVE  # test programs run side by side on few cores
 rc=0
@@ -41,5 +48,9 @@ if command -v valgrind >/dev/null 2>&1; then
     fi
 fi
 KHSPH_BUILD="$KHSPH_BUILD" KHSPH_LIBRARY="$KHSPH_BUILD/lib/libkhsph.so" PYTHONPATH="$KHSPH_ROOT/python" \
-    python -m pytest -q -p no:cacheprovider "$KHSPH_ROOT/python/tests" || rc=$?
+    python -m pytest -q -rs -p no:cacheprovider "$KHSPH_ROOT/python/tests" || rc=$?
+if [ "${KHSPH_NO_INSTALL_TEST:-0}" != 1 ]; then
+    echo "== the package as a user installs it"
+    "$KHSPH_ROOT/tests/install_test.sh" "$KHSPH_ROOT" "$KHSPH_BUILD" || rc=$?
+fi
 exit $rc

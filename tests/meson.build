@@ -1,4 +1,8 @@
-cmocka_dep = dependency('cmocka')
+cmocka_dep = dependency('cmocka', required : false)
+if not cmocka_dep.found()
+  error('cmocka not found (pkg-config cmocka): install it (Debian/Ubuntu: apt-get install ' +
+        'libcmocka-dev), or configure with -Dtests=false')
+endif
 
 # Tests run side by side on few cores; libgomp's spin-waiting threads would
 # then starve each other.  Results do not depend on the wait policy.
@@ -19,8 +23,9 @@ foreach name, t : khsph_tests
   test(name, exe, suite : t[1], timeout : 600, env : test_env)
 endforeach
 
-test('readme_params', find_program('readme_params.sh'),
-  args : [list_params, meson.project_source_root() / 'README.md'], suite : 'api', env : test_env)
+test('reference_params', find_program('reference_params.sh'),
+  args : [list_params, meson.project_source_root() / 'docs' / 'reference.md'], suite : 'api',
+  env : test_env)
 test('readme_example', find_program('readme_example.sh'),
   args : [quickstart, meson.project_source_root() / 'README.md',
           meson.project_source_root() / 'examples' / 'quickstart.c'],

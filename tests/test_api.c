@@ -203,7 +203,7 @@ static void test_param_errors(void **state)
     khsph_destroy(s);
 }
 
-/* THEORY.md: one unit of Ri is g1 = 4.189, 1.309, 0.635 m/s^2 or
+/* docs/theory.md: one unit of Ri is g1 = 4.189, 1.309, 0.635 m/s^2 or
  * sigma1 = 106.1, 132.6, 144.7 N/m for density ratios 2, 5, 10. */
 static void test_richardson(void **state)
 {
@@ -430,7 +430,7 @@ static void test_setup_errors(void **state)
 static void test_theory(void **state)
 {
     (void)state;
-    /* THEORY.md: G0 = 2.962, 2.342, 1.806 for density ratios 2, 5, 10 */
+    /* docs/theory.md: G0 = 2.962, 2.342, 1.806 for density ratios 2, 5, 10 */
     const double r[3] = {2, 5, 10}, G0[3] = {2.962, 2.342, 1.806};
     double G, re, im;
     for (int k = 0; k < 3; k++) {

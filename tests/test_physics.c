@@ -344,7 +344,7 @@ static size_t sample_amplitude(khsph_system *s, double tmax, int every, double *
 }
 
 /* Growth of the paper's case (density ratio 2, Ri = 0.01 by gravity) at
- * nx = 40.  Theory: G_e = G0 sqrt(1 - Ri tanh(pi)) = 2.947 (THEORY.md).  The
+ * nx = 40.  Theory: G_e = G0 sqrt(1 - Ri tanh(pi)) = 2.947 (docs/theory.md).  The
  * start is displacement-only, zeta = zeta0 cosh(G t*) in linear theory, so
  * the rate is fitted as zeta = a e^{G t*} + b e^{-G t*} over zeta < 0.05 H
  * (k zeta < 0.31, before the weakly nonlinear range).  Tolerance 20 %: at
@@ -373,7 +373,7 @@ static void test_khi_growth(void **state)
 }
 
 /* seed = eigenmode starts the growing linear mode, so linear theory gives
- * zeta = zeta0 exp(G t*) from t = 0 (THEORY.md; G_e = 2.947 for density ratio
+ * zeta = zeta0 exp(G t*) from t = 0 (docs/theory.md; G_e = 2.947 for density ratio
  * 2, Ri = 0.01 by gravity).  An exponential fitted over zeta(0)..1.5 zeta(0)
  * (t* < 0.2, k zeta < 0.3) must be within 15 % of G_e at nx = 40 (the shear
  * layer smeared over the 3h support, as in test_khi_growth; measured -10 %).
@@ -409,13 +409,13 @@ static void test_eigenmode_seed(void **state)
 /* seed = flow: a flat interface (amplitude 0 at t = 0, no switched phase
  * off the mid-line) and the velocity of the two linear modes that make
  * zeta = zeta0 (G0 / G) sinh(G t*), started at the speed zeta0 G0 (G0 the
- * rate without gravity, 2.962 for density ratio 2; THEORY.md's growth rate
+ * rate without gravity, 2.962 for density ratio 2; docs/theory.md's growth rate
  * for ratio 2, Ri = 0.3 by gravity: G_e = 2.480 with the walls).  The sinh
  * fit over 0.2 zeta0 .. 2 zeta0 (t* < 0.6, k zeta < 0.13) must be within
  * 10 % of G_e at nx = 40 (measured -5.0 %; the eigenmode seed's rate is 19 %
  * low at this resolution, docs/VALIDATION.md), and the amplitude at t* = 0.2
  * within 5 % of zeta0 (G0 / G_e) sinh(0.2 G_e), so the seed's velocity has the
- * mode's size.  Beyond the border (Ri = 1.2: THEORY.md's stable side,
+ * mode's size.  Beyond the border (Ri = 1.2: docs/theory.md's stable side,
  * Omega = G0 sqrt(Ri tanh(pi) - 1) = 1.310) the same start gives
  * zeta0 (G0 / Omega) sin(Omega t*): within 5 % at t* = 0.2 as well, so the
  * start does not vanish near the border.  The grid-scale roughness
@@ -559,7 +559,7 @@ static void test_failure_keeps_state(void **state)
     khsph_destroy(s);
 }
 
-/* Shear-free interfacial gravity wave (THEORY.md): with U = 0 the displaced
+/* Shear-free interfacial gravity wave (docs/theory.md): with U = 0 the displaced
  * interface is a standing wave, w^2 = k g (rho2 - rho1) / (rho1 coth(k h1) +
  * rho2 coth(k h2)); for density ratio 2, g = 2 m/s^2, k = 2 pi, h1 = h2 =
  * H/2 the period is T = 3.0757 s.  The first-mode amplitude is |zeta0 cos wt|,
@@ -609,7 +609,7 @@ static void test_interfacial_wave(void **state)
     wave_with(KHSPH_REFERENCE_LIGHT);
 }
 
-/* Laplace's law for a 2D drop (THEORY.md): a resting drop of radius R and
+/* Laplace's law for a 2D drop (docs/theory.md): a resting drop of radius R and
  * surface tension sigma has an inner pressure sigma/R above the outer one.
  * A disc of phase 2 (R = 0.2 m, sigma = 1 N/m, equal densities, no gravity,
  * c = 2 m/s, alpha = 2 to damp the capillary ringing) is cut out of a 50 x 50

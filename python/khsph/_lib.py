@@ -3,6 +3,7 @@ restype and an errcheck that raises :class:`khsph.Error`)."""
 
 import ctypes
 import ctypes.util
+import importlib.resources
 import os
 import pathlib
 
@@ -24,14 +25,21 @@ class Error(Exception):
 
 
 def _candidates():
+    """Where libkhsph is looked for, in order: KHSPH_LIBRARY (a developer's
+    override), the build folders of the checkout this package sits in (when it
+    is imported from a source tree), the copy bundled inside the installed
+    package (pip install .), then the system's library path."""
     env = os.environ.get("KHSPH_LIBRARY")
     if env:
         yield "environment variable KHSPH_LIBRARY", env
     root = pathlib.Path(__file__).resolve().parents[2]
-    for build in sorted(root.glob("build*")):
-        for name in ("libkhsph.so", "libkhsph.dylib", "khsph.dll"):
-            p = build / "lib" / name
-            yield f"build folder {build}", str(p)
+    if (root / "meson.build").exists() and (root / "include" / "khsph.h").exists():
+        for build in sorted(root.glob("build*")):
+            for name in ("libkhsph.so", "libkhsph.dylib", "khsph.dll"):
+                yield f"build folder {build}", str(build / "lib" / name)
+    bundled = importlib.resources.files(__package__)
+    for name in ("libkhsph.so", "libkhsph.dylib", "khsph.dll"):
+        yield "the installed package", str(bundled / name)
     found = ctypes.util.find_library("khsph")
     yield "system library path (ctypes.util.find_library)", found or "libkhsph.so.0"
 
@@ -49,8 +57,9 @@ def _load():
         except OSError as e:
             tried.append(f"{where}: {path} ({e})")
     raise ImportError("cannot load libkhsph; looked in:\n  " + "\n  ".join(tried) +
-                      "\nBuild it (./scripts/test.sh or meson setup build && meson compile -C build)"
-                      " or set KHSPH_LIBRARY to the library file.")
+                      "\nInstall the package (pip install .), build the library in the checkout "
+                      "(meson setup build && meson compile -C build), or set KHSPH_LIBRARY to "
+                      "the library file.")
 
 
 lib, path = _load()
@@ -85,6 +94,7 @@ errmsg = _decl("khsph_errmsg", ctypes.c_char_p, _SystemP)
 
 
 def raise_for(code, message=""):
+    """Raise khsph.Error for a negative status code, with the library's name and text."""
     raise Error(code, errname(code).decode(), strerror(code).decode(), message)
 
 

@@ -135,6 +135,7 @@ class FieldView(np.ndarray):
 
     def __array_function__(self, func, types, args, kwargs):
         def plain(x):
+            """x with every FieldView in it as its checked plain array."""
             if isinstance(x, FieldView):
                 return x._plain()
             if isinstance(x, (list, tuple)):
@@ -156,9 +157,11 @@ class FieldView(np.ndarray):
         return super().__len__()
 
     def tolist(self):
+        """The values as a Python list (StaleFieldError after a step)."""
         return self._plain().tolist()
 
     def copy(self, order="C"):
+        """A plain ndarray copy that stays valid after the next step."""
         return self._plain().copy(order=order)
 
     def __reduce__(self):
@@ -456,6 +459,7 @@ class Snapshot:
 
     @classmethod
     def read(cls, path):
+        """Read a snapshot (or checkpoint) file; khsph.Error says what is wrong with a bad one."""
         p = _lib._SnapshotP()
         err = ctypes.create_string_buffer(_lib.ERRBUF)
         _lib.snapshot_read(str(path).encode(), ctypes.byref(p), err, _lib.ERRBUF)
@@ -477,6 +481,7 @@ class Snapshot:
         return s
 
     def write(self, path):
+        """Write the snapshot as a sealed HDF5 file, atomically (docs/reference.md)."""
         err = ctypes.create_string_buffer(_lib.ERRBUF)
         _lib.snapshot_write(self._p, str(path).encode(), err, _lib.ERRBUF)
 
@@ -490,9 +495,9 @@ class Snapshot:
         _lib.snapshot_get_time(self._p, ctypes.byref(t), ctypes.byref(ts), ctypes.byref(st))
         return t.value, ts.value, st.value
 
-    time = property(lambda self: self._times()[0])
-    t_star = property(lambda self: self._times()[1])
-    step = property(lambda self: self._times()[2])
+    time = property(lambda self: self._times()[0], doc="time t [s]")
+    t_star = property(lambda self: self._times()[1], doc="t* = t |U1-U2| / H")
+    step = property(lambda self: self._times()[2], doc="step count")
 
     @property
     def fields(self):
@@ -516,6 +521,7 @@ class Snapshot:
 
     @property
     def params(self):
+        """The case parameters the snapshot recorded, {name: value} (choices as numbers)."""
         out = {}
         for name in parameters():
             v = ctypes.c_double()

@@ -102,7 +102,7 @@ def test_parameter_round_trip():
     assert p["kernel"] == "wendland2" and p["ri_carrier"] == "split"
     assert p["alpha"] == 0.0123 and p["nx"] == 48 and p["threads"] == 2
     assert p["richardson"] == 0.6
-    # Ri = g/g1 + sigma/sigma1 (THEORY.md: g1 = 4.189, sigma1 = 106.1 for ratio 2)
+    # Ri = g/g1 + sigma/sigma1 (docs/theory.md: g1 = 4.189, sigma1 = 106.1 for ratio 2)
     assert math.isclose(p["gravity"] / 4.189 + p["sigma"] / 106.1, 0.6, rel_tol=2e-3)
     for name, info in table.items():
         if not info["derivable"]:
@@ -151,7 +151,7 @@ def test_view_outlives_close_without_freed_memory():
 def test_growth_rate_matches_theory():
     """Same case and tolerance as the C physics test: density ratio 2,
     Ri = 0.01 by gravity, nx = 40, cosh fit below 0.05 H, within 20 % of
-    G_e = 2.947 (THEORY.md)."""
+    G_e = 2.947 (docs/theory.md)."""
     with khsph.System(scheme="paper", nx=40, density_ratio=2, ri_carrier="gravity",
                       richardson=0.01, threads=2) as s:
         s.setup_khi()

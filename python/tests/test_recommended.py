@@ -1,19 +1,20 @@
 """The recommended preset from each door: the README's C example
-(examples/quickstart.c), khsph-run and the Python package run one case,
-density ratio 2, Ri = 0.3 by gravity, nx = 80, scheme = growth_rate, to
-t* = 2 (the preset's stop rule ends each once the interface breaks), and must
-report the same measured rate bit for bit; the rate must be within 2 % of
-linear theory with the walls, G_e = G0 sqrt(1 - Ri tanh(pi)) = 2.4801
-(docs/theory.md)."""
+(examples/quickstart.c), khsph-run and the README's Python example
+(examples/quickstart.py) run one case, density ratio 2, Ri = 0.3 by gravity,
+nx = 80, scheme = growth_rate, to t* = 2 (the preset's stop rule ends each once
+the interface breaks), and must report the same measured rate bit for bit;
+the rate must be within 2 % of linear theory with the walls,
+G_e = G0 sqrt(1 - Ri tanh(pi)) = 2.4801 (docs/theory.md).  The README shows
+the Python example verbatim with the output it prints (tests/readme_example.sh
+checks the C one)."""
 import json
 import os
 import pathlib
 import re
 import subprocess
+import sys
 
 import pytest
-
-import khsph
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("KHSPH_BUILD", ROOT / "build"))
@@ -47,8 +48,16 @@ def test_c_tool_and_python_measure_the_same_rate(tmp_path):
     assert summary["stop"] == "roughness"
     g_run = summary["growth"]["rate"]["rate"]
 
-    with khsph.System(**CASE, threads=2) as s:
-        s.setup_khi()
-        assert s.advance(t_star=2.0) == "roughness"
-        g_py = s.growth()["rate"]
+    example = ROOT / "examples" / "quickstart.py"
+    readme = (ROOT / "README.md").read_text()
+    shown = re.search(r"```python\n(.*?)```\n.*?```text\n(.*?)```", readme, re.S)
+    assert shown, "README has no Python example with its output"
+    assert shown.group(1) == example.read_text().split("\n", 1)[1], \
+        "README's Python example differs from examples/quickstart.py"
+    py = subprocess.run([sys.executable, str(example)], capture_output=True, text=True, env=env,
+                        timeout=600)
+    assert py.returncode == 0, py.stderr
+    assert py.stdout == shown.group(2), "README shows another output of the Python example"
+    g_py = float(re.search(r"measured G = (\S+)", py.stdout).group(1))
+    assert "stopped by roughness" in py.stdout
     assert g_c == g_run == g_py, (g_c, g_run, g_py)

@@ -30,7 +30,7 @@ def test_quick_growth_rate_against_theory(tmp_path):
     driver through khsph-run.  Linear theory with the walls: G_e = 2.9471.  The cosh-fit rate
     (zeta(0)..0.05 H) must be within 20 %: the same bound and reason as the C physics test
     (the 3h-wide kernel smears the shear layer, k delta ~ 0.3 at nx = 40); measured -13 %.
-    The paper's eq. 22 secant must be above the fitted rate (THEORY.md: 1.245 G for this
+    The paper's eq. 22 secant must be above the fitted rate (docs/theory.md: 1.245 G for this
     start)."""
     runs = [r for r in reproduce.table("quick", "paper") if r["name"] == "g_r2_ri0.2"]
     assert len(runs) == 1
@@ -50,7 +50,7 @@ def test_quick_growth_rate_against_theory(tmp_path):
 
 
 def test_laplace_component():
-    """Laplace's law for a 2D drop (THEORY.md): jump sigma / R within 5 %, the issue's
+    """Laplace's law for a 2D drop (docs/theory.md): jump sigma / R within 5 %, the
     target for this check (the C physics test measures 0.979 at nx = 50)."""
     res = components.run("laplace", 40, threads=2)
     assert res["theory"] == pytest.approx(5.0)
@@ -86,7 +86,7 @@ def _standing_wave(omega, dt, t_end, zeta0=0.03, floor=0.004, dip=None):
 
 @pytest.mark.parametrize("dt", [1e-3, 4e-3])
 def test_stable_side_first_minimum(dt):
-    """The stable side's measure (THEORY.md, "Stable side"): the first minimum of
+    """The stable side's measure (docs/theory.md, "Stable side"): the first minimum of
     |zeta0 cos(Omega t*)| is at T/4 = pi / (2 Omega), whatever the sampling; with Omega from
     ratio 2 at Ri = 1.2 (G0 = 2.962) the quarter period is 1.199.  Sampled every dt, the
     minimum is within dt of it (ratio_to_theory 1 within dt / T/4); a later, deeper dip
