@@ -9,8 +9,10 @@ Richardson number) and validate against linear theory, with one command.
 --scheme is the library's preset (parameter scheme): paper (default here: the study
 reproduces the paper) or growth_rate (the library's default and its recommendation for
 growth rates).  Runs go through build/tools/khsph-run (KHI) and scripts/components.py
-(component scenes) in parallel processes (--jobs, default: the number of cores), each with
---threads OpenMP threads (default 1).  A run whose result file exists with the same settings
+(component scenes), submitted through dask.distributed (scripts/study.py, docs/cluster.md):
+a local cluster of one worker per core by default, --scheduler ADDR or --slurm for more
+machines; each run with --threads OpenMP threads (default 1).  --smoke is a handful of runs
+at nx 16-24; --plan prints the runs and their estimated core-hours.  A run whose result file exists with the same settings
 is not run again, so an interrupted study continues where it stopped: the same case and sets
 (run.json) and, for a KHI run, the same library parameters and runner keys as khsph-run
 resolves them now (khsph-run --print-settings), presets and defaults included, so that a
@@ -47,19 +49,19 @@ limit: the criterion's border is coth(pi)), and Ri_G2 fits the signed G^2 (-Omeg
 of every fitted run up to Ri = 1.2.
 """
 import argparse
-import concurrent.futures as cf
 import csv
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
-RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
-CASES = os.path.join(ROOT, "examples", "cases")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import study  # noqa: E402
+
+RUN, CASES = study.RUN, study.CASES
 RATIOS = (2, 5, 10)
 
 
@@ -88,13 +90,18 @@ MODES = {
                  ri_carriers=(0.2, 0.6), ri_alpha=(0.0, 0.2, 0.4, 0.6),
                  resolution=(80, 150, 300), components=150, fig2=150, bisect=3,
                  t_end=4.0, sample_every=5, stop_saturated=0.05),
+    # smoke: a handful of runs at nx 16-24 in well under a minute on 2 cores, every kind of
+    # run (a Fig. 3a scan with one bisection point, a resolution pair, a component scene)
+    "smoke": dict(nx=24, ri=(0.0, 0.6, 1.2), ratios=(2,), ri_carriers=(), ri_alpha=(),
+                  resolution=(20, 24), components=16, component_checks=("laplace",),
+                  fig2=None, bisect=1, t_end=2.0, sample_every=2, stop_saturated=0.0),
 }
 ALPHAS = (1e-4, 1e-3, 1e-2, 1e-1)
 COMPONENTS = ("rest", "wave_gravity", "wave_capillary", "laplace", "drop")
 # growth_rate's full scan adds Ri = 0.9 and 1.0: its border lies near theory's 1.0037, and a
 # bisection of 0.8..1.2 would pass 0.9 by (the paper preset's border lies below 0.8, where
 # the grid's step is already 0.2).
-GROWTH_EXTRA_RI = {"quick": (), "full": (0.9, 1.0)}
+GROWTH_EXTRA_RI = {"quick": (), "full": (0.9, 1.0), "smoke": ()}
 
 
 def ri_grid(mode, scheme):
@@ -138,7 +145,7 @@ def table(mode, scheme, nx_override=None):
     grid = ri_grid(mode, scheme)
     a0 = base_alpha(scheme)
     runs = []
-    for r in RATIOS:  # Fig. 3a, gravity: also the critical-Ri scan
+    for r in m.get("ratios", RATIOS):  # Fig. 3a, gravity: also the critical-Ri scan
         for ri in grid:
             runs.append(gravity_run(r, ri, base, tail, a0))
         for carrier in ("sigma", "split"):
@@ -164,11 +171,11 @@ def table(mode, scheme, nx_override=None):
         runs.append(khi(f"res_nx{n}", "resolution", sets, ratio=2, ri=0.3, carrier="gravity",
                         alpha=a0, nx=n))
     f2 = nx_override or m["fig2"]
-    for r in (2, 10):  # Fig. 2: the roll-up goes on past the measurement's stop rules
+    for r in (2, 10) if f2 else ():  # Fig. 2: the roll-up goes on past the stop rules
         runs.append(khi(f"fig2_r{r}", "fig2", [f"nx={f2}", "snapshot_every=1", "t_star_end=4"]
                         + scheme_sets(scheme) + ["stop_roughness=0"],
                         case=f"fig2_ratio{r}.ini", ratio=r))
-    for c in COMPONENTS:
+    for c in m.get("component_checks", COMPONENTS):
         runs.append(dict(kind="component", name=f"comp_{c}", group="components", check=c,
                          nx=nx_override or m["components"], sets=[], meta={}))
     return runs
@@ -183,7 +190,7 @@ def bisection_runs(runs, mode, scheme, nx_override, out):
     base, tail = khi_base(mode, scheme, nx_override)
     runs = list(runs)
     found = []
-    for r in RATIOS:
+    for r in MODES[mode].get("ratios", RATIOS):
         while True:
             ri = next_bisection(r, runs, out, mode, scheme)
             new = None if ri is None else gravity_run(r, ri, base, tail, base_alpha(scheme))
@@ -213,90 +220,10 @@ def next_bisection(ratio, runs, out, mode, scheme):
     return None if any(abs(r["meta"]["ri"] - mid) < 1e-9 for r in pts) else mid
 
 
-# ---- running ----
-def result_path(run, out):
-    d = os.path.join(out, run["name"])
-    return d, os.path.join(d, "summary.json" if run["kind"] == "khi" else "result.json")
-
-
-def run_key(run):
-    return dict(kind=run["kind"], case=run.get("case"), sets=run["sets"], check=run.get("check"),
-                nx=run.get("nx"))
-
-
-def key_path(run, out):
-    """Where the settings of the run's result are recorded."""
-    return os.path.join(result_path(run, out)[0], "run.json")
-
-
-# Keys of summary.json's "parameters" that do not change a run's result (threads: results
-# are thread-independent).
-PROBE_IGNORED = {"threads"}
-_resolved = {}
-
-
-def probe(case, sets):
-    """What khsph-run makes of a case file and --set list now, preset and defaults included
-    (khsph-run --print-settings): (parameters, runner), or None where it fails."""
-    key = json.dumps([case, sets])
-    if key not in _resolved:
-        cmd = [RUN, case, "--print-settings"]
-        for kv in sets:
-            cmd += ["--set", kv]
-        p = subprocess.run(cmd, capture_output=True, text=True)
-        s = json.loads(p.stdout) if p.returncode == 0 else None
-        _resolved[key] = None if s is None else (s["parameters"], s["runner"])
-    return _resolved[key]
-
-
-def same_settings(stored, run):
-    """True when a stored summary.json was made with the settings that the run's case and
-    sets resolve to now: every library parameter (but threads) and runner key the same.  A
-    preset (scheme) or a default that changed since makes the stored result stale although
-    its sets are the same; so does a key the stored summary lacks."""
-    now = probe(os.path.join(CASES, run["case"]), run["sets"])
-    if now is None:
-        return False
-    for have, part in zip((stored.get("parameters", {}), stored.get("runner", {})), now):
-        for k, v in part.items():
-            if k not in PROBE_IGNORED and have.get(k) != v:
-                return False
-    return True
-
-
-def is_cached(run, out):
-    """The run's result exists, was made with the same case and sets (run.json), and, for a
-    KHI run, with the same resolved settings (same_settings)."""
-    res, keyfile = result_path(run, out)[1], key_path(run, out)
-    if not (os.path.exists(res) and os.path.exists(keyfile)
-            and json.load(open(keyfile)) == run_key(run)):
-        return False
-    return run["kind"] != "khi" or same_settings(json.load(open(res)), run)
-
-
-def execute(run, out, threads):
-    d, res = result_path(run, out)
-    if is_cached(run, out):
-        return run["name"], "cached", 0.0
-    t0 = time.time()
-    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE",
-               PYTHONPATH=os.path.join(ROOT, "python"))
-    if run["kind"] == "khi":
-        if os.path.exists(d):
-            subprocess.run(["rm", "-rf", d], check=True)
-        cmd = [RUN, os.path.join(CASES, run["case"]), "--quiet", "--out", d]
-        for s in run["sets"] + [f"threads={threads}"]:
-            cmd += ["--set", s]
-    else:
-        os.makedirs(d, exist_ok=True)
-        cmd = [sys.executable, os.path.join(ROOT, "scripts", "components.py"), run["check"],
-               "--nx", str(run["nx"]), "--threads", str(threads), "--json", res]
-    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    if not os.path.exists(res):
-        return run["name"], f"no result (exit {p.returncode}): {p.stderr.strip()[-300:]}", 0.0
-    with open(key_path(run, out), "w") as f:
-        json.dump(run_key(run), f)
-    return run["name"], "done" if p.returncode == 0 else f"exit {p.returncode}", time.time() - t0
+# ---- running: the study engine (scripts/study.py, dask.distributed) ----
+result_path, run_key, is_cached = study.result_path, study.run_key, study.is_cached
+probe, same_settings, PROBE_IGNORED = study.probe, study.same_settings, study.PROBE_IGNORED
+execute = study.execute
 
 
 # ---- analysis ----
@@ -648,32 +575,102 @@ def analyse(runs, out, docs, label, t_end):
     return summ
 
 
+# ---- the cost of a study ----
+def measured_rate():
+    """Particle-steps per second of one core, as docs/performance.csv measured it (150 x 150,
+    1 thread, all physics), or None."""
+    path = os.path.join(ROOT, "docs", "performance.csv")
+    try:
+        rows = list(csv.DictReader(open(path)))
+    except OSError:
+        return None
+    for r in rows:
+        if float(r["nx"]) == 150 and float(r["threads"]) == 1 and r["physics"] == "all":
+            return float(r["particle_steps_per_s"])
+    return None
+
+
+def run_cost(run):
+    """(particles, steps to t_star_end) of a KHI run from its resolved settings: particles
+    nx (H/dx), steps t_end / dt with dt = cfl min(h / (c + U), capillary limit), c as the
+    library sets it; about nx^3 particle-steps for a fixed t*.  Stop rules end most runs
+    sooner, so it is an upper bound."""
+    p, runner = probe(study.case_path(run), run["sets"])
+    L, H, nx, U = p["length"], p["height"], p["nx"], p["velocity"]
+    dx = L / nx
+    h = p["h_over_dx"] * dx
+    c = p["sound_speed"] or p["sound_speed_factor"] * U
+    if p["hydrostatic_compression"] > 0 and p["gravity"] > 0 and not p["sound_speed"]:
+        c = max(c, math.sqrt(p["gravity"] * H / p["hydrostatic_compression"]))
+    lim = h / (c + U)
+    if p["sigma"] > 0:
+        rho = p["rho1"] * min(1.0, p["density_ratio"])
+        lim = min(lim, math.sqrt(rho * h ** 3 / (2 * math.pi * p["sigma"])))
+    dt = p["dt"] or p["cfl"] * lim
+    t_end = runner["t_star_end"] * H / (2 * U)
+    particles = int(nx) * int(round(H / dx))
+    return particles, int(math.ceil(t_end / dt))
+
+
+def plan(runs, rate, out=sys.stdout):
+    """Print each run with its estimated cost and the study's total in core-hours."""
+    print(f"{'run':<22} {'nx':>5} {'particles':>10} {'steps':>9} {'core-hours':>11}", file=out)
+    total, longest = 0.0, ("", 0.0)
+    for r in runs:
+        if r["kind"] != "khi":
+            print(f"{r['name']:<22} {r['nx']:>5} {'(component scene: not estimated)':>33}",
+                  file=out)
+            continue
+        n, steps = run_cost(r)
+        ch = n * steps / rate / 3600
+        total += ch
+        longest = max(longest, (r["name"], ch), key=lambda x: x[1])
+        nx = n and int(round(math.sqrt(n)))
+        print(f"{r['name']:<22} {nx:>5} {n:>10} {steps:>9} {ch:>11.3f}", file=out)
+    print(f"total: {len(runs)} runs, {total:.2f} core-hours at {rate / 1e6:.2f} M "
+          f"particle-steps/s per core, run to t_star_end (an upper bound: stop rules end most "
+          f"runs sooner); the longest run, {longest[0]}, {longest[1]:.2f} core-hours", file=out)
+    return total
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true", help="nx = 40, coarse grids (default)")
     g.add_argument("--full", action="store_true", help="nx = 150 and the resolution study")
+    g.add_argument("--smoke", action="store_true",
+                   help="a handful of runs at nx 16-24 (under a minute on 2 cores)")
     ap.add_argument("--scheme", default="paper", choices=SCHEMES)
     ap.add_argument("--nx", type=int, help="override every resolution (e.g. a 'medium' study)")
+    ap.add_argument("--resolution", help="comma-separated nx of the resolution study "
+                                         "(default: the mode's, e.g. 80,150,300)")
     ap.add_argument("--only", help="comma-separated groups: fig2,fig3a,fig3b,resolution,"
                                    "components: run only these; the analysis uses every "
                                    "result present")
     ap.add_argument("--runs", help="comma-separated run names (see --list): run only these; "
                                    "the analysis uses every result present")
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
-    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run (default 1)")
     ap.add_argument("--out", help="run folder (default out/reproduce/MODE-SCHEME[-nxN])")
     ap.add_argument("--docs", help="tables and figures (default docs/validation/MODE-SCHEME"
                                    "[-nxN])")
     ap.add_argument("--list", action="store_true", help="print the run table and stop")
+    ap.add_argument("--plan", action="store_true",
+                    help="print the runs and their estimated core-hours and stop")
+    ap.add_argument("--rate", type=float, help="particle-steps/s of one core for --plan "
+                                               "(default: docs/performance.csv's 150 x 150)")
     ap.add_argument("--no-run", action="store_true", help="analyse existing results only")
+    study.add_cluster_args(ap)
     a = ap.parse_args()
-    mode = "full" if a.full else "quick"
+    study.ensure_environment()
+    mode = "full" if a.full else "smoke" if a.smoke else "quick"
+    if a.resolution:
+        MODES[mode]["resolution"] = tuple(int(n) for n in a.resolution.split(","))
     tag = f"{mode}-{a.scheme}" + (f"-nx{a.nx}" if a.nx else "")
     out = a.out or os.path.join(ROOT, "out", "reproduce", tag)
     docs = a.docs or os.path.join(ROOT, "docs", "validation", tag)
     runs = table(mode, a.scheme, a.nx)
     runs += bisection_runs(runs, mode, a.scheme, a.nx, out)
+
     def pick(rs, arg, key, what):
         """The runs whose `key` is listed in the comma-separated `arg` (all when None)."""
         if not arg:
@@ -692,57 +689,47 @@ def main():
         for r in chosen:
             print(r["group"], r["name"], " ".join(r["sets"]))
         return 0
-    if not os.path.exists(RUN):
-        print(f"reproduce: {RUN} not found; build first (meson setup build && ninja -C build)",
-              file=sys.stderr)
-        return 2
-    os.makedirs(out, exist_ok=True)
+    if a.plan:
+        rate = a.rate or measured_rate()
+        if not rate:
+            ap.error("--plan needs --rate (no docs/performance.csv)")
+        plan(todo, rate)
+        return 0
     t0 = time.time()
     failed = 0
     if not a.no_run:
-        # longest first (resolution study), then the scan's points near the border (the
-        # bisection starts from them), so the pool stays busy
-        def priority(r):
-            m = r.get("meta", {})
-            near = r["group"] == "fig3a" and m.get("carrier") == "gravity" and m["ri"] >= 0.6
-            return (-(m.get("nx") or 0), not near)
-        order = sorted(todo, key=priority)
         # bisect the border when the whole scan runs (not for --runs or --only without fig3a)
         bisect = MODES[mode]["bisect"] > 0 and not a.runs and (
             not a.only or "fig3a" in a.only.split(","))
         base, tail = khi_base(mode, a.scheme, a.nx)
-        jobs = max(1, a.jobs)
-        with cf.ThreadPoolExecutor(max_workers=jobs) as pool:
-            pending = {}  # future -> run; at most `jobs`, so a bisection point queued at the
-            queue = list(order)  # front starts next instead of after every other run
+        inflight = {}  # density ratio -> its bisection run, submitted and not finished
 
-            def fill():
-                while queue and len(pending) < jobs:
-                    r = queue.pop(0)
-                    pending[pool.submit(execute, r, out, a.threads)] = r
-            fill()
-            inflight = {}  # density ratio -> its bisection run, queued or running
-            k = 0
-            while pending:
-                done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
-                for f in done:
-                    run = pending.pop(f)
-                    inflight = {q: v for q, v in inflight.items() if v is not run}
-                    name, state, sec = f.result()
-                    k += 1
-                    failed += state.startswith("no result")
-                    print(f"[{k}/{len(todo)}] {name}: {state}" + (f" ({sec:.0f} s)" if sec else ""),
-                          flush=True)
-                for q in RATIOS if bisect else ():
-                    ri = None if q in inflight else next_bisection(q, runs, out, mode, a.scheme)
-                    if ri is not None:
-                        new = gravity_run(q, ri, base, tail, base_alpha(a.scheme))
-                        runs.append(new)
-                        todo.append(new)
-                        inflight[q] = new
-                        queue.insert(0, new)
-                        print(f"bisection: ratio {q}, Ri = {ri:g}", flush=True)
-                fill()
+        def more(done):
+            """The next bisection point of each ratio without one in flight."""
+            for q in [q for q, v in inflight.items() if v is done]:
+                del inflight[q]
+            new = []
+            for q in MODES[mode].get("ratios", RATIOS) if bisect else ():
+                ri = None if q in inflight else next_bisection(q, runs, out, mode, a.scheme)
+                if ri is not None:
+                    run = gravity_run(q, ri, base, tail, base_alpha(a.scheme))
+                    runs.append(run)
+                    todo.append(run)
+                    inflight[q] = run
+                    new.append(run)
+                    print(f"bisection: ratio {q}, Ri = {ri:g}", flush=True)
+            return new
+
+        def priority(r):
+            """The longest first (the resolution study), then the scan's points near the
+            border (the bisection starts from them), so the workers stay busy."""
+            m = r.get("meta", {})
+            near = r["group"] == "fig3a" and m.get("carrier") == "gravity" and m["ri"] >= 0.6
+            return (m.get("nx") or 0) * 10 + near + 100000 * (r in inflight.values())
+
+        with study.open_client(a, a.threads) as client:
+            failed = study.run_study(client, todo, out, a.threads, more=more, priority=priority,
+                                     log=lambda m: print(m, flush=True))
     summ = analyse(runs, out, docs, tag, MODES[mode]["t_end"])
     print(json.dumps(summ, indent=1))
     print(f"reproduce: {len(todo)} of {len(runs)} runs asked for, {time.time() - t0:.0f} s; "

@@ -4,7 +4,7 @@ by gravity): growth-rate error against linear theory versus wall time, over
 the two presets (paper, growth_rate), resolutions, both kernels and a few h/dx,
 with the Pareto front marked.
 
-    python3 scripts/speed_accuracy.py [--threads 2] [--out docs]
+    python3 scripts/speed_accuracy.py [--threads 2] [--out docs] [--workers 1]
 
 Each configuration runs through build/tools/khsph-run to t* = 0.6 (stopping
 at 0.06 H).  The rate is the library's measurement by the preset's rules
@@ -15,18 +15,22 @@ stops once the grid-scale roughness passes 0.5 dx) the signed sinh fit over
 the cost the run's wall time (the whole run, as a user pays it).  The library's
 default walls (reflect).  Runs already done (out/speed_accuracy/NAME/
 summary.json) are reused: delete that folder to re-measure after a change of
-the build.  Writes OUT/speed_accuracy.csv and OUT/speed_accuracy.png
-(matplotlib).
+the build.  The runs go through dask.distributed (scripts/study.py); since the wall time
+is what it measures, the local cluster runs one at a time by default (--workers 1; a
+cluster's workers measure their own machines).  Writes OUT/speed_accuracy.csv and
+OUT/speed_accuracy.png (matplotlib).
 """
 import argparse
 import csv
 import json
 import os
-import subprocess
+import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
-CASE = os.path.join(ROOT, "examples", "cases", "base.ini")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import study  # noqa: E402
+
+RUNS = os.path.join(ROOT, "out", "speed_accuracy")
 CONFIGS = ([("paper", "quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
            [("paper", "quintic", 1.3, nx) for nx in (40, 60, 80, 100)] +
            [("paper", "wendland2", 1.3, nx) for nx in (40, 60, 80, 100, 150)] +
@@ -35,25 +39,24 @@ CONFIGS = ([("paper", "quintic", 1.0, nx) for nx in (40, 60, 80, 100, 150)] +
            [("growth_rate", "wendland2", 1.6, nx) for nx in (40, 60, 80, 100, 150)])
 
 
-def run(scheme, kernel, hdx, nx, threads):
-    name = f"{scheme}_{kernel}_h{hdx:g}_nx{nx}"
-    out = os.path.join(ROOT, "out", "speed_accuracy", name)
-    summ = os.path.join(out, "summary.json")
-    if not os.path.exists(summ):
-        sets = [f"scheme={scheme}", f"nx={nx}", f"kernel={kernel}", f"h_over_dx={hdx}",
-                "density_ratio=2", "richardson=0.3", "t_star_end=0.6", "stop_amplitude=0.06",
-                "snapshot_every=0", f"threads={threads}", "sample_every=2"]
-        cmd = [RUN, CASE, "--quiet", "--out", out]
-        for s in sets:
-            cmd += ["--set", s]
-        subprocess.run(cmd, check=False, env=dict(os.environ, OMP_WAIT_POLICY="PASSIVE"))
-    s = json.load(open(summ))
+def config_run(scheme, kernel, hdx, nx):
+    """One configuration as a study run of the base case."""
+    sets = [f"scheme={scheme}", f"nx={nx}", f"kernel={kernel}", f"h_over_dx={hdx}",
+            "density_ratio=2", "richardson=0.3", "t_star_end=0.6", "stop_amplitude=0.06",
+            "snapshot_every=0", "sample_every=2"]
+    return dict(kind="khi", name=f"{scheme}_{kernel}_h{hdx:g}_nx{nx}", case="base.ini", sets=sets,
+                meta=dict(scheme=scheme, kernel=kernel, h_over_dx=hdx, nx=nx))
+
+
+def row(run):
+    """A configuration's cost and error from its summary.json."""
+    s = json.load(open(study.result_path(run, RUNS)[1]))
     G = s["growth"]["rate"]["rate"]  # the library's measurement by the preset's rules
     G = float("nan") if G is None else G
     ge = s["theory"]["G_e_walls"]
-    return dict(name=name, scheme=scheme, kernel=kernel, h_over_dx=hdx, nx=nx,
-                particles=s["particles"], status=s["status"], wall_seconds=s["wall_seconds"],
-                tstar_end=s["tstar"], G=G, G_e=ge, error=abs(G / ge - 1.0), steps=s["steps"])
+    return dict(run["meta"], name=run["name"], particles=s["particles"], status=s["status"],
+                wall_seconds=s["wall_seconds"], tstar_end=s["tstar"], G=G, G_e=ge,
+                error=abs(G / ge - 1.0), steps=s["steps"])
 
 
 def pareto(rows):
@@ -70,10 +73,15 @@ def pareto(rows):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=2, help="OpenMP threads per run")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
+    study.add_cluster_args(ap, workers=1)
     a = ap.parse_args()
-    rows = [run(sc, k, h, n, a.threads) for sc, k, h, n in CONFIGS]
+    study.ensure_environment()
+    runs = [config_run(*c) for c in CONFIGS]
+    with study.open_client(a, a.threads) as client:
+        study.run_study(client, runs, RUNS, a.threads)
+    rows = [row(r) for r in runs if os.path.exists(study.result_path(r, RUNS)[1])]
     front = pareto(rows)
     for r in rows:
         r["pareto"] = r in front

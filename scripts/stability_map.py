@@ -3,7 +3,7 @@
 ratio, and of the time-step factor, sound-speed factor, h/dx and background
 pressure, on the KHI case at nx = 40 (Ri = 0.01 by gravity, to t* = 1.5).
 
-    python3 scripts/stability_map.py [--threads 2] [--out docs]
+    python3 scripts/stability_map.py [--out docs] [--scheduler ADDR | --slurm ...]
 
 Each point is classified:
   blew up            the library stopped the run (code, step and quantity kept);
@@ -15,17 +15,21 @@ Each point is classified:
 The walls are mirror ghosts only (walls = ghost, the library's behaviour when the map was
 made): a particle through a wall is a failure here, where the default walls = reflect would
 reflect and count it.
-Runs already done (out/stability/NAME/summary.json) are reused.  Writes
-OUT/stability.csv and OUT/stability_map.png.
+The runs go through dask.distributed (scripts/study.py: a local cluster by default,
+--scheduler or --slurm for more machines); a run already done with the same settings
+(out/stability/NAME/) is reused.  Writes OUT/stability.csv and OUT/stability_map.png.
 """
 import argparse
 import csv
 import json
 import os
-import subprocess
+import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-RUN = os.path.join(ROOT, "build", "tools", "khsph-run")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import study  # noqa: E402
+
+RUNS = os.path.join(ROOT, "out", "stability")
 BOUND = 0.30
 ALPHAS = [1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0]
 RATIOS = [2, 5, 10, 20, 50, 100]
@@ -35,17 +39,29 @@ SCANS = ([("cfl", v) for v in (0.25, 0.5, 1.0, 1.5, 2.0)] +
          [("background_pressure", v) for v in (-0.01, 0.0, 0.005, 0.05)])
 
 
-def run(name, sets, threads):
-    out = os.path.join(ROOT, "out", "stability", name)
-    summ = os.path.join(out, "summary.json")
-    if not os.path.exists(summ):
-        cmd = [RUN, os.path.join(ROOT, "examples", "cases", "base.ini"), "--quiet", "--out", out]
-        for s in ["scheme=paper", "nx=40", "richardson=0.01", "t_star_end=1.5", "stop_amplitude=0.1",
-                  "snapshot_every=0", f"threads={threads}", "sample_every=2",
-                  "walls=ghost"] + sets:
-            cmd += ["--set", s]
-        subprocess.run(cmd, capture_output=True, env=dict(os.environ, OMP_WAIT_POLICY="PASSIVE"))
-    s = json.load(open(summ))
+COMMON = ["scheme=paper", "nx=40", "richardson=0.01", "t_star_end=1.5", "stop_amplitude=0.1",
+          "snapshot_every=0", "sample_every=2", "walls=ghost"]
+
+
+def point(name, sets, **meta):
+    """One point of the map: a study run of the base case."""
+    return dict(kind="khi", name=name, case="base.ini", sets=COMMON + sets, meta=meta)
+
+
+def points():
+    """Every point: alpha against density ratio, then the one-parameter scans."""
+    out = [point(f"alpha{al:g}_r{r}", [f"alpha={al}", f"density_ratio={r}"],
+                 scan="alpha x density_ratio", alpha=al, density_ratio=r, value="")
+           for r in RATIOS for al in ALPHAS]
+    out += [point(f"{key}{v:g}", [f"{key}={v}"], scan=key, alpha=0.001, density_ratio=2, value=v)
+            for key, v in SCANS]
+    return out
+
+
+def classify(run):
+    """A point's class from its summary.json."""
+    name = run["name"]
+    s = json.load(open(study.result_path(run, RUNS)[1]))
     rate = s["growth"]["rate"]  # the library's measurement (the paper's cosh fit)
     fit = "fitted" in rate["flags"]
     G = rate["rate"] if fit else float("nan")
@@ -59,26 +75,22 @@ def run(name, sets, threads):
     else:
         cls = "stable, accurate"
     msg = s["message"].split(";")[0] if s["status"] != "ok" else ""
-    return dict(name=name, status=s["status"], cls=cls, G=G, G_e=ge, error=err,
+    return dict(run["meta"], name=name, status=s["status"], cls=cls, G=G, G_e=ge, error=err,
                 max_density_deviation=rate["max_density_deviation"], steps=s["steps"],
                 message=msg)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
+    study.add_cluster_args(ap)
     a = ap.parse_args()
-    rows = []
-    for r in RATIOS:
-        for al in ALPHAS:
-            row = run(f"alpha{al:g}_r{r}", [f"alpha={al}", f"density_ratio={r}"], a.threads)
-            row.update(scan="alpha x density_ratio", alpha=al, density_ratio=r, value="")
-            rows.append(row)
-    for key, v in SCANS:
-        row = run(f"{key}{v:g}", [f"{key}={v}"], a.threads)
-        row.update(scan=key, alpha=0.001, density_ratio=2, value=v)
-        rows.append(row)
+    study.ensure_environment()
+    runs = points()
+    with study.open_client(a, a.threads) as client:
+        study.run_study(client, runs, RUNS, a.threads)
+    rows = [classify(r) for r in runs if os.path.exists(study.result_path(r, RUNS)[1])]
     os.makedirs(a.out, exist_ok=True)
     keys = ["scan", "name", "density_ratio", "alpha", "value", "cls", "status", "G", "G_e",
             "error", "max_density_deviation", "steps", "message"]

@@ -8,13 +8,13 @@
 # installs it (tests/install_test.sh: pip install . and pip wheel . into fresh
 # virtual environments, meson install and a program built against the
 # installed pkg-config file; skip with KHSPH_NO_INSTALL_TEST=1).  Installs what
-# it needs first (see scripts/setup.sh; numpy, pytest, matplotlib and, where it
-# installs, vtk go into .venv).  Extra arguments go to `meson test`, e.g.
+# it needs first (see scripts/setup.sh; numpy, pytest, matplotlib, dask,
+# distributed and, where it installs, vtk go into .venv).  Extra arguments go to `meson test`, e.g.
 # ./scripts/test.sh --suite unit
 set -euo pipefail
 . "$(dirname "$0")/setup.sh"
 khsph_install_system
-khsph_install_python numpy pytest matplotlib
+khsph_install_python numpy pytest matplotlib dask distributed
 # VTK's XDMF reader checks snapshots.xdmf (python/tests/test_xdmf_vtk.py); the
 # test is skipped with a message where no vtk wheel installs
 khsph_install_python vtk || echo "test: vtk cannot be installed here; the XDMF test is skipped"

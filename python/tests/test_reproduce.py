@@ -45,8 +45,9 @@ def test_quick_growth_rate_against_theory(tmp_path):
     assert abs(row["error_fit"]) < 0.20, row
     assert row["G_eq22"] > row["G_fit"]
     assert row["unstable"] == 1
-    # a second call finds the result and does not run again
-    assert reproduce.execute(run, str(tmp_path), 2)[1] == "cached"
+    # the result counts as done for a second study (its settings are the same)
+    assert reproduce.is_cached(run, str(tmp_path))
+    assert not reproduce.is_cached(dict(run, sets=run["sets"] + ["alpha=0.002"]), str(tmp_path))
 
 
 def test_laplace_component():

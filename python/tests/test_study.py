@@ -1,0 +1,134 @@
+"""Studies on dask.distributed (scripts/study.py): reproduce.py --smoke on the default
+LocalCluster of 2 workers survives one worker process killed with SIGKILL in the middle of a run
+(the run is rerun elsewhere; every run's result is there once, whole), and the same study on a
+separate scheduler with two workers started from this environment gives the same numbers, wall
+times aside."""
+import csv
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+REPRODUCE = ROOT / "scripts" / "reproduce.py"
+TABLES = ("fig3a.csv", "resolution.csv", "components.csv", "critical.csv", "stable.csv")
+RUNS = {"g_r2_ri0", "g_r2_ri0.6", "g_r2_ri1.2", "g_r2_ri0.3", "res_nx20", "res_nx24",
+        "comp_laplace"}
+
+pytest.importorskip("distributed", reason="dask.distributed is not installed")
+if not (ROOT / "build" / "tools" / "khsph-run").exists():
+    pytest.skip("build/tools/khsph-run not built", allow_module_level=True)
+
+
+def _parent(pid):
+    """The parent process id of pid (0 if gone)."""
+    try:
+        return int(pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
+def _khsph_runs_under(folder):
+    """(pid, its worker's pid) of every khsph-run process writing below `folder`: the run's
+    parent is scripts/study_run.py, whose parent is the dask worker process."""
+    found = []
+    for d in pathlib.Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            cmd = (d / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if cmd and cmd[0].endswith(b"khsph-run") and any(str(folder).encode() in c for c in cmd):
+            found.append((int(d.name), _parent(_parent(int(d.name)))))
+    return found
+
+
+def _tables(docs):
+    """Every table of a study without its wall-time column."""
+    out = {}
+    for name in TABLES:
+        with open(docs / name) as f:
+            out[name] = [{k: v for k, v in r.items() if k != "wall_seconds"}
+                         for r in csv.DictReader(f)]
+    return out
+
+
+def _check_results(out):
+    names = {d.name for d in out.iterdir() if not d.name.startswith(".")}
+    assert names == RUNS
+    for name in names:
+        res = out / name / ("result.json" if name.startswith("comp_") else "summary.json")
+        data = json.loads(res.read_text())  # whole, parsable
+        assert data.get("status", "ok") in ("ok", "unstable") or "measured" in data
+        assert json.loads((out / name / "run.json").read_text())["kind"]
+
+
+@pytest.fixture(scope="module")
+def local_study(tmp_path_factory):
+    """--smoke on the default LocalCluster (2 workers), one worker SIGKILLed mid-run."""
+    tmp = tmp_path_factory.mktemp("local")
+    out, docs = tmp / "out", tmp / "docs"
+    p = subprocess.Popen([sys.executable, str(REPRODUCE), "--smoke", "--workers", "2",
+                          "--out", str(out), "--docs", str(docs)],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    killed = None
+    deadline = time.time() + 60
+    while killed is None and time.time() < deadline and p.poll() is None:
+        for pid, worker in _khsph_runs_under(out / ".attempts"):
+            if worker > 1 and worker != p.pid:
+                os.kill(worker, signal.SIGKILL)  # the worker process, with a run in flight
+                killed = (pid, worker)
+                break
+        time.sleep(0.01)
+    log, _ = p.communicate(timeout=300)
+    return dict(rc=p.returncode, log=log, killed=killed, out=out, docs=docs)
+
+
+def test_a_killed_worker_costs_only_its_run(local_study):
+    s = local_study
+    assert s["killed"], "no run was caught in flight to kill its worker:\n" + s["log"]
+    assert s["rc"] == 0, s["log"]
+    run_pid, worker = s["killed"]
+    assert not pathlib.Path(f"/proc/{worker}").exists()
+    _check_results(s["out"])
+    assert "no result" not in s["log"], s["log"]
+
+
+def test_a_scheduler_gives_the_same_results(local_study, tmp_path):
+    venv_bin = pathlib.Path(sys.executable).parent
+    sched_file = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([str(venv_bin / "dask"), "scheduler", "--no-dashboard",
+                               "--host", "127.0.0.1", "--port", "0",
+                               "--scheduler-file", str(sched_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(200):
+            if sched_file.exists() and sched_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        for _ in range(2):
+            procs.append(subprocess.Popen([str(venv_bin / "dask"), "worker", address,
+                                           "--nthreads", "1", "--no-dashboard"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        out, docs = tmp_path / "out", tmp_path / "docs"
+        r = subprocess.run([sys.executable, str(REPRODUCE), "--smoke", "--scheduler", address,
+                            "--out", str(out), "--docs", str(docs)],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout + r.stderr
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+    _check_results(out)
+    assert _tables(docs) == _tables(local_study["docs"])
+    a = json.loads((docs / "summary.json").read_text())
+    b = json.loads((local_study["docs"] / "summary.json").read_text())
+    assert a == b
