@@ -3,10 +3,24 @@
  * eight around it.  Particles are kept sorted by cell (stable counting sort),
  * so a cell's particles are contiguous and neighbours are near in memory.
  * Columns wrap (periodic in x); rows stop at the walls, where the pair loops
- * use mirrored copies of the first and last rows (see forces.c). */
+ * use mirrored copies of the first and last rows (see forces.c).
+ *
+ * The pair passes take each pair once, from the cell that owns it, and add
+ * its terms to both particles (forces.c).  A cell writes only to its own row
+ * and the row above, to its own column and its neighbours': so rows are cut
+ * into an even number of segments of at least 4 cells (at most 16 segments,
+ * one when the row is shorter than 8 cells), and the pair passes run in four
+ * phases, the even segments of the even rows, the odd segments of the even
+ * rows, then the same of the odd rows.  The segments of a phase touch
+ * disjoint particles and run in parallel, each one's cells in order by one
+ * thread, so every particle receives its terms in the same order for any
+ * thread count, and a phase has enough segments to keep the threads busy. */
 #include "internal.h"
 
 #include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <stdlib.h>
 
 int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_t n)
@@ -15,16 +29,21 @@ int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_
     c->ncy = (int)floor(H / support);
     if (c->ncx < 3 || c->ncy < 2)
         return KHSPH_ERR_RANGE;
+    c->nseg = c->ncx / 4 - (c->ncx / 4) % 2;
+    c->nseg = c->nseg < 2 ? 1 : (c->nseg > 16 ? 16 : c->nseg);
+    c->hist = NULL;
+    c->hist_room = 0;
     c->csx = L / c->ncx;
     c->csy = H / c->ncy;
     size_t nc = (size_t)c->ncx * (size_t)c->ncy;
     c->start = calloc(nc + 1, sizeof *c->start);
     c->count = calloc(nc, sizeof *c->count);
+    c->base = calloc(nc, sizeof *c->base);
     c->cell_of = calloc(n ? n : 1, sizeof *c->cell_of);
     c->perm = calloc(n ? n : 1, sizeof *c->perm);
     c->lo = calloc(nc, sizeof *c->lo);
     c->hi = calloc(nc, sizeof *c->hi);
-    if (!c->start || !c->count || !c->cell_of || !c->perm || !c->lo || !c->hi) {
+    if (!c->start || !c->count || !c->base || !c->cell_of || !c->perm || !c->lo || !c->hi) {
         khsph__cells_free(c);
         return KHSPH_ERR_NOMEM;
     }
@@ -35,6 +54,11 @@ void khsph__cells_free(khsph__cells *c)
 {
     free(c->start);
     free(c->count);
+    free(c->base);
+    c->base = NULL;
+    free(c->hist);
+    c->hist = NULL;
+    c->hist_room = 0;
     free(c->cell_of);
     free(c->perm);
     free(c->lo);
@@ -43,27 +67,62 @@ void khsph__cells_free(khsph__cells *c)
     c->lo = c->hi = NULL;
 }
 
-void khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n)
+/* A stable counting sort in parallel: each of nth threads bins a contiguous
+ * chunk of the particles into its own histogram; a cell's particles from
+ * chunk t go after those of the chunks before, so perm is the serial sort's
+ * for any nth. */
+int khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n, int nth)
 {
-    const int ncx = c->ncx, ncy = c->ncy, nc = ncx * ncy;
+    const int ncx = c->ncx, ncy = c->ncy, nc = ncx * ncy, ni = (int)n;
     const double ix = 1.0 / c->csx, iy = 1.0 / c->csy;
-    for (int k = 0; k < nc; k++)
-        c->count[k] = 0;
-    for (size_t i = 0; i < n; i++) {
-        int cx = (int)(x[i] * ix), cy = (int)(y[i] * iy);
-        cx = cx < 0 ? 0 : (cx >= ncx ? ncx - 1 : cx);
-        cy = cy < 0 ? 0 : (cy >= ncy ? ncy - 1 : cy);
-        int cell = cy * ncx + cx;
-        c->cell_of[i] = cell;
-        c->count[cell]++;
+    nth = nth < 1 ? 1 : nth;
+    const size_t need = (size_t)nth * (size_t)nc;
+    if (need > c->hist_room) {
+        int *h = realloc(c->hist, need * sizeof *h);
+        if (!h)
+            return KHSPH_ERR_NOMEM;
+        c->hist = h;
+        c->hist_room = need;
     }
-    c->start[0] = 0;
-    for (int k = 0; k < nc; k++)
-        c->start[k + 1] = c->start[k] + c->count[k];
-    for (int k = 0; k < nc; k++)
-        c->count[k] = c->start[k];
-    for (size_t i = 0; i < n; i++)
-        c->perm[c->count[c->cell_of[i]]++] = (int)i;
+    int *hist = c->hist, *cell_of = c->cell_of, *start = c->start, *perm = c->perm;
+#pragma omp parallel num_threads(nth)
+    {
+#ifdef _OPENMP
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+        const int t = 0, nt = 1;
+#endif
+        const int i0 = (int)((int64_t)ni * t / nt), i1 = (int)((int64_t)ni * (t + 1) / nt);
+        int *mine = hist + (size_t)t * (size_t)nc;
+        for (int k = 0; k < nc; k++)
+            mine[k] = 0;
+        for (int i = i0; i < i1; i++) {
+            int cx = (int)(x[i] * ix), cy = (int)(y[i] * iy);
+            cx = cx < 0 ? 0 : (cx >= ncx ? ncx - 1 : cx);
+            cy = cy < 0 ? 0 : (cy >= ncy ? ncy - 1 : cy);
+            const int cell = cy * ncx + cx;
+            cell_of[i] = cell;
+            mine[cell]++;
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            /* cell starts, and each chunk's first slot in each cell */
+            int at = 0;
+            for (int k = 0; k < nc; k++) {
+                start[k] = at;
+                for (int q = 0; q < nt; q++) {
+                    const int m = hist[(size_t)q * (size_t)nc + k];
+                    hist[(size_t)q * (size_t)nc + k] = at;
+                    at += m;
+                }
+            }
+            start[nc] = at;
+        }
+        for (int i = i0; i < i1; i++)
+            perm[mine[cell_of[i]]++] = i;
+    }
+    return KHSPH_OK;
 }
 
 void khsph__neighbour_cells(const khsph__cells *c, double L, double H, int cell,

@@ -77,15 +77,25 @@ KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase
     return KHSPH_OK;
 }
 
-static int amplitudes(const khsph_system *s, double *zeta, double *hh)
+/* The particle volumes 1/psi in scratch (room for n values) or, without it,
+ * in a new array that the caller frees; NULL when out of memory. */
+static double *volumes(const khsph_system *s, double *scratch)
 {
-    double *vol = malloc(s->n * sizeof *vol);
+    double *vol = scratch ? scratch : malloc(s->n * sizeof *vol);
+    if (vol)
+        for (size_t i = 0; i < s->n; i++)
+            vol[i] = 1.0 / s->a.psi[i];
+    return vol;
+}
+
+static int amplitudes(const khsph_system *s, double *scratch, double *zeta, double *hh)
+{
+    double *vol = volumes(s, scratch);
     if (!vol)
         return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for particle volumes");
-    for (size_t i = 0; i < s->n; i++)
-        vol[i] = 1.0 / s->a.psi[i];
     int rc = khsph_amplitude_of(s->n, s->a.x, s->a.phase, vol, s->L, s->H, 2.0 * s->dx, zeta, hh);
-    free(vol);
+    if (vol != scratch)
+        free(vol);
     return rc;
 }
 
@@ -126,21 +136,24 @@ double khsph__roughness_of(size_t n, const double *x, const int32_t *phase,
     return 2.0 / L * sqrt(sum);
 }
 
-static int roughness(const khsph_system *s, double *value)
+static int roughness(const khsph_system *s, double *scratch, double *value)
 {
-    double *vol = malloc(s->n * sizeof *vol);
+    double *vol = volumes(s, scratch);
     int nomem = !vol;
-    if (vol) {
-        for (size_t i = 0; i < s->n; i++)
-            vol[i] = 1.0 / s->a.psi[i];
+    if (vol)
         *value = khsph__roughness_of(s->n, s->a.x, s->a.phase, vol, s->L,
                                      (int)lround(s->L / s->dx), &nomem);
-    }
-    free(vol);
+    if (vol != scratch)
+        free(vol);
     return nomem ? khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the roughness") : KHSPH_OK;
 }
 
 KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
+{
+    return khsph__get_diag(s, d, value, NULL);
+}
+
+int khsph__get_diag(const khsph_system *s, khsph_diag d, double *value, double *scratch)
 {
     if (!s || !value)
         return KHSPH_ERR_NULL_ARG;
@@ -152,11 +165,11 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
     double sum = 0.0;
     switch (d) {
     case KHSPH_DIAG_AMPLITUDE:
-        return amplitudes(s, value, NULL);
+        return amplitudes(s, scratch, value, NULL);
     case KHSPH_DIAG_AMPLITUDE_HALFHEIGHT:
-        return amplitudes(s, NULL, value);
+        return amplitudes(s, scratch, NULL, value);
     case KHSPH_DIAG_ROUGHNESS:
-        return roughness(s, value);
+        return roughness(s, scratch, value);
     case KHSPH_DIAG_KINETIC_ENERGY:
         for (size_t i = 0; i < s->n; i++)
             sum += 0.5 * A->m[i] * (A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i]);
@@ -175,7 +188,7 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
         break;
     case KHSPH_DIAG_DENSITY_DEVIATION:
         for (size_t i = 0; i < s->n; i++) {
-            double rho0 = khsph__rest_density(s, A->colour[i]);
+            double rho0 = khsph__rest_density(s, A->phase[i]);
             sum = fmax(sum, fabs(A->rho[i] / rho0 - 1.0));
         }
         break;

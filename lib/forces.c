@@ -5,15 +5,21 @@
  *   forces      pressure + artificial viscosity + gravity + CSF (eq. 8-12)
  *   xsph        v*_i = v_i + eps sum_j (v_j - v_i) W_ij / psibar (eq. 19)
  *
- * Every pass is a gather over particles i: each writes only its own values,
- * so the result does not depend on the thread count.  The density pass walks
- * the 3x3 cells around i's cell, records the neighbours within the support
- * with their r^2, then turns r^2 into W and F in a branch-free loop over the
- * recorded neighbours (SIMD; one instance per kernel, so no switch or function
- * pointer runs per particle pair); the other passes read that list.  The
- * colour and curvature passes visit only particles near the interface, where
- * their sums can be non-zero.  The force pass is compiled once per
- * combination of active terms.
+ * Each pair of particles within the support is taken once: the density pass
+ * walks, for each particle i, the half of its 3 x 3 cells that it owns (its
+ * own cell's later particles, the east cell, the row above; the walls' mirror
+ * rows of its own and the east cell) and records the neighbours with their
+ * r^2, then turns r^2 into W and F in a branch-free loop (SIMD; one instance
+ * per kernel, so no switch or function pointer runs per particle pair).  Every
+ * pass then computes each recorded pair's terms once and adds them to both
+ * particles, the even rows of cells in parallel and then the odd rows, each
+ * row's cells in order by one thread (cells.c): the rows of a phase write to
+ * disjoint particles, so each particle receives its terms in one fixed order
+ * and the result does not depend on the thread count.  A real pair's vector terms are equal and
+ * opposite to the bit, so momentum is conserved pair by pair.  The colour and
+ * curvature passes visit only pairs at the interface, where their terms can
+ * be non-zero.  The force pass is compiled once per combination of active
+ * terms.
  *
  * Walls: free-slip walls at y = 0 and y = H are mirrored ghost particles.  For
  * a particle in the bottom (top) row of cells, the row below (above) is the
@@ -21,68 +27,104 @@
  * density and colour.  The ghost pressure carries the hydrostatic increment
  * rho g (y - y'), applied to the wall-normal (y) force only, so a resting
  * stratified fluid stays at rest next to the wall and the walls exert no net
- * tangential force (x-momentum is conserved to round-off).  Mirroring is data
- * per cell pair (a sign, an offset and a 0/1 flag), not a branch per pair.
- * Periodicity in x: a shift of +-L per wrapped cell pair.
+ * tangential force (x-momentum is conserved to round-off).  A mirrored pair
+ * {i, j'} and {j, i'} have the same distance, so it is stored once as well:
+ * its x terms are opposite, its y terms alike, and a particle's pair with its
+ * own ghost counts once.  Mirroring is data per cell pair (a sign, an offset
+ * and a 0/1 flag), not a branch per pair.  Periodicity in x: a shift of +-L
+ * per wrapped cell pair.
  */
 #include "kernel.h"
 
 #include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
-/* The neighbour list.  The density pass walks the 3 x 3 cells around each
- * particle once per step and records, for every neighbour image within the
- * support, j << 4 | image code, W and F = (dW/dr)/r (20 bytes a pair); the
- * later passes of the step read that list instead of searching again, and
- * recompute r_i - r_j' from the cell-sorted positions with the same
- * arithmetic as the search, so bit for bit the same vector.  Particle i's
- * entries are [i*cap, i*cap + nnb[i]).  A particle whose 3 x 3 cells have no
- * periodic or mirror image (plain[i] = 1, set by the search) takes a loop
- * without the image lookups: x + 0 and 1 y + 0 are exact, so the same bits. */
-#define KHSPH__LIST_IF(s, P, ACTIVE, INIT, PAIR, FINISH, IDLE)                      \
+/* The cells in four phases (cells.c): in each, the segments of rows that
+ * touch disjoint particles run in parallel, each segment's cells in order by
+ * one thread, so each particle receives its terms in an order that does not
+ * depend on the thread count.  In the body: cell, and C_ the cell list. */
+#define KHSPH__CELLS_IN_PHASES(s, cell)                                            \
     do {                                                                            \
-        const int n_ = (int)(s)->n, cap_ = (s)->nbcap;                              \
+        const khsph__cells *C_ = &(s)->cells;                                       \
         const int nth_ = (int)(s)->param[KHSPH_P_THREADS];                          \
-        const int32_t *nbj_ = (s)->nbj, *nnb_ = (s)->nnb;                           \
-        const double *nbw_ = (s)->nbw, *nbf_ = (s)->nbf;                            \
-        const double *px_ = (P)->x, *py_ = (P)->y;                                  \
-        const khsph__images *im_ = &(s)->img;                                       \
-        const double *plain_ = (s)->plain;                                          \
+        (void)nth_;                                                                 \
+        _Pragma("omp parallel num_threads(nth_)")                                   \
+        for (int p_ = 0; p_ < 4; p_++) {                                            \
+            const int items_ = khsph__phase_items(C_, p_);                          \
+            _Pragma("omp for schedule(static)")                                 \
+            for (int q_ = 0; q_ < items_; q_++) {                                   \
+                int c0_, c1_;                                                       \
+                khsph__phase_item(C_, p_, q_, &c0_, &c1_);                          \
+                for (int cell = c0_; cell < c1_; cell++) {
+
+#define KHSPH__CELLS_IN_PHASES_END                                                 \
+                }                                                                   \
+            }                                                                       \
+        }                                                                           \
+    } while (0)
+
+/* The half list.  Particle i owns entries [nboff[i], nboff[i + 1]): for each
+ * pair it owns, j << 4 | image code, W and F = (dW/dr)/r (20 bytes a pair).
+ *
+ *   KHSPH__OWNERS(s, P, ACTIVE) { ...i's locals...
+ *       KHSPH__OWNED_PAIRS({ ...the pair's terms... });
+ *       ...i's locals into i's sums...
+ *   } KHSPH__OWNERS_END;
+ *
+ * visits the owners i for which ACTIVE holds, in two phases of rows, and each pair
+ * they own, with r_i - r_j' recomputed from the cell-sorted positions by the
+ * arithmetic of the walk (so bit for bit the vector whose W and F the list
+ * holds; a pass that does not use it does not compute it).  A pass adds i's
+ * terms to locals (a register each, where a store to i's sum would wait for
+ * the previous one) and j's terms to j's sums, then i's locals to its sums:
+ * the cells of one colour touch disjoint particles, so the order of each
+ * particle's terms is fixed.  In the pair: i, j, rx, ry, ys (the image's y
+ * sign: -1 for a ghost), mir (1 for a ghost), self (a particle with its own
+ * ghost: add to i only), w, f. */
+#define KHSPH__OWNERS(s, P, ACTIVE)                                                \
+    KHSPH__CELLS_IN_PHASES(s, cell_)                                                \
+    const int32_t *nbj_ = (s)->nbj;                                                 \
+    const int64_t *off_ = (s)->nboff;                                               \
+    const double *nbw_ = (s)->nbw, *nbf_ = (s)->nbf;                                \
+    const double *px_ = (P)->x, *py_ = (P)->y;                                      \
+    const khsph__images *im_ = &(s)->img;                                           \
+    for (int i = C_->start[cell_]; i < C_->start[cell_ + 1]; i++) {                 \
+        if (!(ACTIVE))                                                              \
+            continue;
+
+#define KHSPH__OWNED_PAIRS(...)                                                    \
+    do {                                                                            \
+        const size_t o_ = (size_t)off_[i], e_ = (size_t)off_[i + 1];                \
+        const double xi_ = px_[i], yi_ = py_[i];                                    \
+        for (size_t k_ = o_; k_ < e_; k_++) {                                       \
+            const int32_t c_ = nbj_[k_];                                            \
+            const int j = c_ >> 4, code_ = c_ & 15;                                 \
+            const double ys = im_->ys[code_], mir = im_->mir[code_];                \
+            const double rx = xi_ - (px_[j] + im_->sx[code_]);                      \
+            const double ry = yi_ - (ys * py_[j] + im_->yo[code_]);                 \
+            const double w = nbw_[k_], f = nbf_[k_];                                \
+            const int self = j == i;                                                \
+            (void)ys, (void)mir, (void)w, (void)f, (void)self, (void)rx, (void)ry;  \
+            __VA_ARGS__;                                                            \
+        }                                                                           \
+    } while (0)
+
+#define KHSPH__OWNERS_END                                                          \
+    }                                                                               \
+    KHSPH__CELLS_IN_PHASES_END
+
+/* A loop over every particle (its own values only). */
+#define KHSPH__EACH(s, ...)                                                        \
+    do {                                                                            \
+        const int n_ = (int)(s)->n, nth_ = (int)(s)->param[KHSPH_P_THREADS];        \
         (void)nth_;                                                                 \
         _Pragma("omp parallel for schedule(static) num_threads(nth_)")              \
         for (int i = 0; i < n_; i++) {                                              \
-            if (!(ACTIVE)) {                                                        \
-                IDLE;                                                               \
-                continue;                                                           \
-            }                                                                       \
-            const size_t o_ = (size_t)i * (size_t)cap_;                             \
-            const int c_ = nnb_[i];                                                 \
-            const double xi_ = px_[i], yi_ = py_[i];                                \
-            INIT;                                                                   \
-            if (plain_[i] != 0.0) { /* no periodic or mirror image: all codes 0 */  \
-                for (int k_ = 0; k_ < c_; k_++) {                                   \
-                    const int j = nbj_[o_ + k_] >> 4;                               \
-                    const double ys = 1.0, mir = 0.0;                               \
-                    const double rx = xi_ - px_[j], ry = yi_ - py_[j];              \
-                    const double w = nbw_[o_ + k_], f = nbf_[o_ + k_];              \
-                    (void)ys, (void)mir, (void)w, (void)f, (void)rx, (void)ry;      \
-                    PAIR;                                                           \
-                }                                                                   \
-            } else {                                                                \
-                for (int k_ = 0; k_ < c_; k_++) {                                   \
-                    const int32_t e_ = nbj_[o_ + k_];                               \
-                    const int j = e_ >> 4, code_ = e_ & 15;                         \
-                    const double ys = im_->ys[code_], mir = im_->mir[code_];        \
-                    const double rx = xi_ - (px_[j] + im_->sx[code_]);              \
-                    const double ry = yi_ - (ys * py_[j] + im_->yo[code_]);         \
-                    const double w = nbw_[o_ + k_], f = nbf_[o_ + k_];              \
-                    (void)ys, (void)mir, (void)w, (void)f, (void)rx, (void)ry;      \
-                    PAIR;                                                           \
-                }                                                                   \
-            }                                                                       \
-            FINISH;                                                                 \
+            __VA_ARGS__;                                                            \
         }                                                                           \
     } while (0)
-#define KHSPH__LIST(s, P, INIT, PAIR, FINISH) KHSPH__LIST_IF(s, P, 1, INIT, PAIR, FINISH, (void)0)
 
 #if defined(__GNUC__)
 #define KHSPH__INLINE static inline __attribute__((always_inline))
@@ -90,15 +132,16 @@
 #define KHSPH__INLINE static inline
 #endif
 
-/* W and F over a particle's neighbours, from r^2 stored in w; the loop has no
- * branch (the kernel type is a constant here), so it runs in SIMD lanes. */
+/* W and F from r^2 over a particle's pairs; the loop has no branch (the
+ * kernel type is a constant here), so it runs in SIMD lanes. */
 KHSPH__INLINE void kernel_eval(const int type, const double norm, const double ih,
-                               double *restrict w, double *restrict f, const int m)
+                               const double *restrict r2, double *restrict w,
+                               double *restrict f, const int m)
 {
     const double ih2 = ih * ih;
 #pragma omp simd
     for (int k = 0; k < m; k++) {
-        const double q = sqrt(w[k]) * ih;
+        const double q = sqrt(r2[k]) * ih;
         w[k] = khsph__w(type, norm, q);
         f[k] = khsph__f(type, norm, ih2, q);
     }
@@ -117,15 +160,68 @@ KHSPH__INLINE void kernel_eval(const int type, const double norm, const double i
 #else
 #define KHSPH__CLONES
 #endif
-KHSPH__CLONES static void kernel_eval_quintic(double norm, double ih, double *restrict w,
-                                              double *restrict f, int m)
+KHSPH__CLONES static void kernel_quintic(double norm, double ih, const double *restrict r2,
+                                         double *restrict w, double *restrict f, int m)
 {
-    kernel_eval(KHSPH_KERNEL_QUINTIC, norm, ih, w, f, m);
+    kernel_eval(KHSPH_KERNEL_QUINTIC, norm, ih, r2, w, f, m);
 }
-KHSPH__CLONES static void kernel_eval_wendland2(double norm, double ih, double *restrict w,
-                                                double *restrict f, int m)
+KHSPH__CLONES static void kernel_wendland2(double norm, double ih, const double *restrict r2,
+                                           double *restrict w, double *restrict f, int m)
 {
-    kernel_eval(KHSPH_KERNEL_WENDLAND2, norm, ih, w, f, m);
+    kernel_eval(KHSPH_KERNEL_WENDLAND2, norm, ih, r2, w, f, m);
+}
+/* A contiguous range of candidate particles [j0, j1) with one image; own: 0
+ * every candidate, 1 only j > i (the owner's own cell), 2 only j >= i (its
+ * own cell's mirror image, its own ghost included). */
+typedef struct khsph__range {
+    int j0, j1;
+    double sx, ys, yo;
+    int32_t code;
+    int own;
+} khsph__range;
+
+/* The ranges particle i of a cell walks, in walk order: its own cell (j > i),
+ * the east cell, then the row above (merged where its cells are contiguous
+ * with one image) or, in the top row, the top wall's mirror of its own and
+ * the east cell, and in the bottom row the bottom wall's mirror of its own
+ * and the east cell.  Every pair within the support is in exactly one
+ * particle's ranges (cells.c): the half the particle owns.  At most 7. */
+static int half_ranges(const khsph__cells *C, double L, double H, int cell, khsph__range rg[7])
+{
+    khsph__nref nb[9]; /* rows below, own, above; columns west, own, east */
+    khsph__neighbour_cells(C, L, H, cell, nb);
+    const int cy = cell / C->ncx;
+    int nr = 0, take[7], own[7];
+#define KHSPH__TAKE(k, o) (take[nr] = (k), own[nr++] = (o))
+    KHSPH__TAKE(4, 1);
+    KHSPH__TAKE(5, 0);
+    if (cy < C->ncy - 1) {
+        KHSPH__TAKE(6, 0);
+        KHSPH__TAKE(7, 0);
+        KHSPH__TAKE(8, 0);
+    } else {
+        KHSPH__TAKE(7, 2);
+        KHSPH__TAKE(8, 0);
+    }
+    if (cy == 0) {
+        KHSPH__TAKE(1, 2);
+        KHSPH__TAKE(2, 0);
+    }
+#undef KHSPH__TAKE
+    int m = 0;
+    for (int r = 0; r < nr; r++) {
+        const khsph__nref *q = &nb[take[r]];
+        const int j0 = C->start[q->cell], j1 = C->start[q->cell + 1];
+        /* the row above's cells, consecutive in memory with one image: one range */
+        if (m > 0 && take[r] >= 7 && cy < C->ncy - 1 && own[r] == 0 && rg[m - 1].own == 0 &&
+            take[r - 1] == take[r] - 1 && q->cell == nb[take[r] - 1].cell + 1 &&
+            q->code == nb[take[r] - 1].code) {
+            rg[m - 1].j1 = j1;
+            continue;
+        }
+        rg[m++] = (khsph__range){j0, j1, q->sx, q->ys, q->yo, q->code, own[r]};
+    }
+    return m;
 }
 
 /* ---- the candidate walk in AVX2 ----
@@ -146,13 +242,6 @@ KHSPH__CLONES static void kernel_eval_wendland2(double norm, double ih, double *
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(KHSPH_NO_CLONES)
 #define KHSPH__AVX2_WALK 1
 #include <immintrin.h>
-
-/* A contiguous range of candidate particles [j0, j1) with one image. */
-typedef struct khsph__range {
-    int j0, j1;
-    double sx, ys, yo;
-    int32_t code;
-} khsph__range;
 
 /* perm4[m]: the set lanes of the 4-bit mask m in increasing order (then 0);
  * perm8[m]: the same lanes as pairs of 32-bit halves, for doubles. */
@@ -204,133 +293,260 @@ walk_r2(__m256d vxi, __m256d vyi, __m256d xj, __m256d yj, __m256d vsx, __m256d v
     return _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
 }
 
-/* The walk for particles a and b of one cell at once (their candidates are
- * the same): each candidate's coordinates are loaded once for both.  Returns
- * a's count, b's in *cnt_b. */
-__attribute__((target("avx2,popcnt"), noinline)) static int
-walk_avx2(const khsph__range *rg, int nr, const double *x, const double *y, int a, int b,
-          double sup2, int32_t *restrict nbj, double *restrict nbw, int cap, int *cnt_b)
+/* The lanes of candidates j .. j+3 that particle p may take in a range of
+ * kind `own` (khsph__range): all, j > p, or j >= p. */
+__attribute__((target("avx2"), always_inline)) static inline int walk_own(int own, int j, int p)
+{
+    if (!own)
+        return 15;
+    const __m128i lanes = _mm_add_epi32(_mm_set1_epi32(j), _mm_setr_epi32(0, 1, 2, 3));
+    const __m128i ok = _mm_cmpgt_epi32(lanes, _mm_set1_epi32(own == 1 ? p : p - 1));
+    return _mm_movemask_ps(_mm_castsi128_ps(ok));
+}
+
+/* The walk for particles a and b (a or a + 1) of one cell at once (their
+ * candidates are the same but for their own cell's): each candidate's
+ * coordinates are loaded once for both.  With store = 0 it only counts the
+ * pairs each owns; with store = 1 it writes a's codes at ja (room for exactly
+ * its count ka) and their r^2 at ra (room for ka + 3), and b's at jb, rb.
+ * Returns a's count, b's in *cnt_b. */
+__attribute__((target("avx2,popcnt"), always_inline)) static inline int
+walk_avx2(const int store, const khsph__range *rg, int nr, const double *x, const double *y,
+          int a, int b, double sup2, int32_t *ja, double *ra, int ka, int32_t *jb, double *rb,
+          int kb, int *cnt_b)
 {
     const __m256d vxa = _mm256_set1_pd(x[a]), vya = _mm256_set1_pd(y[a]);
     const __m256d vxb = _mm256_set1_pd(x[b]), vyb = _mm256_set1_pd(y[b]);
     const __m256d vs2 = _mm256_set1_pd(sup2);
-    const size_t oa = (size_t)a * (size_t)cap, ob = (size_t)b * (size_t)cap;
     int ca = 0, cb = 0;
     for (int r = 0; r < nr; r++) {
         const __m256d vsx = _mm256_set1_pd(rg[r].sx), vys = _mm256_set1_pd(rg[r].ys);
         const __m256d vyo = _mm256_set1_pd(rg[r].yo);
         const __m128i vcode = _mm_set1_epi32(rg[r].code);
-        const int j1 = rg[r].j1;
-        for (int j = rg[r].j0; j < j1; j += 4) {
+        const int j1 = rg[r].j1, own = rg[r].own;
+        /* in the own cell, a's candidates start after a (at a for its mirror) */
+        const int j0 = own == 1 ? a + 1 : own == 2 ? a : rg[r].j0;
+        for (int j = j0; j < j1; j += 4) {
             const __m256d xj = _mm256_loadu_pd(x + j), yj = _mm256_loadu_pd(y + j);
             const __m256d r2a = walk_r2(vxa, vya, xj, yj, vsx, vys, vyo);
             const __m256d r2b = walk_r2(vxb, vyb, xj, yj, vsx, vys, vyo);
             const int tail = j1 - j < 4 ? (1 << (j1 - j)) - 1 : 15;
-            const int ma = _mm256_movemask_pd(_mm256_cmp_pd(r2a, vs2, _CMP_LT_OQ)) & tail;
-            const int mb = _mm256_movemask_pd(_mm256_cmp_pd(r2b, vs2, _CMP_LT_OQ)) & tail;
-            ca = walk_store(ma, j, vcode, r2a, nbj + oa, nbw + oa, ca, cap);
-            cb = walk_store(mb, j, vcode, r2b, nbj + ob, nbw + ob, cb, cap);
+            const int ma = _mm256_movemask_pd(_mm256_cmp_pd(r2a, vs2, _CMP_LT_OQ)) & tail &
+                           walk_own(own, j, a);
+            const int mb = _mm256_movemask_pd(_mm256_cmp_pd(r2b, vs2, _CMP_LT_OQ)) & tail &
+                           walk_own(own, j, b);
+            if (store) {
+                ca = walk_store(ma, j, vcode, r2a, ja, ra, ca, ka);
+                cb = walk_store(mb, j, vcode, r2b, jb, rb, cb, kb);
+            } else {
+                ca += _mm_popcnt_u32((unsigned)ma);
+                cb += _mm_popcnt_u32((unsigned)mb);
+            }
         }
     }
     *cnt_b = cb;
     return ca;
 }
 
-/* The 3 x 3 cells as at most 9 ranges of particles, cells of one row merged
- * where they are consecutive and share an image. */
-static int walk_ranges(const khsph__cells *C, const khsph__nref nb[9], khsph__range rg[9])
+__attribute__((target("avx2,popcnt"), noinline)) static int
+walk_avx2_count(const khsph__range *rg, int nr, const double *x, const double *y, int a, int b,
+                double sup2, int *cnt_b)
 {
-    int nr = 0;
-    for (int k = 0; k < 9; k++) {
-        const int j0 = C->start[nb[k].cell], j1 = C->start[nb[k].cell + 1];
-        if (nr > 0 && k % 3 != 0 && nb[k].cell == nb[k - 1].cell + 1 &&
-            nb[k].code == nb[k - 1].code) {
-            rg[nr - 1].j1 = j1;
-            continue;
-        }
-        rg[nr++] = (khsph__range){j0, j1, nb[k].sx, nb[k].ys, nb[k].yo, nb[k].code};
-    }
-    return nr;
+    return walk_avx2(0, rg, nr, x, y, a, b, sup2, NULL, NULL, 0, NULL, NULL, 0, cnt_b);
+}
+
+__attribute__((target("avx2,popcnt"), noinline)) static void
+walk_avx2_fill(const khsph__range *rg, int nr, const double *x, const double *y, int a, int b,
+               double sup2, int32_t *ja, double *ra, int ka, int32_t *jb, double *rb, int kb)
+{
+    int cb;
+    walk_avx2(1, rg, nr, x, y, a, b, sup2, ja, ra, ka, jb, rb, kb, &cb);
 }
 #else
 #define KHSPH__AVX2_WALK 0
 #endif
 
-/* ---- density and the neighbour list ----
- * Compiled once per kernel type.  Returns the largest neighbour count; the
- * list holds only the first cap entries of a particle, so the caller grows
- * the list and runs the pass again when that count exceeds cap. */
-KHSPH__INLINE int density_impl(khsph_system *s, khsph__parts *P, const int type, const int avx2)
+/* The scalar walk of particle i: counts its pairs, and with store = 1 writes
+ * their codes at codes and their r^2 at r2s. */
+KHSPH__INLINE int walk_scalar(const int store, const khsph__range *rg, int nr, const double *x,
+                              const double *y, int i, double sup2, int32_t *restrict codes,
+                              double *restrict r2s)
 {
-    const khsph__cells *C = &s->cells;
-    const int ncell = C->ncx * C->ncy, cap = s->nbcap;
-    const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
-    const double ih = s->kern.inv_h, norm = s->kern.norm;
-    const int nth = (int)s->param[KHSPH_P_THREADS];
-    const double *x = P->x, *y = P->y;
-    double *psi = P->psi, *nbw = s->nbw, *nbf = s->nbf, *plain = s->plain;
-    int32_t *nnb = s->nnb, *nbj = s->nbj;
-    int most = 0;
-    (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth) reduction(max : most)
-    for (int cell = 0; cell < ncell; cell++) {
-        khsph__nref nb[9];
-        khsph__neighbour_cells(C, L, H, cell, nb);
-        const int cx = cell % C->ncx, cy = cell / C->ncx;
-        const double interior = cx >= 1 && cx <= C->ncx - 2 && cy >= 1 && cy <= C->ncy - 2;
-#if KHSPH__AVX2_WALK
-        khsph__range rg[9];
-        const int nr = avx2 ? walk_ranges(C, nb, rg) : 0;
-#endif
-        const int iend = C->start[cell + 1];
-        int next = -1; /* the count of particle i, walked with i - 1 */
-        (void)next;
-        for (int i = C->start[cell]; i < iend; i++) {
-            const double xi = x[i], yi = y[i];
-            const size_t o = (size_t)i * (size_t)cap;
-            plain[i] = interior;
-            int cnt = 0;
-#if KHSPH__AVX2_WALK
-            if (avx2) { /* particles two by two; an odd last one with itself */
-                if (next >= 0)
-                    cnt = next, next = -1;
-                else if (i + 1 < iend)
-                    cnt = walk_avx2(rg, nr, x, y, i, i + 1, sup2, nbj, nbw, cap, &next);
-                else
-                    cnt = walk_avx2(rg, nr, x, y, i, i, sup2, nbj, nbw, cap, &next), next = -1;
-            } else
-#endif
-            for (int k = 0; k < 9; k++) {
-                const double sx = nb[k].sx, ys = nb[k].ys, yo = nb[k].yo;
-                const int32_t code = nb[k].code;
-                const int j1 = C->start[nb[k].cell + 1];
-                for (int j = C->start[nb[k].cell]; j < j1; j++) {
-                    const double rx = xi - (x[j] + sx), ry = yi - (ys * y[j] + yo);
-                    const double r2 = rx * rx + ry * ry;
-                    if (r2 >= sup2)
-                        continue;
-                    if (cnt < cap) {
-                        nbj[o + cnt] = (int32_t)j << 4 | code;
-                        nbw[o + cnt] = r2;
-                    }
-                    cnt++;
-                }
+    const double xi = x[i], yi = y[i];
+    int cnt = 0;
+    for (int r = 0; r < nr; r++) {
+        const double sx = rg[r].sx, ys = rg[r].ys, yo = rg[r].yo;
+        const int32_t code = rg[r].code;
+        const int j0 = rg[r].own == 1 ? i + 1 : rg[r].own == 2 ? i : rg[r].j0;
+        for (int j = j0; j < rg[r].j1; j++) {
+            const double rx = xi - (x[j] + sx), ry = yi - (ys * y[j] + yo);
+            const double r2 = rx * rx + ry * ry;
+            if (r2 >= sup2)
+                continue;
+            if (store) {
+                codes[cnt] = (int32_t)j << 4 | code;
+                r2s[cnt] = r2;
             }
-            const int m = cnt < cap ? cnt : cap;
-            double *wo = nbw + o, *fo = nbf + o;
-            if (type == KHSPH_KERNEL_QUINTIC)
-                kernel_eval_quintic(norm, ih, wo, fo, m);
-            else
-                kernel_eval_wendland2(norm, ih, wo, fo, m);
-            double sum = 0.0;
-            for (int k = 0; k < m; k++)
-                sum += wo[k];
-            psi[i] = sum;
-            nnb[i] = cnt;
-            most = cnt > most ? cnt : most;
+            cnt++;
+        }
+    }
+    return cnt;
+}
+
+/* ---- density and the half list ----
+ * Two walks: the first counts the pairs each particle owns (in parallel over
+ * all cells), a prefix sum places each particle's entries, and the second,
+ * in two phases of rows, writes them, turns their r^2 (kept in a per-thread
+ * buffer) into W and F (once per kernel type), and adds each
+ * pair's W to both particles' psi and counts each particle's neighbours
+ * (KHSPH_DIAG_PAIRS, KHSPH_DIAG_MAX_NEIGHBOURS).  The list is exactly as long
+ * as the pairs; it grows (and never shrinks) when they outnumber its room.
+ * count_pairs returns the most pairs one particle owns. */
+static int count_pairs(khsph_system *s, const khsph__parts *P, const int avx2)
+{
+    khsph__cells *C = &s->cells;
+    const int ncell = C->ncx * C->ncy, nth = (int)s->param[KHSPH_P_THREADS];
+    const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
+    const double *x = P->x, *y = P->y;
+    int64_t *off = s->nboff, *base = C->base;
+    int *cnt = C->cell_of, *per_cell = C->count; /* free between sorts */
+    int most = 0;
+    (void)nth, (void)avx2;
+#pragma omp parallel num_threads(nth)
+    {
+#pragma omp for schedule(static) reduction(max : most)
+        for (int cell = 0; cell < ncell; cell++) {
+            khsph__range rg[7];
+            const int nr = half_ranges(C, L, H, cell, rg);
+            const int iend = C->start[cell + 1];
+            int sum = 0;
+            for (int i = C->start[cell]; i < iend; i += 2) {
+                const int b = i + 1 < iend ? i + 1 : i; /* particles two by two */
+                int ni, nb;
+#if KHSPH__AVX2_WALK
+                if (avx2) {
+                    ni = walk_avx2_count(rg, nr, x, y, i, b, sup2, &nb);
+                } else
+#endif
+                {
+                    ni = walk_scalar(0, rg, nr, x, y, i, sup2, NULL, NULL);
+                    nb = b > i ? walk_scalar(0, rg, nr, x, y, b, sup2, NULL, NULL) : ni;
+                }
+                cnt[i] = ni;
+                cnt[b] = nb;
+                sum += b > i ? ni + nb : ni;
+                most = ni > most ? ni : most;
+                most = nb > most ? nb : most;
+            }
+            per_cell[cell] = sum;
+        }
+#pragma omp single
+        {
+            int64_t at = 0;
+            for (int cell = 0; cell < ncell; cell++)
+                base[cell] = at, at += per_cell[cell];
+            off[s->n] = at;
+        }
+#pragma omp for schedule(static)
+        for (int cell = 0; cell < ncell; cell++) {
+            int64_t at = base[cell];
+            for (int i = C->start[cell]; i < C->start[cell + 1]; i++)
+                off[i] = at, at += cnt[i];
         }
     }
     return most;
+}
+
+/* psi_i = W(0) + the W of i's pairs; room: the length of each r^2 buffer */
+KHSPH__INLINE void fill_impl(khsph_system *s, khsph__parts *P, const int type, const int avx2,
+                             const size_t room)
+{
+    const khsph__cells *C = &s->cells;
+    const int nth = (int)s->param[KHSPH_P_THREADS];
+    const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
+    const double ih = s->kern.inv_h, norm = s->kern.norm;
+    const double w0 = khsph__kernel_w(&s->kern, 0.0);
+    const double *x = P->x, *y = P->y;
+    const int64_t *off = s->nboff;
+    int32_t *nbj = s->nbj, *nnb = s->nnb;
+    double *psi = P->psi, *pairbuf = s->pairbuf, *nbw = s->nbw, *nbf = s->nbf;
+    (void)avx2, (void)nth;
+    KHSPH__EACH(s, psi[i] = w0; nnb[i] = 1);
+#pragma omp parallel num_threads(nth)
+    {
+#ifdef _OPENMP
+        const size_t t = (size_t)omp_get_thread_num();
+#else
+        const size_t t = 0;
+#endif
+        double *buf[2] = {pairbuf + 2 * t * room, pairbuf + (2 * t + 1) * room};
+        for (int phase = 0; phase < 4; phase++) { /* as KHSPH__CELLS_IN_PHASES */
+            const int items = khsph__phase_items(C, phase);
+#pragma omp for schedule(static)
+            for (int item = 0; item < items; item++) {
+            int c0, c1;
+            khsph__phase_item(C, phase, item, &c0, &c1);
+            for (int cell = c0; cell < c1; cell++) {
+                khsph__range rg[7];
+                const int nr = half_ranges(C, L, H, cell, rg);
+                const int iend = C->start[cell + 1];
+                for (int a = C->start[cell]; a < iend; a += 2) {
+                    const int b = a + 1 < iend ? a + 1 : a; /* walked together */
+#if KHSPH__AVX2_WALK
+                    if (avx2)
+                        walk_avx2_fill(rg, nr, x, y, a, b, sup2, nbj + off[a], buf[0],
+                                       (int)(off[a + 1] - off[a]), nbj + off[b], buf[1],
+                                       (int)(off[b + 1] - off[b]));
+                    else
+#endif
+                    for (int i = a; i <= b; i++)
+                        walk_scalar(1, rg, nr, x, y, i, sup2, nbj + off[i], buf[i - a]);
+                    for (int i = a; i <= b; i++) {
+                        const int m = (int)(off[i + 1] - off[i]);
+                        const int32_t *codes = nbj + off[i];
+                        double *w = nbw + off[i];
+                        if (type == KHSPH_KERNEL_QUINTIC)
+                            kernel_quintic(norm, ih, buf[i - a], w, nbf + off[i], m);
+                        else
+                            kernel_wendland2(norm, ih, buf[i - a], w, nbf + off[i], m);
+                        double si = 0.0;
+                        for (int k = 0; k < m; k++) {
+                            const int j = codes[k] >> 4;
+                            si += w[k];
+                            if (j != i) { /* not i's own ghost */
+                                psi[j] += w[k];
+                                nnb[j]++;
+                            }
+                        }
+                        psi[i] += si;
+                        nnb[i] += m;
+                    }
+                }
+            }
+            }
+        }
+    }
+}
+
+int khsph__pass_density(khsph_system *s, khsph__parts *P)
+{
+    const int avx2 = !s->scalar_walk && khsph__simd_walk_available();
+    const int most = count_pairs(s, P, avx2);
+    const size_t pairs = (size_t)s->nboff[s->n];
+    int rc = KHSPH_OK;
+    if (pairs > s->nbroom) /* particles clumped beyond the list's room */
+        rc = khsph__grow_neighbours(s, pairs + pairs / 16 + 64);
+    /* two r^2 buffers a thread, each with room for a particle's pairs and 3 more lanes */
+    const size_t room = (size_t)most + 4;
+    if (rc == KHSPH_OK)
+        rc = khsph__grow_pair_buffers(s, 2 * room * (size_t)s->param[KHSPH_P_THREADS]);
+    if (rc != KHSPH_OK)
+        return rc;
+    if (s->kern.type == KHSPH_KERNEL_QUINTIC)
+        fill_impl(s, P, KHSPH_KERNEL_QUINTIC, avx2, room);
+    else
+        fill_impl(s, P, KHSPH_KERNEL_WENDLAND2, avx2, room);
+    return KHSPH_OK;
 }
 
 int khsph__simd_walk_available(void)
@@ -340,22 +556,6 @@ int khsph__simd_walk_available(void)
 #else
     return 0;
 #endif
-}
-
-int khsph__pass_density(khsph_system *s, khsph__parts *P)
-{
-    const int avx2 = !s->scalar_walk && khsph__simd_walk_available();
-    for (;;) {
-        int most = s->kern.type == KHSPH_KERNEL_QUINTIC
-                       ? density_impl(s, P, KHSPH_KERNEL_QUINTIC, avx2)
-                       : density_impl(s, P, KHSPH_KERNEL_WENDLAND2, avx2);
-        if (most <= s->nbcap)
-            return KHSPH_OK;
-        /* particles clumped beyond the list's room: grow it and search again */
-        int rc = khsph__grow_neighbours(s, most + most / 4 + 8);
-        if (rc != KHSPH_OK)
-            return rc;
-    }
 }
 
 /* p from eq. 17; the pair force's term is (p - p_ref(y)) / psi^2, p_ref the
@@ -369,32 +569,33 @@ void khsph__eos(khsph_system *s, khsph__parts *P)
 #pragma omp parallel for schedule(static) num_threads(nth)
     for (int i = 0; i < n; i++) {
         double rho = P->m[i] * P->psi[i];
-        double p = p0 + c2 * (rho - (r1 + dr * P->colour[i]));
+        double p = p0 + c2 * (rho - (r1 + dr * khsph__colour(P->phase[i])));
         P->rho[i] = rho;
         P->p[i] = p;
         s->pterm[i] = (p - rs * (H - P->y[i])) / (P->psi[i] * P->psi[i]);
     }
 }
 
-/* Mark the particles whose 3 x 3 cell block holds more than one colour value:
- * only they can have a neighbour of another colour.  Elsewhere every term
+/* Mark the particles whose 3 x 3 cell block holds more than one phase: only
+ * they can have a neighbour of another colour.  Elsewhere every term
  * (C_j - C_i) of the colour gradient is exactly 0, so skipping them changes
  * no result, and the interface passes cost in proportion to the interface. */
 static void mark_interface(khsph_system *s, const khsph__parts *P)
 {
     const khsph__cells *C = &s->cells;
     const int ncell = C->ncx * C->ncy, nth = (int)s->param[KHSPH_P_THREADS];
-    const double *col = P->colour;
-    double *lo = C->lo, *hi = C->hi, *mixed = s->mixed;
+    const int32_t *ph = P->phase;
+    int32_t *lo = C->lo, *hi = C->hi;
+    uint8_t *mixed = s->mixed;
     (void)nth;
 #pragma omp parallel num_threads(nth)
     {
 #pragma omp for schedule(static)
         for (int cell = 0; cell < ncell; cell++) {
-            double a = HUGE_VAL, b = -HUGE_VAL;
+            int32_t a = INT32_MAX, b = INT32_MIN;
             for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
-                a = col[i] < a ? col[i] : a;
-                b = col[i] > b ? col[i] : b;
+                a = ph[i] < a ? ph[i] : a;
+                b = ph[i] > b ? ph[i] : b;
             }
             lo[cell] = a;
             hi[cell] = b;
@@ -403,65 +604,104 @@ static void mark_interface(khsph_system *s, const khsph__parts *P)
         for (int cell = 0; cell < ncell; cell++) {
             khsph__nref nb[9];
             khsph__neighbour_cells(C, s->L, s->H, cell, nb);
-            double a = HUGE_VAL, b = -HUGE_VAL;
+            int32_t a = INT32_MAX, b = INT32_MIN;
             for (int k = 0; k < 9; k++) {
                 a = lo[nb[k].cell] < a ? lo[nb[k].cell] : a;
                 b = hi[nb[k].cell] > b ? hi[nb[k].cell] : b;
             }
-            const double m = a < b ? 1.0 : 0.0;
+            const uint8_t m = a < b;
             for (int i = C->start[cell]; i < C->start[cell + 1]; i++)
                 mixed[i] = m;
         }
     }
 }
 
-/* ---- colour gradient and normals ---- */
+/* ---- colour gradient and normals ----
+ * Only pairs of two colours have a term: (C_j - C_i) c F r for i and, with
+ * r_ji = (-rx, -ry) for a real pair or (-rx, ry) for a ghost, the same x term
+ * and a y term of the mirror's sign for j.  Both ends of such a pair are
+ * marked (mark_interface), so only marked owners are visited. */
 void khsph__pass_colour(khsph_system *s, khsph__parts *P)
 {
     const double thr = s->param[KHSPH_P_NORMAL_THRESHOLD] * s->kern.inv_h;
-    const double *psi = P->psi, *col = P->colour, *mixed = s->mixed;
-    double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
+    const double *psi = P->psi;
+    const int32_t *ph = P->phase;
+    const uint8_t *mixed = s->mixed;
+    double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn;
+    uint8_t *nrel = s->nrel;
     mark_interface(s, P);
-    KHSPH__LIST_IF(
-        s, P, mixed[i] > 0.0,
-        double sx_ = 0.0; double sy_ = 0.0; const double ci = col[i]; const double pi = psi[i],
-        {
-            double c = (col[j] - ci) * 2.0 / (pi + psi[j]) * f;
-            sx_ += c * rx;
-            sy_ += c * ry;
-        },
-        {
-            gx[i] = sx_;
-            gy[i] = sy_;
-            double g = sqrt(sx_ * sx_ + sy_ * sy_);
-            int ok = g > thr;
-            nrel[i] = ok ? 1.0 : 0.0;
-            nxn[i] = ok ? sx_ / g : 0.0;
-            nyn[i] = ok ? sy_ / g : 0.0;
-        },
-        gx[i] = gy[i] = nxn[i] = nyn[i] = nrel[i] = 0.0);
+    KHSPH__EACH(s, gx[i] = gy[i] = 0.0);
+    KHSPH__OWNERS(s, P, mixed[i]) {
+        double sx = 0.0, sy = 0.0;
+        KHSPH__OWNED_PAIRS({
+            if (ph[j] != ph[i]) {
+                const double c =
+                    (khsph__colour(ph[j]) - khsph__colour(ph[i])) * 2.0 / (psi[i] + psi[j]) * f;
+                sx += c * rx;
+                sy += c * ry;
+                if (!self) {
+                    gx[j] += c * rx;
+                    gy[j] += ys * c * ry;
+                }
+            }
+        });
+        gx[i] += sx;
+        gy[i] += sy;
+    } KHSPH__OWNERS_END;
+    KHSPH__EACH(s, {
+        const double g = sqrt(gx[i] * gx[i] + gy[i] * gy[i]);
+        const int ok = mixed[i] && g > thr;
+        nrel[i] = (uint8_t)ok;
+        nxn[i] = ok ? gx[i] / g : 0.0;
+        nyn[i] = ok ? gy[i] / g : 0.0;
+    });
 }
 
 /* ---- curvature ----
  * kappa_i = -div n at i from neighbours with reliable normals, renormalised by
  * the kernel sum over those neighbours (Morris 2000), so that the partial
  * support near the edge of the interface band does not bias the estimate.
- * Particles with unreliable normals get kappa = 0 and no surface force, and
- * their neighbours are not visited. */
+ * A pair counts when both normals are reliable; its term n_ij . r_ij is the
+ * same seen from either end (the mirror flips n_y and r_y together).  The
+ * kernel sum includes i itself, W(0) / psi_i.
+ * Particles with unreliable normals get kappa = 0 and no surface force.  The
+ * pass ends with the surface force per unit mass, sigma kappa_i grad C_i /
+ * (psi_i m_i), in place of grad C (the force pass adds it); the sums use the
+ * force pass's ax, ay, not in use yet. */
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
 {
-    const double *psi = P->psi, *nxn = s->nxn, *nyn = s->nyn, *nrel = s->nrel;
-    double *kappa = s->kappa;
-    KHSPH__LIST_IF(
-        s, P, nrel[i] > 0.0, double num = 0.0; double den = 0.0; const double nxi = nxn[i];
-        const double nyi = nyn[i]; const double pi = psi[i],
-        {
-            double vj = nrel[j] * 2.0 / (pi + psi[j]);
-            double dot = (nxi - nxn[j]) * rx + (nyi - ys * nyn[j]) * ry;
-            num += vj * dot * f;
-            den += vj * w;
-        },
-        kappa[i] = den > 0.0 ? num / den : 0.0, kappa[i] = 0.0);
+    const double *psi = P->psi, *m = P->m, *nxn = s->nxn, *nyn = s->nyn;
+    const uint8_t *nrel = s->nrel;
+    const double sigma = s->sigma;
+    double *num = P->ax, *den = P->ay, *gx = s->gx, *gy = s->gy;
+    const double w0 = khsph__kernel_w(&s->kern, 0.0); /* i's own term: W(0) / psi_i */
+    KHSPH__EACH(s, {
+        num[i] = 0.0;
+        den[i] = nrel[i] ? w0 / psi[i] : 0.0;
+    });
+    KHSPH__OWNERS(s, P, nrel[i]) {
+        double si = 0.0, di = 0.0;
+        KHSPH__OWNED_PAIRS({
+            if (nrel[j]) {
+                const double c = 2.0 / (psi[i] + psi[j]);
+                const double dot = (nxn[i] - nxn[j]) * rx + (nyn[i] - ys * nyn[j]) * ry;
+                si += c * dot * f;
+                di += c * w;
+                if (!self) {
+                    num[j] += c * dot * f;
+                    den[j] += c * w;
+                }
+            }
+        });
+        num[i] += si;
+        den[i] += di;
+    } KHSPH__OWNERS_END;
+    KHSPH__EACH(s, {
+        const double kappa = den[i] > 0.0 ? num[i] / den[i] : 0.0;
+        const double st = sigma * kappa / (psi[i] * m[i]);
+        gx[i] = st * gx[i];
+        gy[i] = st * gy[i];
+    });
 }
 
 /* ---- momentum (eq. 9) ----
@@ -471,54 +711,73 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
  * Pi_ij = -8 mu_ij (v_ij . r_ij) / (psi_i psi_j (r_ij^2 + eps h^2)),
  * mu_ij harmonic mean of mu = alpha h c rho / 8, eps = 1e-4 as in the paper.
  * F_sigma_i = sigma kappa_i grad C_i / psi_i (force per particle from the
- * force per volume of eq. 12).  The viscous term is compiled out when
- * alpha = 0, the surface force when sigma = 0 (its two passes are skipped
- * too) and the ghosts' hydrostatic term when g = 0. */
+ * force per volume of eq. 12).  A pair's scalar (p_i/psi_i^2 + p_j/psi_j^2 +
+ * Pi_ij) F is the same seen from either end; its x force is opposite on the
+ * two, its y force opposite for a real pair and alike for a ghost, which adds
+ * the other particle's hydrostatic increment.  The viscous term is compiled
+ * out when alpha = 0, the surface force when sigma = 0 (its two passes are
+ * skipped too) and the ghosts' hydrostatic term when g = 0. */
 KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
                                const int tension, const int grav)
 {
     const double h = s->kern.h, eps_h2 = 1e-4 * h * h;
     const double ahc = s->param[KHSPH_P_ALPHA] * h * s->c; /* 8 mu / rho */
-    const double g = s->g, sigma = s->sigma;
+    const double g = s->g;
     /* the hydrostatic reference: rho_light g, 0 without one (khsph.h) */
     const double rl = khsph__reference_density(s), rs = rl * g;
     const double *psi = P->psi, *rho = P->rho, *vx = P->vx, *vy = P->vy, *pt = s->pterm;
-    const double *y = P->y, *m = P->m, *kappa = s->kappa, *gx = s->gx, *gy = s->gy;
-    double *ax = P->ax, *ay = P->ay;
-    KHSPH__LIST(
-        s, P, double fx = 0.0; double fy = 0.0; const double pti = pt[i]; const double vxi = vx[i];
-        const double vyi = vy[i]; const double rhoi = rho[i]; const double psii = psi[i];
-        const double yi = y[i],
-        {
+    const double *y = P->y, *m = P->m, *gx = s->gx, *gy = s->gy; /* gx, gy: the surface force */
+    double *ax = P->ax, *ay = P->ay; /* the force sums, then the accelerations */
+    KHSPH__EACH(s, ax[i] = ay[i] = 0.0);
+    KHSPH__OWNERS(s, P, 1) {
+        const double pti = pt[i], rhoi = rho[i], psii = psi[i], vxi = vx[i], vyi = vy[i];
+        double sx = 0.0, sy = 0.0;
+        KHSPH__OWNED_PAIRS({
             double pij = pti + pt[j];
-            /* hydrostatic increment of a ghost's pressure, rho g (y_j - y_j'),
-             * with y_j' = y_i - ry; wall-normal only */
-            double pe = 0.0;
-            if (grav && mir != 0.0) /* ghosts only: a predictable branch saves a division a pair */
-                pe = mir * (rho[j] - rl) * g * (y[j] - (yi - ry)) / (psi[j] * psi[j]);
             if (visc) {
-                double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
+                const double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
                 /* 8 mu_ij v.r / (psi_i psi_j (r^2 + eps h^2)), one division */
                 pij -= ahc * 2.0 * rhoi * rho[j] * vdotr /
                        ((rhoi + rho[j]) * psii * psi[j] * (rx * rx + ry * ry + eps_h2));
             }
-            fx -= pij * f * rx;
-            fy -= (pij + pe) * f * ry;
-        },
-        {
-            double im = 1.0 / m[i];
-            double axi = fx * im;
-            double ayi = fy * im - g;
-            if (rs > 0.0) /* the same for every particle: a predictable branch */
-                ayi += rs / rhoi;
-            if (tension) {
-                double st = sigma * kappa[i] / (psii * m[i]);
-                axi += st * gx[i];
-                ayi += st * gy[i];
+            const double fr = pij * f;
+            if (mir == 0.0) { /* a real pair */
+                sx -= fr * rx;
+                sy -= fr * ry;
+                ax[j] += fr * rx;
+                ay[j] += fr * ry;
+            } else {
+                /* each ghost's pressure carries its hydrostatic increment
+                 * rho g (y - y'), wall-normal only: y_j' = y_i - ry, y_i' = y_j - ry */
+                double pei = 0.0, pej = 0.0;
+                if (grav) {
+                    pei = (rho[j] - rl) * g * (y[j] - (y[i] - ry)) / (psi[j] * psi[j]);
+                    pej = (rhoi - rl) * g * (y[i] - (y[j] - ry)) / (psii * psii);
+                }
+                sx -= fr * rx;
+                sy -= (pij + pei) * f * ry;
+                if (!self) {
+                    ax[j] += fr * rx;
+                    ay[j] -= (pij + pej) * f * ry;
+                }
             }
-            ax[i] = axi;
-            ay[i] = ayi;
         });
+        ax[i] += sx;
+        ay[i] += sy;
+    } KHSPH__OWNERS_END;
+    KHSPH__EACH(s, {
+        const double im = 1.0 / m[i];
+        double axi = ax[i] * im;
+        double ayi = ay[i] * im - g;
+        if (rs > 0.0) /* the same for every particle: a predictable branch */
+            ayi += rs / rho[i];
+        if (tension) {
+            axi += gx[i];
+            ayi += gy[i];
+        }
+        ax[i] = axi;
+        ay[i] = ayi;
+    });
 }
 
 /* One instance per combination of terms switched on, chosen once per pass. */
@@ -544,22 +803,33 @@ void khsph__pass_forces(khsph_system *s, khsph__parts *P)
         forces_grav(s, P, 0, 0);
 }
 
-/* ---- XSPH ---- */
+/* ---- XSPH ----
+ * A pair's term c (v_j' - v_i) for i; for j its opposite in x, and in y the
+ * opposite for a real pair, the same for a ghost (vy' = -vy on both sides). */
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
 {
     const double eps = s->param[KHSPH_P_XSPH_EPSILON];
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
-    KHSPH__LIST(
-        s, P, double sx_ = 0.0; double sy_ = 0.0; const double vxi = vx[i]; const double vyi = vy[i];
-        const double pi = psi[i],
-        {
-            double c = w * 2.0 / (pi + psi[j]);
-            sx_ += c * (vx[j] - vxi);
-            sy_ += c * (ys * vy[j] - vyi);
-        },
-        {
-            vxs[i] = vxi + eps * sx_;
-            vys[i] = vyi + eps * sy_;
+    KHSPH__EACH(s, vxs[i] = vys[i] = 0.0);
+    KHSPH__OWNERS(s, P, 1) {
+        const double psii = psi[i], vxi = vx[i], vyi = vy[i];
+        double sx = 0.0, sy = 0.0;
+        KHSPH__OWNED_PAIRS({
+            const double c = w * 2.0 / (psii + psi[j]);
+            const double tx = c * (vx[j] - vxi), ty = c * (ys * vy[j] - vyi);
+            sx += tx;
+            sy += ty;
+            if (!self) {
+                vxs[j] -= tx;
+                vys[j] -= ys * ty;
+            }
         });
+        vxs[i] += sx;
+        vys[i] += sy;
+    } KHSPH__OWNERS_END;
+    KHSPH__EACH(s, {
+        vxs[i] = vx[i] + eps * vxs[i];
+        vys[i] = vy[i] + eps * vys[i];
+    });
 }

@@ -134,7 +134,8 @@ static int append_sample(khsph_system *s)
     row[KHSPH_HIST_TIME] = s->t;
     khsph_tstar(s, &row[KHSPH_HIST_TSTAR]);
     for (int c = KHSPH_HIST_AMPLITUDE; c < KHSPH_HIST_COUNT_; c++)
-        if ((rc = khsph_get_diag(s, column_diag[c], &row[c])) != KHSPH_OK)
+        /* between steps the step's scratch pterm is free */
+        if ((rc = khsph__get_diag(s, column_diag[c], &row[c], s->pterm)) != KHSPH_OK)
             return rc;
     s->hist_n++;
     s->since_sample = 0;

@@ -55,11 +55,13 @@ static void swap_parts(khsph_system *s)
     s->b = t;
 }
 
-/* Steps 1-2: predictor by `half` (dt/2) and reorder a into b by cell. */
-static void predict_and_sort(khsph_system *s, double half)
+/* Steps 1-2: predictor by `half` (dt/2) and reorder a into b by cell.  The
+ * mid-step positions in a's order go to b's ax, ay, free until the force pass. */
+static int predict_and_sort(khsph_system *s, double half)
 {
     const khsph__parts *A = &s->a;
     khsph__parts *B = &s->b;
+    double *xh = B->ax, *yh = B->ay;
     const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
     const double L = s->L, H = s->H;
     const int reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
@@ -71,24 +73,25 @@ static void predict_and_sort(khsph_system *s, double half)
         double y = A->y[i] + half * A->vy[i];
         if (reflect) /* the mid-step position stays inside; the velocity is flipped at step 6 */
             y = y < 0.0 ? -y : (y > H ? 2.0 * H - y : y);
-        s->xh[i] = x;
-        s->yh[i] = y;
+        xh[i] = x;
+        yh[i] = y;
     }
-    khsph__cells_sort(&s->cells, s->xh, s->yh, s->n);
+    if (khsph__cells_sort(&s->cells, xh, yh, s->n, nth) != KHSPH_OK)
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the cell sort's histograms");
     const int *perm = s->cells.perm;
 #pragma omp parallel for schedule(static) num_threads(nth)
     for (int k = 0; k < n; k++) {
         int o = perm[k];
-        B->x[k] = s->xh[o];
-        B->y[k] = s->yh[o];
+        B->x[k] = xh[o];
+        B->y[k] = yh[o];
         B->vx[k] = A->vx[o];
         B->vy[k] = A->vy[o];
         B->m[k] = A->m[o];
-        B->colour[k] = A->colour[o];
         B->phase[k] = A->phase[o];
         B->id[k] = A->id[o];
         B->rho[k] = A->rho[o]; /* target density at set-up (see khsph__evaluate) */
     }
+    return KHSPH_OK;
 }
 
 /* Step 3-4 on b. */
@@ -106,9 +109,11 @@ static void compute_accelerations(khsph_system *s, khsph__parts *B)
 
 int khsph__evaluate(khsph_system *s, int set_mass)
 {
-    predict_and_sort(s, 0.0);
+    int rc = predict_and_sort(s, 0.0);
+    if (rc != KHSPH_OK)
+        return rc;
     khsph__parts *B = &s->b;
-    int rc = khsph__pass_density(s, B);
+    rc = khsph__pass_density(s, B);
     if (rc != KHSPH_OK)
         return rc;
     if (set_mass)
@@ -130,7 +135,7 @@ static int is_bad(const khsph_system *s, const khsph__parts *B, int i, double bo
     for (int k = 0; k < 8; k++)
         if (!isfinite(v[k]))
             return 1;
-    double rho0 = khsph__rest_density(s, B->colour[i]);
+    double rho0 = khsph__rest_density(s, B->phase[i]);
     return fabs(B->rho[i] / rho0 - 1.0) > bound || !(B->y[i] > 0.0 && B->y[i] < s->H);
 }
 
@@ -156,7 +161,7 @@ static int check_state(khsph_system *s, int64_t step)
                                    "step %lld (t = %.6g s): particle id %d has non-finite %s; "
                                    "state kept at the last completed step",
                                    (long long)step, s->t, (int)B->id[i], qty_names[k]);
-        double rho0 = khsph__rest_density(s, B->colour[i]);
+        double rho0 = khsph__rest_density(s, B->phase[i]);
         double dev = fabs(B->rho[i] / rho0 - 1.0);
         if (dev > bound)
             return khsph__fail(s, KHSPH_ERR_DENSITY,
@@ -217,9 +222,11 @@ static int one_step(khsph_system *s, double dt)
     const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
     const double L = s->L;
     (void)nth;
-    KHSPH__TIMED(s, KHSPH_TIMER_CELLS, predict_and_sort(s, 0.5 * dt));
-    khsph__parts *B = &s->b;
     int rc;
+    KHSPH__TIMED(s, KHSPH_TIMER_CELLS, rc = predict_and_sort(s, 0.5 * dt));
+    if (rc != KHSPH_OK)
+        return rc;
+    khsph__parts *B = &s->b;
     KHSPH__TIMED(s, KHSPH_TIMER_DENSITY, rc = khsph__pass_density(s, B));
     if (rc != KHSPH_OK)
         return rc;

@@ -29,7 +29,7 @@ double khsph__lattice_psi(const khsph__kernel *k, double dx);
 
 /* ---- particle arrays (structure of arrays) ---- */
 typedef struct khsph__parts {
-    double *x, *y, *vx, *vy, *m, *colour; /* colour C: 0 phase 1, 1 phase 2 */
+    double *x, *y, *vx, *vy, *m;
     double *psi, *rho, *p, *ax, *ay;
     int32_t *phase, *id;
 } khsph__parts;
@@ -40,12 +40,17 @@ typedef struct khsph__parts {
  * Particles are stored sorted by cell: cell c holds [start[c], start[c+1]). */
 typedef struct khsph__cells {
     int ncx, ncy;
+    int nseg;         /* segments a row is cut into for the pair passes (cells.c) */
     double csx, csy;  /* cell sides */
     int *start;       /* ncx*ncy + 1 */
-    int *count;       /* scratch, ncx*ncy */
-    int *cell_of;     /* per particle */
+    int *count;       /* scratch, ncx*ncy: the pairs the cell's particles own */
+    int64_t *base;    /* scratch, ncx*ncy: the cell's first entry in the half list */
+    int *cell_of;     /* scratch, per particle: its cell in the sort, the pairs it
+                         owns in the density pass */
     int *perm;        /* new order: slot k takes old particle perm[k] */
-    double *lo, *hi;  /* scratch, ncx*ncy: range of the colour in each cell */
+    int *hist;        /* scratch of the sort: a histogram per thread */
+    size_t hist_room;
+    int32_t *lo, *hi; /* scratch, ncx*ncy: range of the phase in each cell */
 } khsph__cells;
 
 /* One of the 9 neighbour cells of a cell, as the pair loops see it: the
@@ -74,11 +79,27 @@ void khsph__images_init(khsph__images *im, double L, double H);
 void khsph__neighbour_cells(const khsph__cells *c, double L, double H, int cell,
                             khsph__nref nb[9]);
 
+/* The pair passes' work items (cells.c): phase p (0 to 3) holds the segments
+ * of parity p & 1 of the rows of parity p >> 1; item q of a phase is the
+ * cells [*c0, *c1) of one segment of one row. */
+static inline int khsph__phase_items(const khsph__cells *c, int p)
+{
+    return ((c->ncy - (p >> 1) + 1) / 2) * ((c->nseg - (p & 1) + 1) / 2);
+}
+static inline void khsph__phase_item(const khsph__cells *c, int p, int q, int *c0, int *c1)
+{
+    const int ns = (c->nseg - (p & 1) + 1) / 2;
+    const int row = (p >> 1) + 2 * (q / ns), seg = (p & 1) + 2 * (q % ns);
+    *c0 = row * c->ncx + seg * c->ncx / c->nseg;
+    *c1 = row * c->ncx + (seg + 1) * c->ncx / c->nseg;
+}
+
 int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_t n);
 void khsph__cells_free(khsph__cells *c);
 /* Bin positions (x in [0,L), y clamped to the rows) and compute perm and
- * start (stable counting sort: deterministic). */
-void khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n);
+ * start (stable counting sort on nth threads: the same for any nth);
+ * KHSPH_ERR_NOMEM when its histograms cannot be allocated. */
+int khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n, int nth);
 
 /* ---- the system ---- */
 struct khsph_system {
@@ -92,16 +113,15 @@ struct khsph_system {
     int have_particles;
     size_t n;
     khsph__parts a, b;    /* a is the committed state; b is the work buffer */
-    /* scratch */
-    double *xh, *yh;      /* predictor positions */
-    double *gx, *gy;      /* colour gradient */
+    /* scratch of a step; arrays that one step uses one after the other share
+     * their memory (forces.c, integrator.c) */
+    double *gx, *gy;      /* colour gradient; after the curvature pass, the
+                             surface force per unit mass */
     double *nxn, *nyn;    /* unit normals (0 where unreliable) */
-    double *nrel;         /* 1 where the normal is reliable, else 0 */
-    double *mixed;        /* 1 where the 3 x 3 cell block holds two colours, else 0 */
-    double *plain;        /* 1 where the 3 x 3 cell block has no periodic or mirror image */
-    double *kappa;        /* curvature */
-    double *pterm;        /* p / psi^2 */
-    double *vxs, *vys;    /* XSPH velocities */
+    double *vxs, *vys;    /* XSPH velocities: the memory of nxn, nyn */
+    double *pterm;        /* p / psi^2; between steps, the sampling's scratch */
+    uint8_t *nrel;        /* 1 where the normal is reliable, else 0 */
+    uint8_t *mixed;       /* 1 where the 3 x 3 cell block holds two phases, else 0 */
     khsph__cells cells;
     khsph__kernel kern;
 
@@ -115,11 +135,15 @@ struct khsph_system {
     void *arena;          /* the block holding every per-particle array (system.c) */
     int scalar_walk;      /* tests only: 1 makes the density pass take the scalar walk */
 
-    int32_t *nnb;         /* neighbours of each particle at the last density pass */
-    /* neighbour list (forces.c): nbcap slots per particle */
-    int nbcap;
+    int32_t *nnb;         /* neighbours of each particle at the last density pass
+                             (itself and every neighbour and ghost) */
+    /* the half list (forces.c): particle i owns entries [nboff[i], nboff[i + 1]) */
+    int64_t *nboff;       /* n + 1 */
+    size_t nbroom;        /* entries allocated */
     int32_t *nbj;         /* j << 4 | image code */
     double *nbw, *nbf;    /* W, (dW/dr)/r */
+    double *pairbuf;      /* the density pass's r^2 and W buffers (forces.c) */
+    size_t pairbuf_room;
     khsph__images img;
     double timer[KHSPH_TIMER_COUNT_];
 
@@ -161,12 +185,15 @@ int khsph__alloc_particles(khsph_system *s, size_t n);
 void khsph__free_state(khsph_system *s);
 
 /* forces (forces.c): every pass reads buffer `b` sorted by cells.  The
- * density pass builds the neighbour list the others read; it fails only
- * when the list cannot grow (KHSPH_ERR_NOMEM). */
+ * density pass builds the half list the others read (each pair once, owned
+ * by one of its particles); it fails only when the list cannot grow
+ * (KHSPH_ERR_NOMEM). */
 int khsph__pass_density(khsph_system *s, khsph__parts *P);
 int khsph__simd_walk_available(void); /* 1 where the density pass walks in AVX2 */
-/* (system.c) make room for cap neighbours per particle */
-int khsph__grow_neighbours(khsph_system *s, int cap);
+/* (system.c) make room for `room` entries of the half list */
+int khsph__grow_neighbours(khsph_system *s, size_t room);
+/* (system.c) make room for `room` doubles of the density pass's buffers */
+int khsph__grow_pair_buffers(khsph_system *s, size_t room);
 void khsph__pass_colour(khsph_system *s, khsph__parts *P);
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P);
 void khsph__pass_forces(khsph_system *s, khsph__parts *P);
@@ -215,11 +242,18 @@ static inline double khsph__reference_density(const khsph_system *s)
         return 0.0;
     return s->rho1 < s->rho2 ? s->rho1 : s->rho2;
 }
-/* the rest density of a particle of this colour (0 light, 1 heavy) */
-static inline double khsph__rest_density(const khsph_system *s, double colour)
+/* the colour C of a particle of this phase: 0 light (1), 1 heavy (2) */
+static inline double khsph__colour(int32_t phase) { return phase == 2 ? 1.0 : 0.0; }
+
+/* the rest density of a particle of this phase */
+static inline double khsph__rest_density(const khsph_system *s, int32_t phase)
 {
-    return s->rho1 + (s->rho2 - s->rho1) * colour;
+    return s->rho1 + (s->rho2 - s->rho1) * khsph__colour(phase);
 }
+
+/* khsph_get_diag with room for n values in scratch (NULL: its own
+ * allocation), so that sampling allocates nothing (diagnostics.c) */
+int khsph__get_diag(const khsph_system *s, khsph_diag d, double *value, double *scratch);
 
 /* integrator (integrator.c) */
 double khsph__compute_dt(const khsph_system *s);

@@ -163,7 +163,7 @@ static void lift_pressure(khsph_system *s)
         const double c2 = s->c * s->c, rs = khsph__reference_density(s) * s->g, H = s->H;
         double low = HUGE_VAL;
         for (size_t i = 0; i < s->n; i++)
-            low = fmin(low, c2 * (A->rho[i] - khsph__rest_density(s, A->colour[i])) -
+            low = fmin(low, c2 * (A->rho[i] - khsph__rest_density(s, A->phase[i])) -
                                 rs * (H - A->y[i]));
         s->p0_lift = fmin(s->rho1, s->rho2) * s->vref * s->vref - low;
     }
@@ -256,7 +256,6 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
             A->vx[q] = heavy ? -U : U;
             A->vy[q] = 0.0;
             A->phase[q] = heavy ? 2 : 1;
-            A->colour[q] = heavy ? 1.0 : 0.0;
             A->id[q] = (int32_t)q;
             A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / c2; /* target density */
         }
@@ -312,7 +311,6 @@ KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, co
         A->vx[i] = vx[i];
         A->vy[i] = vy[i];
         A->phase[i] = phase[i];
-        A->colour[i] = phase[i] == 2 ? 1.0 : 0.0;
         A->id[i] = (int32_t)i;
         A->rho[i] = phase[i] == 2 ? s->rho2 : s->rho1;
         A->m[i] = mass ? mass[i] : 0.0;

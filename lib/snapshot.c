@@ -891,7 +891,6 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
         A->p[i] = f[KHSPH_FIELD_PRESSURE][i];
         A->m[i] = f[KHSPH_FIELD_MASS][i];
         A->phase[i] = (int32_t)f[KHSPH_FIELD_PHASE][i];
-        A->colour[i] = A->phase[i] == 2 ? 1.0 : 0.0;
         A->id[i] = (int32_t)f[KHSPH_FIELD_ID][i];
     }
     sys->have_particles = 1;

@@ -99,92 +99,109 @@ KHSPH_API const char *khsph_errmsg(const khsph_system *s)
 
 /* ---- lifetime ---- */
 /* The per-particle arrays of the handle: the committed state a and the work
- * buffer b (13 each) and the scratch arrays, listed once for allocation and
- * release. */
-#define KHSPH__NSCRATCH 13
-#define KHSPH__NDOUBLE (2 * 11 + KHSPH__NSCRATCH) /* double arrays */
-#define KHSPH__NINT32 (2 * 2)                      /* int32 arrays: phase, id */
-#define KHSPH__NARRAYS (KHSPH__NDOUBLE + KHSPH__NINT32)
+ * buffer b (10 double and 2 int32 arrays each), the scratch arrays and the
+ * neighbour counts, listed once for allocation and release. */
+#define KHSPH__NSCRATCH 5
+#define KHSPH__NDOUBLE (2 * 10 + KHSPH__NSCRATCH) /* double arrays */
+#define KHSPH__NINT32 (2 * 2 + 1)                  /* int32: phase, id; nnb */
+#define KHSPH__NUINT8 2                            /* uint8: nrel, mixed */
 static void particle_arrays(khsph_system *s, double **d[KHSPH__NDOUBLE],
-                            int32_t **e[KHSPH__NINT32])
+                            int32_t **e[KHSPH__NINT32], uint8_t **u[KHSPH__NUINT8])
 {
     khsph__parts *P[2] = {&s->a, &s->b};
     int k = 0;
     for (int q = 0; q < 2; q++) {
-        double **f[] = {&P[q]->x,   &P[q]->y,   &P[q]->vx, &P[q]->vy, &P[q]->m,
-                        &P[q]->colour, &P[q]->psi, &P[q]->rho, &P[q]->p, &P[q]->ax,
-                        &P[q]->ay};
-        _Static_assert(sizeof f / sizeof f[0] == 11, "khsph__parts' double arrays");
-        for (int l = 0; l < 11; l++)
+        double **f[] = {&P[q]->x,   &P[q]->y,   &P[q]->vx,  &P[q]->vy, &P[q]->m,
+                        &P[q]->psi, &P[q]->rho, &P[q]->p,   &P[q]->ax, &P[q]->ay};
+        _Static_assert(sizeof f / sizeof f[0] == 10, "khsph__parts' double arrays");
+        for (int l = 0; l < 10; l++)
             d[k++] = f[l];
         e[2 * q] = &P[q]->phase;
         e[2 * q + 1] = &P[q]->id;
     }
-    double **all[] = {&s->xh,  &s->yh,   &s->gx,    &s->gy,    &s->nxn,   &s->nyn, &s->nrel,
-                      &s->mixed, &s->plain, &s->kappa, &s->pterm, &s->vxs, &s->vys};
+    e[4] = &s->nnb;
+    double **all[] = {&s->gx, &s->gy, &s->nxn, &s->nyn, &s->pterm};
     _Static_assert(sizeof all / sizeof all[0] == KHSPH__NSCRATCH, "KHSPH__NSCRATCH");
     for (int l = 0; l < KHSPH__NSCRATCH; l++)
         d[k++] = all[l];
+    u[0] = &s->nrel;
+    u[1] = &s->mixed;
 }
 
 void khsph__free_state(khsph_system *s)
 {
     double **d[KHSPH__NDOUBLE];
     int32_t **e[KHSPH__NINT32];
-    particle_arrays(s, d, e);
+    uint8_t **u[KHSPH__NUINT8];
+    particle_arrays(s, d, e, u);
     for (int k = 0; k < KHSPH__NDOUBLE; k++)
         *d[k] = NULL;
     for (int k = 0; k < KHSPH__NINT32; k++)
         *e[k] = NULL;
+    for (int k = 0; k < KHSPH__NUINT8; k++)
+        *u[k] = NULL;
+    s->vxs = s->vys = NULL;
     free(s->arena);
     s->arena = NULL;
-    free(s->nnb);
-    s->nnb = NULL;
+    free(s->nboff);
+    s->nboff = NULL;
     free(s->nbj);
     free(s->nbw);
     free(s->nbf);
-    s->nbj = NULL;
     s->nbw = s->nbf = NULL;
-    s->nbcap = 0;
+    free(s->pairbuf);
+    s->pairbuf = NULL;
+    s->pairbuf_room = 0;
+    s->nbj = NULL;
+    s->nbroom = 0;
     khsph__cells_free(&s->cells);
     s->n = 0;
     s->have_particles = 0;
 }
 
-/* All per-particle arrays in one zeroed block, each n + KHSPH__PAD doubles
- * (the int32 arrays take as much room), array k at byte k * stride from a
- * 64-byte boundary with stride = 192 modulo 4096: the arrays that one loop
- * streams through together (up to 18 in the sort's copy) start in different
- * cache sets.  Separate large callocs are page-aligned mmaps that all start at
- * one offset in the page, so such a loop's streams evict each other from L1
- * (the copy after the sort took 4 times as long in such a layout). */
+/* Room for n + KHSPH__PAD values of `size` bytes, rounded up to whole pages
+ * plus 192 bytes (see khsph__alloc_particles). */
+static size_t array_stride(size_t n, size_t size)
+{
+    return ((n + KHSPH__PAD) * size + 4095) / 4096 * 4096 + 192;
+}
+
+/* All per-particle arrays in one zeroed block, each n + KHSPH__PAD values,
+ * array k at byte k * stride from a 64-byte boundary (the doubles, then the
+ * int32 and the uint8 arrays, each kind with its own stride) with stride =
+ * 192 modulo 4096: the arrays that one loop streams through together (up to
+ * 18 in the sort's copy) start in different cache sets.  Separate large
+ * callocs are page-aligned mmaps that all start at one offset in the page,
+ * so such a loop's streams evict each other from L1 (the copy after the sort
+ * took 4 times as long in such a layout).  The half list is allocated by the
+ * first density pass, exactly as long as the pairs and a little more. */
 int khsph__alloc_particles(khsph_system *s, size_t n)
 {
     int rc = KHSPH_OK;
-    const size_t bytes = (n + KHSPH__PAD) * sizeof(double);
-    const size_t stride = (bytes + 4095) / 4096 * 4096 + 192;
-    if (n > SIZE_MAX / (KHSPH__NARRAYS * sizeof(double)) - 1024) /* the block's size overflows */
-        rc = KHSPH_ERR_NOMEM;
-    else if (!(s->arena = calloc(KHSPH__NARRAYS * stride + 64, 1)))
+    if (n > SIZE_MAX / (64 * sizeof(double)) - 1024) /* the block's size overflows */
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "cannot allocate %zu particles", n);
+    const size_t s8 = array_stride(n, 8), s4 = array_stride(n, 4), s1 = array_stride(n, 1);
+    if (!(s->arena = calloc(KHSPH__NDOUBLE * s8 + KHSPH__NINT32 * s4 + KHSPH__NUINT8 * s1 + 64,
+                            1)))
         rc = KHSPH_ERR_NOMEM;
     if (rc == KHSPH_OK) {
         char *base = (char *)s->arena + (64 - (uintptr_t)s->arena % 64) % 64;
         double **d[KHSPH__NDOUBLE];
         int32_t **e[KHSPH__NINT32];
-        particle_arrays(s, d, e);
-        for (int k = 0; k < KHSPH__NDOUBLE; k++)
-            *d[k] = (double *)(void *)(base + (size_t)k * stride);
-        for (int k = 0; k < KHSPH__NINT32; k++)
-            *e[k] = (int32_t *)(void *)(base + (size_t)(KHSPH__NDOUBLE + k) * stride);
+        uint8_t **u[KHSPH__NUINT8];
+        particle_arrays(s, d, e, u);
+        for (int k = 0; k < KHSPH__NDOUBLE; k++, base += s8)
+            *d[k] = (double *)(void *)base;
+        for (int k = 0; k < KHSPH__NINT32; k++, base += s4)
+            *e[k] = (int32_t *)(void *)base;
+        for (int k = 0; k < KHSPH__NUINT8; k++, base += s1)
+            *u[k] = (uint8_t *)base;
+        s->vxs = s->nxn;
+        s->vys = s->nyn;
     }
-    if (rc == KHSPH_OK && !(s->nnb = calloc(n, sizeof *s->nnb)))
+    if (rc == KHSPH_OK && !(s->nboff = calloc(n + 1, sizeof *s->nboff)))
         rc = KHSPH_ERR_NOMEM;
     s->n = n;
-    if (rc == KHSPH_OK) {
-        /* room for 1.5 times the neighbours of a uniform lattice; grown on demand */
-        double r = s->kern.support / s->dx;
-        rc = khsph__grow_neighbours(s, (int)ceil(1.5 * KHSPH__PI * r * r) + 8);
-    }
     if (rc != KHSPH_OK) {
         khsph__free_state(s);
         return khsph__fail(s, rc, "cannot allocate %zu particles", n);
@@ -192,20 +209,36 @@ int khsph__alloc_particles(khsph_system *s, size_t n)
     return KHSPH_OK;
 }
 
-int khsph__grow_neighbours(khsph_system *s, int cap)
+int khsph__grow_neighbours(khsph_system *s, size_t room)
 {
-    size_t slots = (size_t)cap * s->n;
-    int32_t *j = malloc(slots * sizeof *j);
-    double *c = malloc(slots * sizeof *c), *d = malloc(slots * sizeof *d);
-    if (!j || !c || !d) {
-        free(j), free(c), free(d);
-        return khsph__fail(s, KHSPH_ERR_NOMEM,
-                           "cannot allocate a neighbour list of %d per particle (%zu particles)",
-                           cap, s->n);
-    }
+    /* the old entries are rewritten: free them first, so the peak is the new list */
     free(s->nbj), free(s->nbw), free(s->nbf);
-    s->nbj = j, s->nbw = c, s->nbf = d;
-    s->nbcap = cap;
+    s->nbj = malloc(room * sizeof *s->nbj);
+    s->nbw = malloc(room * sizeof *s->nbw);
+    s->nbf = malloc(room * sizeof *s->nbf);
+    if (!s->nbj || !s->nbw || !s->nbf) {
+        free(s->nbj), free(s->nbw), free(s->nbf);
+        s->nbj = NULL, s->nbw = s->nbf = NULL;
+        s->nbroom = 0;
+        return khsph__fail(s, KHSPH_ERR_NOMEM,
+                           "cannot allocate a neighbour list of %zu pairs (%zu particles)", room,
+                           s->n);
+    }
+    s->nbroom = room;
+    return KHSPH_OK;
+}
+
+int khsph__grow_pair_buffers(khsph_system *s, size_t room)
+{
+    if (room <= s->pairbuf_room)
+        return KHSPH_OK;
+    room += room / 4;
+    free(s->pairbuf);
+    s->pairbuf = malloc(room * sizeof *s->pairbuf);
+    s->pairbuf_room = s->pairbuf ? room : 0;
+    if (!s->pairbuf)
+        return khsph__fail(s, KHSPH_ERR_NOMEM,
+                           "cannot allocate the density pass's buffers (%zu values)", room);
     return KHSPH_OK;
 }
 

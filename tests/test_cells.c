@@ -1,6 +1,7 @@
 /* test_cells.c -- unit: the cell list's neighbour images equal a brute-force
  * search over every periodic and mirrored image, across the periodic seam and
- * next to both walls; the interface marking that lets the colour pass skip
+ * next to both walls; the half list holds every pair once; the interface
+ * marking that lets the colour pass skip
  * particles skips only particles whose neighbours all share their colour. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -45,8 +46,17 @@ static void run_case(double L, double H, double support)
     khsph__cells C;
     assert_int_equal(khsph__cells_init(&C, L, H, support, N), KHSPH_OK);
     assert_true(C.csx >= support && C.csy >= support);
-    khsph__cells_sort(&C, x, y, N);
-    /* perm is a permutation and cells are contiguous and in order */
+    /* the parallel sort gives the serial sort's order for any thread count */
+    static int perm1[N], start1[64 * N];
+    assert_int_equal(khsph__cells_sort(&C, x, y, N, 1), KHSPH_OK);
+    memcpy(perm1, C.perm, sizeof perm1);
+    memcpy(start1, C.start, (size_t)(C.ncx * C.ncy + 1) * sizeof *C.start);
+    for (int nth = 2; nth <= 5; nth += 3) {
+        assert_int_equal(khsph__cells_sort(&C, x, y, N, nth), KHSPH_OK);
+        assert_memory_equal(perm1, C.perm, sizeof perm1);
+        assert_memory_equal(start1, C.start, (size_t)(C.ncx * C.ncy + 1) * sizeof *C.start);
+    }
+    /* perm is a permutation, stable, and cells are contiguous and in order */
     static int seen[N];
     memset(seen, 0, sizeof seen);
     for (int k = 0; k < N; k++) {
@@ -57,6 +67,9 @@ static void run_case(double L, double H, double support)
     for (int k = 0; k < N; k++)
         assert_int_equal(seen[k], 1);
     assert_int_equal(C.start[C.ncx * C.ncy], N);
+    for (int cell = 0; cell < C.ncx * C.ncy; cell++)
+        for (int k = C.start[cell]; k + 1 < C.start[cell + 1]; k++)
+            assert_true(C.perm[k] < C.perm[k + 1]);
     const double s2 = support * support;
     const double imx[3] = {-L, 0, L}, imys[3] = {1, -1, -1}, imyo[3] = {0, 0, 2 * H};
     for (int cell = 0; cell < C.ncx * C.ncy; cell++) {
@@ -101,129 +114,218 @@ static void test_minimal_grid(void **state)
     run_case(0.9, 0.5, 0.25);
 }
 
-/* The colour pass skips a particle when its 3 x 3 cell block holds one colour
- * value (forces.c, mark_interface): then every term C_j - C_i of its colour
- * gradient is 0.  Check that claim on the recorded neighbour list: random
- * positions, phase 2 in a disc across the periodic seam, a band on the
- * bottom wall and a patch under the top wall; every unmarked particle's
- * neighbours (mirror images included) have its colour, its gradient is 0,
- * and both marked and unmarked particles exist. */
-static void test_interface_marking(void **state)
+/* One neighbour as a particle sees it: the other particle, whether it is a
+ * mirror image, and r^2; sorted by (j, mirror, r^2). */
+typedef struct nbr {
+    int j, mir;
+    double r2;
+} nbr;
+
+static int cmp_nbr(const void *a, const void *b)
 {
-    (void)state;
-    enum { NP = 1600 };
-    static double x[NP], y[NP], v0[NP];
-    static int32_t ph[NP];
-    uint64_t seed = 12345;
-    for (int k = 0; k < NP; k++) {
+    const nbr *p = a, *q = b;
+    if (p->j != q->j)
+        return (p->j > q->j) - (p->j < q->j);
+    if (p->mir != q->mir)
+        return p->mir - q->mir;
+    return (p->r2 > q->r2) - (p->r2 < q->r2);
+}
+
+/* Random particles: phase 2 in a disc across the periodic seam, a band on the
+ * bottom wall and a patch under the top wall; with clump = 1 also a clump of
+ * 150 at the seam and the bottom wall (more pairs than the list's first room). */
+static void scatter(int np, double *x, double *y, int32_t *ph, uint64_t seed, int clump)
+{
+    for (int k = 0; k < np; k++) {
         x[k] = rnd(&seed);
-        y[k] = 0.01 + 0.98 * rnd(&seed);
+        y[k] = 0.005 + 0.99 * rnd(&seed);
+        if (clump && k < 150) {
+            x[k] = 0.99 + 0.02 * rnd(&seed);
+            x[k] -= x[k] >= 1.0 ? 1.0 : 0.0;
+            y[k] = 0.001 + 0.03 * rnd(&seed);
+        }
         double dxs = fabs(x[k] - 0.02) < 0.5 ? x[k] - 0.02 : x[k] - 1.02; /* across x = 0 */
         int disc = hypot(dxs, y[k] - 0.5) < 0.15;
         ph[k] = disc || y[k] < 0.08 || (y[k] > 0.93 && x[k] > 0.6 && x[k] < 0.7) ? 2 : 1;
     }
+}
+
+static khsph_system *make_system(int np, const double *x, const double *y, const int32_t *ph,
+                                 int kernel, double sigma)
+{
+    static double v0[4096];
+    assert_true(np <= 4096);
     khsph_system *s = NULL;
     assert_int_equal(khsph_create(&s), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
-    assert_int_equal(khsph_set(s, KHSPH_P_SIGMA, 1.0), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_KERNEL, kernel), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SIGMA, sigma), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 2.0), KHSPH_OK);
-    assert_int_equal(khsph_set_particles(s, NP, x, y, v0, v0, ph, NULL), KHSPH_OK);
+    assert_int_equal(khsph_set_particles(s, (size_t)np, x, y, v0, v0, ph, NULL), KHSPH_OK);
+    return s;
+}
+
+/* The half list holds each pair once (forces.c): owner i's entry (j, image)
+ * stands for j' as i's neighbour and i as j's (i's mirror image for a
+ * ghost).  Check that, expanded so, it gives every particle exactly the
+ * neighbours that a brute-force search over every periodic and mirrored image
+ * finds (its own ghost included, itself not), that the neighbour counts are
+ * 1 + those, and that psi is W(0) plus the W of the pairs; with a clump, so
+ * the list grows. */
+static void test_half_list(void **state)
+{
+    (void)state;
+    enum { NP = 1200 };
+    static double x[NP], y[NP];
+    static int32_t ph[NP];
+    scatter(NP, x, y, ph, 4242, 1);
+    for (int kern = 0; kern < 2; kern++) {
+        khsph_system *s = make_system(NP, x, y, ph, kern ? KHSPH_KERNEL_WENDLAND2
+                                                         : KHSPH_KERNEL_QUINTIC, 0.0);
+        assert_int_equal(khsph__grow_neighbours(s, 8), KHSPH_OK); /* room for 8 pairs only */
+        assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
+        assert_true(s->nbroom >= (size_t)s->nboff[NP]); /* it grew */
+        const khsph__parts *A = &s->a;
+        const double L = s->L, H = s->H, s2 = s->kern.support * s->kern.support;
+        const size_t total = (size_t)s->nboff[NP];
+        int *cnt = calloc(NP, sizeof *cnt);
+        nbr *got = malloc(2 * total * sizeof *got);
+        size_t *at = calloc(NP + 1, sizeof *at);
+        assert_non_null(cnt && got && at);
+        for (int i = 0; i < NP; i++) {
+            assert_true(s->nboff[i + 1] >= s->nboff[i]);
+            for (int64_t k = s->nboff[i]; k < s->nboff[i + 1]; k++) {
+                const int j = s->nbj[k] >> 4;
+                cnt[i]++;
+                if (j != i)
+                    cnt[j]++;
+            }
+        }
+        for (int i = 0; i < NP; i++)
+            at[i + 1] = at[i] + (size_t)cnt[i];
+        memset(cnt, 0, NP * sizeof *cnt);
+        for (int i = 0; i < NP; i++)
+            for (int64_t k = s->nboff[i]; k < s->nboff[i + 1]; k++) {
+                const int j = s->nbj[k] >> 4, code = s->nbj[k] & 15;
+                const double rx = A->x[i] - (A->x[j] + s->img.sx[code]);
+                const double ry = A->y[i] - (s->img.ys[code] * A->y[j] + s->img.yo[code]);
+                const double r2 = rx * rx + ry * ry, mir = s->img.mir[code];
+                got[at[i] + (size_t)cnt[i]++] = (nbr){j, mir > 0.0, r2};
+                if (j != i)
+                    got[at[j] + (size_t)cnt[j]++] = (nbr){i, mir > 0.0, r2};
+            }
+        const double imx[3] = {-L, 0, L}, imys[3] = {1, -1, -1}, imyo[3] = {0, 0, 2 * H};
+        static nbr want[NP * 9];
+        for (int i = 0; i < NP; i++) {
+            int nw = 0;
+            for (int j = 0; j < NP; j++)
+                for (int a = 0; a < 3; a++)
+                    for (int b = 0; b < 3; b++) {
+                        if (j == i && a == 1 && b == 0)
+                            continue; /* itself */
+                        const double rx = A->x[i] - (A->x[j] + imx[a]);
+                        const double ry = A->y[i] - (imys[b] * A->y[j] + imyo[b]);
+                        if (rx * rx + ry * ry < s2)
+                            want[nw++] = (nbr){j, b > 0, rx * rx + ry * ry};
+                    }
+            assert_int_equal(cnt[i], nw);
+            assert_int_equal(s->nnb[i], 1 + nw);
+            nbr *g = got + at[i];
+            qsort(g, (size_t)nw, sizeof *g, cmp_nbr);
+            qsort(want, (size_t)nw, sizeof *want, cmp_nbr);
+            double psi = khsph__kernel_w(&s->kern, 0.0);
+            for (int k = 0; k < nw; k++) {
+                assert_int_equal(g[k].j, want[k].j);
+                assert_int_equal(g[k].mir, want[k].mir);
+                assert_true(fabs(g[k].r2 - want[k].r2) <= 1e-14);
+                psi += khsph__kernel_w(&s->kern, sqrt(want[k].r2));
+            }
+            assert_true(fabs(A->psi[i] - psi) <= 1e-12 * psi);
+        }
+        free(cnt), free(got), free(at);
+        khsph_destroy(s);
+    }
+}
+
+/* The colour pass skips a particle when its 3 x 3 cell block holds one colour
+ * value (forces.c, mark_interface): then every term C_j - C_i of its colour
+ * gradient is 0.  Check that claim on the recorded half list: both ends of
+ * every pair of two colours (mirror images included) are marked, every
+ * unmarked particle's gradient is 0, and both marked and unmarked particles
+ * exist. */
+static void test_interface_marking(void **state)
+{
+    (void)state;
+    enum { NP = 1600 };
+    static double x[NP], y[NP];
+    static int32_t ph[NP];
+    scatter(NP, x, y, ph, 12345, 0);
+    khsph_system *s = make_system(NP, x, y, ph, KHSPH_KERNEL_QUINTIC, 1.0);
     /* the set-up evaluation ran the passes on the state now committed in a */
     const khsph__parts *A = &s->a;
-    int marked = 0, unmarked = 0;
+    int marked = 0, unmarked = 0, mixed_pairs = 0;
     for (int i = 0; i < NP; i++) {
+        for (int64_t k = s->nboff[i]; k < s->nboff[i + 1]; k++) {
+            const int j = s->nbj[k] >> 4;
+            if (A->phase[j] != A->phase[i]) {
+                mixed_pairs++;
+                assert_true(s->mixed[i] > 0.0 && s->mixed[j] > 0.0);
+            }
+        }
         if (s->mixed[i] > 0.0) {
             marked++;
             continue;
         }
         unmarked++;
-        const size_t o = (size_t)i * (size_t)s->nbcap;
-        assert_true(s->nnb[i] > 0 && s->nnb[i] <= s->nbcap);
-        for (int k = 0; k < s->nnb[i]; k++)
-            assert_true(A->colour[s->nbj[o + k] >> 4] == A->colour[i]);
         assert_true(s->gx[i] == 0.0 && s->gy[i] == 0.0 && s->nrel[i] == 0.0);
     }
-    assert_true(marked > 0 && unmarked > 0);
+    assert_true(marked > 0 && unmarked > 0 && mixed_pairs > 0);
     khsph_destroy(s);
 }
 
-/* The AVX2 candidate walk writes the same neighbour list as the scalar walk,
- * bit for bit and in the same order: random particles with a clump (more
- * neighbours than the list's room, so the lane-by-lane stores near the end of
- * a particle's room and the list's growth run), phases across the periodic
- * seam and at both walls, the quintic and the Wendland kernel. */
+/* The AVX2 candidate walk writes the same half list as the scalar walk, bit
+ * for bit and in the same order, and so the same psi: random particles with
+ * a clump (so the list grows and the lane-by-lane stores at the end of a
+ * particle's room run often), phases across the periodic seam and at both
+ * walls, the quintic and the Wendland kernel. */
 static void test_simd_walk(void **state)
 {
     (void)state;
     if (!khsph__simd_walk_available())
         skip();
     enum { NP = 2000 };
-    static double x[NP], y[NP], v0[NP];
+    static double x[NP], y[NP];
     static int32_t ph[NP];
     for (int kern = 0; kern < 2; kern++) {
-        uint64_t seed = 777 + (uint64_t)kern;
-        for (int k = 0; k < NP; k++) {
-            x[k] = rnd(&seed);
-            y[k] = 0.005 + 0.99 * rnd(&seed);
-            if (k < 150) { /* a clump near the seam and the bottom wall */
-                x[k] = 0.99 + 0.02 * rnd(&seed);
-                x[k] -= x[k] >= 1.0 ? 1.0 : 0.0;
-                y[k] = 0.001 + 0.03 * rnd(&seed);
-            }
-            ph[k] = y[k] < 0.5 ? 1 : 2;
-        }
-        khsph_system *s = NULL;
-        assert_int_equal(khsph_create(&s), KHSPH_OK);
-        assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
-    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
-        assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
-        assert_int_equal(khsph_set(s, KHSPH_P_KERNEL, kern ? KHSPH_KERNEL_WENDLAND2
-                                                           : KHSPH_KERNEL_QUINTIC), KHSPH_OK);
-        assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 2.0), KHSPH_OK);
-        assert_int_equal(khsph_set_particles(s, NP, x, y, v0, v0, ph, NULL), KHSPH_OK);
-        int32_t *cnt[2], *nbj[2];
-        double *w[2], *f[2], *psi[2];
-        int cap[2];
+        scatter(NP, x, y, ph, 777 + (uint64_t)kern, 1);
+        khsph_system *s = make_system(NP, x, y, ph, kern ? KHSPH_KERNEL_WENDLAND2
+                                                         : KHSPH_KERNEL_QUINTIC, 0.0);
+        int64_t *off[2];
+        int32_t *nbj[2], *nnb[2];
+        double *psi[2];
         for (int pass = 0; pass < 2; pass++) {
             s->scalar_walk = pass; /* 0: AVX2, 1: scalar */
             assert_int_equal(khsph__grow_neighbours(s, 8), KHSPH_OK); /* room for 8 only */
             assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
-            assert_true(s->nbcap > 8); /* the list grew: the clump exceeded the room */
-            int most = 0;
-            for (int i = 0; i < NP; i++)
-                most = s->nnb[i] > most ? s->nnb[i] : most;
-            /* room for exactly the most: the densest particles' last entries
-             * are stored lane by lane */
-            assert_int_equal(khsph__grow_neighbours(s, most), KHSPH_OK);
-            assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
-            assert_int_equal(s->nbcap, most);
-            cap[pass] = s->nbcap;
-            const size_t slots = (size_t)s->nbcap * NP;
-            cnt[pass] = malloc(NP * sizeof(int32_t));
-            nbj[pass] = calloc(slots, sizeof(int32_t));
-            w[pass] = calloc(slots, sizeof(double));
-            f[pass] = calloc(slots, sizeof(double));
+            const size_t total = (size_t)s->nboff[NP];
+            off[pass] = malloc((NP + 1) * sizeof(int64_t));
+            nbj[pass] = malloc(total * sizeof(int32_t));
+            nnb[pass] = malloc(NP * sizeof(int32_t));
             psi[pass] = malloc(NP * sizeof(double));
-            assert_non_null(cnt[pass] && nbj[pass] && w[pass] && f[pass] && psi[pass]);
-            memcpy(cnt[pass], s->nnb, NP * sizeof(int32_t));
+            assert_non_null(off[pass] && nbj[pass] && nnb[pass] && psi[pass]);
+            memcpy(off[pass], s->nboff, (NP + 1) * sizeof(int64_t));
+            memcpy(nbj[pass], s->nbj, total * sizeof(int32_t));
+            memcpy(nnb[pass], s->nnb, NP * sizeof(int32_t));
             memcpy(psi[pass], s->a.psi, NP * sizeof(double));
-            for (int i = 0; i < NP; i++) {
-                const size_t o = (size_t)i * (size_t)s->nbcap;
-                memcpy(nbj[pass] + o, s->nbj + o, (size_t)s->nnb[i] * sizeof(int32_t));
-                memcpy(w[pass] + o, s->nbw + o, (size_t)s->nnb[i] * sizeof(double));
-                memcpy(f[pass] + o, s->nbf + o, (size_t)s->nnb[i] * sizeof(double));
-            }
         }
-        assert_int_equal(cap[0], cap[1]);
-        const size_t slots = (size_t)cap[0] * NP;
-        assert_memory_equal(cnt[0], cnt[1], NP * sizeof(int32_t));
-        assert_memory_equal(nbj[0], nbj[1], slots * sizeof(int32_t));
-        assert_memory_equal(w[0], w[1], slots * sizeof(double));
-        assert_memory_equal(f[0], f[1], slots * sizeof(double));
+        assert_memory_equal(off[0], off[1], (NP + 1) * sizeof(int64_t));
+        const size_t total = (size_t)off[0][NP];
+        assert_memory_equal(nbj[0], nbj[1], total * sizeof(int32_t));
+        assert_memory_equal(nnb[0], nnb[1], NP * sizeof(int32_t));
         assert_memory_equal(psi[0], psi[1], NP * sizeof(double));
         for (int pass = 0; pass < 2; pass++)
-            free(cnt[pass]), free(nbj[pass]), free(w[pass]), free(f[pass]), free(psi[pass]);
+            free(off[pass]), free(nbj[pass]), free(nnb[pass]), free(psi[pass]);
         khsph_destroy(s);
     }
 }
@@ -242,6 +344,7 @@ int main(void)
         cmocka_unit_test(test_square_box),
         cmocka_unit_test(test_minimal_grid),
         cmocka_unit_test(test_too_small),
+        cmocka_unit_test(test_half_list),
         cmocka_unit_test(test_interface_marking),
         cmocka_unit_test(test_simd_walk),
     };
