@@ -633,6 +633,21 @@ KHSPH_API int khsph_theory_omega(double rho1, double rho2, double u1, double u2,
                                  double g, double sigma, double k, double h1, double h2,
                                  double *omega_re, double *omega_im);
 /**
+ * The same for a shear layer of finite thickness: U(y) = (u1 + u2)/2 +
+ * (u1 - u2)/2 tanh((y - y0)/thickness) across the interface y0, the density
+ * jump, gravity and surface tension at y0, walls at h1 above and h2 below
+ * (<= 0 or infinite: unbounded; a wall nearer than 4 thickness is
+ * KHSPH_ERR_RANGE).  The Taylor-Goldstein (here Rayleigh's, the density being
+ * constant in each layer) eigenvalue problem, solved by shooting and followed
+ * from the vortex sheet's unstable mode (docs/theory.md).  thickness = 0 is
+ * khsph_theory_omega.  Only growing modes are computed: where the mode has
+ * stabilised (or the vortex sheet is stable), *omega_im = 0 and *omega_re is
+ * NaN (a neutral mode of a smooth layer has a critical layer).
+ */
+KHSPH_API int khsph_theory_omega_layer(double rho1, double rho2, double u1, double u2,
+                                       double g, double sigma, double k, double h1, double h2,
+                                       double thickness, double *omega_re, double *omega_im);
+/**
  * The paper's dimensionless growth rate G = Im(omega) H / |U1 - U2| for L = H,
  * lambda = L: G = 2 pi sqrt(r)/(1+r) sqrt(1 - Ri T), with T = 1 for unbounded
  * layers (eq. 20) and T = tanh(pi) with walls at H/2 (walls != 0).  0 when stable.

@@ -7,6 +7,7 @@ khsph_sources = files(
   'kernel.c',       # kernel set-up
   'params.c',       # parameter table
   'scene.c',        # KHI set-up and caller-supplied particles
+  'shear_layer.c',  # linear theory of a finite-thickness shear layer
   'snapshot.c',     # snapshots: HDF5 files, XDMF sidecars
   'system.c',       # handle, errors, queries, fields
   'theory.c',       # linear theory and growth-rate fits

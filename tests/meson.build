@@ -15,6 +15,7 @@ khsph_tests = {
   'header' : ['test_header.c', 'api', false],
   'api' : ['test_api.c', 'api', false],
   'physics' : ['test_physics.c', 'physics', false],
+  'theory' : ['test_theory.c', 'unit', false],
 }
 
 foreach name, t : khsph_tests

@@ -212,6 +212,8 @@ xdmf_write = _decl("khsph_xdmf_write", i, cp, sz, ctypes.POINTER(cp), dp, szp,
 
 theory_richardson = _decl("khsph_theory_richardson", i, d, d, d, d, d, d, dp, errcheck=P)
 theory_omega = _decl("khsph_theory_omega", i, d, d, d, d, d, d, d, d, d, dp, dp, errcheck=P)
+theory_omega_layer = _decl("khsph_theory_omega_layer", i, d, d, d, d, d, d, d, d, d, d, dp, dp,
+                           errcheck=P)
 theory_growth_rate = _decl("khsph_theory_growth_rate", i, d, d, i, dp, errcheck=P)
 linear_growth = _decl("khsph_linear_growth", i, _SystemP, dp, dp, errcheck=H)
 fit_growth = _decl("khsph_fit_growth", i, f64_in, f64_in, sz, d, d, i, dp, dp, dp, errcheck=P)

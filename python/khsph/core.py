@@ -554,6 +554,21 @@ def growth_rate(density_ratio, richardson, walls=True):
     return g.value
 
 
+def omega(rho1, rho2, u1, u2, g=0.0, sigma=0.0, k=2 * math.pi, h1=math.inf, h2=math.inf,
+          thickness=0.0):
+    """Complex frequency [1/s] of the unstable KH mode: rho1 at u1 above the
+    interface, rho2 at u2 below, walls at h1 above and h2 below (inf: none).
+    thickness = 0: the vortex sheet; > 0: U = (u1+u2)/2 + (u1-u2)/2
+    tanh(y/thickness), the Taylor-Goldstein problem (khsph_theory_omega_layer).
+    The imaginary part is the growth rate; a stable case gives 0 (and, for a
+    layer, a NaN real part)."""
+    re, im = ctypes.c_double(), ctypes.c_double()
+    _lib.theory_omega_layer(float(rho1), float(rho2), float(u1), float(u2), float(g),
+                            float(sigma), float(k), float(h1), float(h2), float(thickness),
+                            ctypes.byref(re), ctypes.byref(im))
+    return complex(re.value, im.value)
+
+
 def richardson(rho1, rho2, du, g, sigma, k=2 * math.pi):
     """Ri of eq. 21."""
     r = ctypes.c_double()

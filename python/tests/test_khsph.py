@@ -167,6 +167,22 @@ def test_growth_rate_matches_theory():
         assert math.isclose(khsph.growth_rate(2, 0.01), ge, rel_tol=1e-12)
 
 
+def test_omega_sheet_and_layer():
+    """khsph.omega: the vortex sheet with walls agrees with growth_rate (G =
+    Im(w) H / |U1 - U2|); a thin layer (k delta = 1e-4) with it within 1e-3;
+    Michalke's tanh layer peaks at 0.1897 U/d near k d = 0.4446."""
+    g1 = 4.189  # one unit of Ri by gravity for ratio 2 (docs/theory.md)
+    w = khsph.omega(1000, 2000, 0.5, -0.5, g=0.3 * g1, h1=0.5, h2=0.5)
+    assert math.isclose(w.imag, khsph.growth_rate(2, 0.3), rel_tol=1e-3)
+    thin = khsph.omega(1000, 2000, 0.5, -0.5, g=0.3 * g1, h1=0.5, h2=0.5,
+                       thickness=1e-4 / (2 * math.pi))
+    assert abs(thin - w) / abs(w) < 1e-3
+    m = khsph.omega(1, 1, 1, -1, k=0.4446, thickness=1.0)
+    assert abs(m.imag - 0.1897) < 1e-4
+    stable = khsph.omega(1, 1, 1, -1, k=1.05, thickness=1.0)
+    assert stable.imag == 0.0 and math.isnan(stable.real)
+
+
 def test_theory_helpers():
     assert math.isclose(khsph.growth_rate(2, 0, walls=False), 2.962, abs_tol=1e-3)
     assert khsph.growth_rate(10, 1.0038) == 0.0
