@@ -183,7 +183,8 @@ typedef enum khsph_param {
     KHSPH_P_STOP_AMPLITUDE = 37,     /* stop rule: amplitude > this H (0: off)    */
     KHSPH_P_STOP_ROUGHNESS = 38,     /* stop rule: roughness > this dx (0: off)   */
     KHSPH_P_STOP_SATURATED = 39,     /* stop rule: this fraction below the peak   */
-    KHSPH_P_COUNT_ = 40              /* this header's count (not ABI; see above)  */
+    KHSPH_P_SHEAR_THICKNESS = 40,    /* shear layer's thickness / H (0: a sheet)  */
+    KHSPH_P_COUNT_ = 41              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
 /* The presets (parameter scheme).  Both govern the same parameters: seed,

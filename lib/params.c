@@ -155,6 +155,11 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                 "stop rule: past the fit window's top and twice its start, the "
                                 "amplitude has fallen this fraction below its peak (0: off)",
                                 0, 0, 0.99, 0, NULL},
+    [KHSPH_P_SHEAR_THICKNESS] = {"shear_thickness", "1",
+                                 "thickness delta of the shear layer over H: the set-up's "
+                                 "velocity is U tanh((y - eta)/delta) across the interface eta "
+                                 "(0: a vortex sheet, +-U; KHI set-up)",
+                                 0, 0, 0.125, S, NULL},
 };
 
 #undef S

@@ -240,7 +240,7 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
     rc = khsph__prepare(s, (size_t)nx * (size_t)ny, fabs(U));
     if (rc)
         return rc;
-    const double g = s->g, c2 = s->c * s->c;
+    const double g = s->g, c2 = s->c * s->c, delta = P[KHSPH_P_SHEAR_THICKNESS] * H;
     khsph__parts *A = &s->a;
     for (int j = 0; j < ny; j++)
         for (int i = 0; i < nx; i++) {
@@ -253,7 +253,7 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
                               : g * s->rho1 * (0.5 * H - y);
             A->x[q] = x;
             A->y[q] = y;
-            A->vx[q] = heavy ? -U : U;
+            A->vx[q] = delta > 0.0 ? U * tanh((y - eta) / delta) : (heavy ? -U : U);
             A->vy[q] = 0.0;
             A->phase[q] = heavy ? 2 : 1;
             A->id[q] = (int32_t)q;

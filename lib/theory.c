@@ -88,10 +88,12 @@ KHSPH_API int khsph_linear_growth(const khsph_system *s, double *g_inf, double *
         if (!out)
             continue;
         double d = walls ? 0.5 * H : INFINITY;
-        int rc = khsph_theory_omega(rho1, rho2, U, -U, P[KHSPH_P_GRAVITY], P[KHSPH_P_SIGMA], k,
-                                    d, d, &re, &im);
+        int rc = khsph_theory_omega_layer(rho1, rho2, U, -U, P[KHSPH_P_GRAVITY], P[KHSPH_P_SIGMA],
+                                          k, d, d, P[KHSPH_P_SHEAR_THICKNESS] * H, &re, &im);
         if (rc)
-            return rc;
+            return khsph__fail(s, rc, "no linear theory for these parameters (shear_thickness "
+                               "%g: the walls must be 4 thicknesses from the interface)",
+                               P[KHSPH_P_SHEAR_THICKNESS]);
         *out = im * H / (2.0 * U);
     }
     return KHSPH_OK;

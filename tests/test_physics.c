@@ -740,6 +740,58 @@ static void test_restart_bitwise(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+/* A shear layer of finite thickness (shear_thickness): the set-up's velocity
+ * is U tanh((y - eta)/delta) across the displaced interface eta, exactly (the
+ * paper's displacement start adds no velocity), and the system's linear
+ * theory is the layer's (khsph_theory_omega_layer with walls at H/2), below
+ * the vortex sheet's; a layer too thick for the walls is refused. */
+static void test_shear_layer_setup(void **state)
+{
+    (void)state;
+    khsph_system *s = khi(40, 5, "gravity", 0.3);
+    OK(khsph_set(s, KHSPH_P_SHEAR_THICKNESS, 0.05));
+    OK(khsph_setup_khi(s));
+    const double *x, *y, *vx;
+    const int32_t *ph;
+    size_t n;
+    OK(khsph_particle_count(s, &n));
+    OK(khsph_field_f64(s, KHSPH_FIELD_X, &x));
+    OK(khsph_field_f64(s, KHSPH_FIELD_Y, &y));
+    OK(khsph_field_f64(s, KHSPH_FIELD_VX, &vx));
+    OK(khsph_field_i32(s, KHSPH_FIELD_PHASE, &ph));
+    double U, H, L, zeta0, worst = 0.0;
+    OK(khsph_get(s, KHSPH_P_VELOCITY, &U));
+    OK(khsph_get(s, KHSPH_P_HEIGHT, &H));
+    OK(khsph_get(s, KHSPH_P_LENGTH, &L));
+    OK(khsph_get(s, KHSPH_P_ZETA0, &zeta0));
+    const double k = 2.0 * 3.141592653589793 / L, delta = 0.05 * H;
+    int above = 0, below = 0;
+    for (size_t i = 0; i < n; i++) {
+        const double eta = 0.5 * H + zeta0 * H * sin(k * x[i]);
+        worst = fmax(worst, fabs(vx[i] - U * tanh((y[i] - eta) / delta)));
+        above += ph[i] == 1 && vx[i] > 0.0;
+        below += ph[i] == 2 && vx[i] < 0.0;
+    }
+    assert_true(worst < 1e-12);
+    assert_int_equal(above + below, (int)n); /* the light fluid moves at +, the heavy at - */
+    double g, sigma, rho1, gw, gi, re, im, sheet;
+    OK(khsph_get(s, KHSPH_P_GRAVITY, &g));
+    OK(khsph_get(s, KHSPH_P_SIGMA, &sigma));
+    OK(khsph_get(s, KHSPH_P_RHO1, &rho1));
+    OK(khsph_linear_growth(s, &gi, &gw));
+    OK(khsph_theory_omega_layer(rho1, 5 * rho1, U, -U, g, sigma, k, 0.5 * H, 0.5 * H, delta, &re,
+                                &im));
+    assert_true(gw == im * H / (2.0 * U));
+    OK(khsph_theory_growth_rate(5, 0.3, 1, &sheet));
+    print_message("shear layer delta = 0.05 H: G_e = %.4f (walls), %.4f (unbounded); vortex "
+                  "sheet %.4f\n", gw, gi, sheet);
+    assert_true(gw > 0.0 && gw < 0.8 * sheet);
+    khsph_destroy(s);
+    s = khi(40, 5, "gravity", 0.3);
+    assert_int_equal(khsph_set(s, KHSPH_P_SHEAR_THICKNESS, 0.2), KHSPH_ERR_RANGE);
+    khsph_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -756,6 +808,7 @@ int main(void)
         cmocka_unit_test(test_restart_bitwise),
         cmocka_unit_test_setup(test_laplace_drop, trap_fpe),
         cmocka_unit_test_setup(test_interfacial_wave, trap_fpe),
+        cmocka_unit_test_setup(test_shear_layer_setup, trap_fpe),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
