@@ -251,6 +251,14 @@ static inline double khsph__rest_density(const khsph_system *s, int32_t phase)
     return s->rho1 + (s->rho2 - s->rho1) * khsph__colour(phase);
 }
 
+/* The seed's perturbation for a shear layer (shear_layer.c): the layer's
+ * growing mode with interface Re[(zr + i zi) e^{ikx}] (flat = 0), or, flat =
+ * 1, it and its decaying conjugate with a flat interface, started at the
+ * speed lam0 zeta; added to the state's vx, vy and target density.  0 when
+ * seeded, 1 when the layer has no growing mode, < 0 on failure. */
+int khsph__seed_layer(khsph_system *s, double U, double zr, double zi, double zeta, double lam0,
+                      int flat);
+
 /* khsph_get_diag with room for n values in scratch (NULL: its own
  * allocation), so that sampling allocates nothing (diagnostics.c) */
 int khsph__get_diag(const khsph_system *s, khsph_diag d, double *value, double *scratch);

@@ -102,6 +102,7 @@ void khsph__set_p0(khsph_system *s)
 static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat)
 {
     const double H = s->H, k = 2.0 * KHSPH__PI / s->L, h = 0.5 * H;
+    const int layer = s->param[KHSPH_P_SHEAR_THICKNESS] > 0.0;
     double a1r, a1i, a2r, a2i, m1r, m1i, m2r, m2i;
     if (flat) {
         /* wc and lam0: the roots without gravity and surface tension (wc is
@@ -113,6 +114,8 @@ static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat
         if (rc)
             return khsph__fail(s, rc, "no linear mode for these parameters");
         (void)growing; /* the same start on both sides */
+        if (layer && (rc = khsph__seed_layer(s, U, 0.0, 0.0, zeta, lam0, 1)) <= 0)
+            return rc; /* the layer's modes (1: it has no growing one: the sheet's) */
         a1r = 0.0, a1i = lam0 * zeta / k;
         a2r = 0.0, a2i = -lam0 * zeta / k;
         m1r = 0.0, m1i = 2.0 * (wc - k * U);
@@ -126,6 +129,8 @@ static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat
         khsph__heavy_mode(s->n, s->a.x, s->a.phase, NULL, 1.0, k, &zr, &zi);
         zr *= 2.0 * dx * dx / s->L;
         zi *= 2.0 * dx * dx / s->L;
+        if (layer && (rc = khsph__seed_layer(s, U, zr, zi, zeta, 0.0, 0)) <= 0)
+            return rc;
         /* A1 = i (w - k U1) Z / k, A2 = -i (w - k U2) Z / k, as (real, imaginary) */
         const double p1r = -wi / k, p1i = (wr - k * U) / k;  /* i (w - k U1) / k */
         const double p2r = wi / k, p2i = -(wr + k * U) / k;  /* -i (w - k U2) / k */
@@ -253,7 +258,10 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
                               : g * s->rho1 * (0.5 * H - y);
             A->x[q] = x;
             A->y[q] = y;
-            A->vx[q] = delta > 0.0 ? U * tanh((y - eta) / delta) : (heavy ? -U : U);
+            /* the layer follows the interface; under the eigenmode seed it is
+             * the base flow, centred at H/2, and the mode adds the rest */
+            const double centre = seed == KHSPH_SEED_EIGENMODE ? 0.5 * H : eta;
+            A->vx[q] = delta > 0.0 ? U * tanh((y - centre) / delta) : (heavy ? -U : U);
             A->vy[q] = 0.0;
             A->phase[q] = heavy ? 2 : 1;
             A->id[q] = (int32_t)q;

@@ -29,6 +29,7 @@
 
 #include <complex.h>
 #include <math.h>
+#include <stdlib.h>
 
 typedef struct layer {
     double um, du, delta, k, h1, h2, rho1, rho2, g, sigma;
@@ -46,7 +47,37 @@ static double velocity(const layer *L, double s)
  *   chi' = P / (U - c)^2,   P' = k^2 (U - c)^2 chi
  * (Rayleigh's equation in a form without U'', so its coefficients stay O(1)
  * however thin the layer). */
-static double complex shoot(const layer *L, double complex c, int upper)
+/* A table of chi and P along one side, from the wall to the interface. */
+typedef struct table {
+    int n, cap;
+    double *s;
+    double complex *chi, *P;
+} table;
+
+static int record(table *T, double s, double complex chi, double complex P)
+{
+    if (T->n == T->cap) {
+        const int cap = T->cap ? 2 * T->cap : 1024;
+        double *ns = realloc(T->s, (size_t)cap * sizeof *ns);
+        if (ns)
+            T->s = ns;
+        double complex *nc = realloc(T->chi, (size_t)cap * sizeof *nc);
+        if (nc)
+            T->chi = nc;
+        double complex *np = realloc(T->P, (size_t)cap * sizeof *np);
+        if (np)
+            T->P = np;
+        if (!ns || !nc || !np)
+            return 1;
+        T->cap = cap;
+    }
+    T->s[T->n] = s, T->chi[T->n] = chi, T->P[T->n] = P;
+    T->n++;
+    return 0;
+}
+
+static double complex shoot_table(const layer *L, double complex c, int upper, table *T,
+                                  int *nomem)
 {
     const double k = L->k, d = L->delta;
     const double depth = upper ? L->h1 : L->h2;
@@ -63,6 +94,8 @@ static double complex shoot(const layer *L, double complex c, int upper)
      * 1/(64 k) nor span/128, and small against the distance to the critical
      * point (where U - c is smallest: at most 1/20 of |U - c| / |U'|) */
     const double hmax = fmin(1.0 / (64.0 * k), span / 128.0);
+    if (T && record(T, s, chi, P))
+        *nomem = 1;
     while (s != 0.0) {
         const double t = tanh(s / d), u1 = 0.5 * fabs(L->du) / d * (1.0 - t * t);
         double h = fmin(hmax, d / 32.0 + fabs(s) / 16.0);
@@ -84,10 +117,20 @@ static double complex shoot(const layer *L, double complex c, int upper)
         P += hs / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
         s = fabs(s) - h <= 0.0 ? 0.0 : s + hs;
         const double m = cabs(chi) + cabs(P);
-        if (m > 1e100) /* the equations are linear: keep the scale in range */
+        if (m > 1e100) { /* the equations are linear: keep the scale in range */
             chi /= m, P /= m;
+            for (int j = 0; T && j < T->n; j++)
+                T->chi[j] /= m, T->P[j] /= m;
+        }
+        if (T && record(T, s, chi, P))
+            *nomem = 1;
     }
     return P / chi;
+}
+
+static double complex shoot(const layer *L, double complex c, int upper)
+{
+    return shoot_table(L, c, upper, NULL, NULL);
 }
 
 /* The interface condition's residual for phase speed c:
@@ -120,6 +163,25 @@ static int solve(const layer *L, double complex *c)
     return 1;
 }
 
+/* From k delta = 1e-4 (the vortex sheet's mode within about 1e-4) up to
+ * the thickness, doubling delta and starting each solve from the last mode,
+ * *c the sheet's growing root on entry.  0 with the layer's growing mode in
+ * *c, 1 when it stabilised (or was lost) on the way. */
+static int follow_mode(layer *L, double thickness, double complex *c)
+{
+    int steps = 0;
+    double d = thickness;
+    while (L->k * d > 1e-4 && steps < 60)
+        d *= 0.5, steps++;
+    const double floor_ci = 1e-9 * fabs(L->du);
+    for (int j = steps; j >= 0; j--) {
+        L->delta = ldexp(thickness, -j);
+        if (solve(L, c) || cimag(*c) <= floor_ci)
+            return 1;
+    }
+    return 0;
+}
+
 KHSPH_API int khsph_theory_omega_layer(double rho1, double rho2, double u1, double u2, double g,
                                        double sigma, double k, double h1, double h2,
                                        double thickness, double *omega_re, double *omega_im)
@@ -145,21 +207,91 @@ KHSPH_API int khsph_theory_omega_layer(double rho1, double rho2, double u1, doub
     /* the walls must leave room for the layer's profile */
     if ((isfinite(L.h1) && L.h1 < 4.0 * thickness) || (isfinite(L.h2) && L.h2 < 4.0 * thickness))
         return KHSPH_ERR_RANGE;
-    /* from k delta = 1e-4 (the vortex sheet's mode within about 1e-4) up to
-     * the asked thickness, doubling delta and starting each solve from the
-     * last mode */
     double complex c = (wc + I * lam) / k;
-    int steps = 0;
-    double d = thickness;
-    while (k * d > 1e-4 && steps < 60)
-        d *= 0.5, steps++;
-    const double floor_ci = 1e-9 * fabs(L.du);
-    for (int j = steps; j >= 0; j--) {
-        L.delta = ldexp(thickness, -j);
-        if (solve(&L, &c) || cimag(c) <= floor_ci)
-            return KHSPH_OK; /* the mode stabilised (or was lost) on the way */
+    if (follow_mode(&L, thickness, &c) == 0) {
+        *omega_re = k * creal(c);
+        *omega_im = k * cimag(c);
     }
-    *omega_re = k * creal(c);
-    *omega_im = k * cimag(c);
     return KHSPH_OK;
+}
+
+/* chi and P at s from a table (linear between its samples; s clamped to the
+ * table's range: a particle of the phase beyond the interface takes the
+ * interface's values), the table normalised by chi at the interface. */
+static void table_at(const table *T, double s, double complex *chi, double complex *P)
+{
+    /* the samples run from the wall toward s = 0: |s| decreasing */
+    const double as = fabs(s);
+    int lo = 0, hi = T->n - 1;
+    if (as >= fabs(T->s[0])) {
+        *chi = T->chi[0], *P = T->P[0];
+        return;
+    }
+    if (as <= fabs(T->s[hi]) || (s > 0.0) != (T->s[0] > 0.0)) {
+        *chi = T->chi[hi], *P = T->P[hi];
+        return;
+    }
+    while (hi - lo > 1) {
+        const int mid = (lo + hi) / 2;
+        if (fabs(T->s[mid]) > as)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    const double w = (fabs(T->s[lo]) - as) / (fabs(T->s[lo]) - fabs(T->s[hi]));
+    *chi = (1.0 - w) * T->chi[lo] + w * T->chi[hi];
+    *P = (1.0 - w) * T->P[lo] + w * T->P[hi];
+}
+
+int khsph__seed_layer(khsph_system *s, double U, double zr, double zi, double zeta, double lam0,
+                      int flat)
+{
+    const double H = s->H, k = 2.0 * KHSPH__PI / s->L, thickness = s->param[KHSPH_P_SHEAR_THICKNESS] * H;
+    double wc, lam;
+    int growing;
+    if (khsph__theory_roots(s->rho1, s->rho2, U, -U, s->g, s->sigma, k, 0.5 * H, 0.5 * H, &wc,
+                            &lam, &growing) || !growing || U == 0.0)
+        return 1;
+    layer L = {0.0, 2.0 * U, thickness, k, 0.5 * H, 0.5 * H, s->rho1, s->rho2, s->g, s->sigma};
+    double complex c = (wc + I * lam) / k;
+    if (follow_mode(&L, thickness, &c))
+        return 1;
+    table up = {0, 0, NULL, NULL, NULL}, down = {0, 0, NULL, NULL, NULL};
+    int nomem = 0;
+    shoot_table(&L, c, 1, &up, &nomem);
+    shoot_table(&L, c, 0, &down, &nomem);
+    if (nomem || up.n < 2 || down.n < 2) {
+        free(up.s), free(up.chi), free(up.P), free(down.s), free(down.chi), free(down.P);
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the shear layer's mode");
+    }
+    /* chi continuous, 1 at the interface */
+    const double complex su = 1.0 / up.chi[up.n - 1], sd = 1.0 / down.chi[down.n - 1];
+    for (int j = 0; j < up.n; j++)
+        up.chi[j] *= su, up.P[j] *= su;
+    for (int j = 0; j < down.n; j++)
+        down.chi[j] *= sd, down.P[j] *= sd;
+    /* the mode's amplitude A: the interface moves by -A chi(0) e^{ikx} = -A e^{ikx} */
+    const double complex A = flat ? I * lam0 * zeta / (2.0 * k * cimag(c)) : -(zr + I * zi);
+    khsph__parts *P = &s->a;
+    const double c2 = s->c * s->c;
+    for (size_t q = 0; q < s->n; q++) {
+        const int upper = P->phase[q] == 1;
+        const double sq = P->y[q] - 0.5 * H;
+        double complex chi, Pq;
+        table_at(upper ? &up : &down, sq, &chi, &Pq);
+        const double t = tanh(sq / thickness);
+        const double u = U * t, du = U / thickness * (1.0 - t * t);
+        const double complex w = u - c;
+        double complex phi = w * chi, dphi = du * chi + Pq / w;
+        if (flat) { /* the growing mode and its conjugate, decaying, with opposite interfaces */
+            phi = 2.0 * I * cimag(phi), dphi = 2.0 * I * cimag(dphi), Pq = 2.0 * I * cimag(Pq);
+        }
+        const double complex e = cexp(I * k * P->x[q]);
+        const double rho = upper ? s->rho1 : s->rho2;
+        P->vx[q] += creal(A * dphi * e);
+        P->vy[q] += creal(-I * k * A * phi * e);
+        P->rho[q] += creal(-rho * A * Pq * e) / c2;
+    }
+    free(up.s), free(up.chi), free(up.P), free(down.s), free(down.chi), free(down.P);
+    return 0;
 }

@@ -792,6 +792,49 @@ static void test_shear_layer_setup(void **state)
     khsph_destroy(s);
 }
 
+/* The flow start of a shear layer (shear_thickness = 0.05 H, k delta = 0.31):
+ * the layer's growing mode and its decaying conjugate with a flat interface,
+ * started at the speed zeta0 G0 (G0 = 2.962 of the same shear without
+ * gravity), so linear theory gives zeta0 (G0/G) sinh(G t*) with G the layer's
+ * rate, 1.011 (the vortex sheet's: 2.480).  At nx = 40 (delta = 2 dx) the
+ * amplitude is 0 at t = 0 and within 5 % of that curve at every sample to
+ * t* = 0.75 (measured: within 2.2 %).  (Over this less than one e-fold a
+ * sinh fit cannot tell the rate from the amplitude: the fitted G is 13 %
+ * high although the curve is followed within 2 %.) */
+static void test_shear_layer_flow_seed(void **state)
+{
+    (void)state;
+    khsph_system *s = khi(40, 2.0, "gravity", 0.3);
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_set(s, KHSPH_P_SEED, KHSPH_SEED_FLOW));
+    OK(khsph_set(s, KHSPH_P_ZETA0, 0.01));
+    OK(khsph_set(s, KHSPH_P_SHEAR_THICKNESS, 0.05));
+    OK(khsph_setup_khi(s));
+    enum { MAXS = 2000 };
+    static double ts[MAXS], amp[MAXS];
+    const size_t k = sample_amplitude(s, 0.75, 2, ts, amp, MAXS);
+    double ge;
+    OK(khsph_linear_growth(s, NULL, &ge));
+    assert_true(fabs(ge - 1.011) < 1e-3);
+    assert_true(amp[0] < 1e-12);
+    double worst = 0.0, at = 0.0;
+    size_t used = 0;
+    for (size_t q = 0; q < k; q++) {
+        if (ts[q] < 0.05)
+            continue;
+        const double lin = 0.01 * (2.962 / ge) * sinh(ge * ts[q]), e = fabs(amp[q] / lin - 1.0);
+        if (e > worst)
+            worst = e, at = ts[q];
+        used++;
+    }
+    print_message("shear layer, flow seed, nx=40 r=2 Ri=0.3 delta=0.05H: %zu samples to t* %.3f "
+                  "within %.2f %% of zeta0 (G0/G) sinh(G t*) (worst at t* %.3f)\n", used,
+                  ts[k - 1], 100 * worst, at);
+    assert_true(used > 100 && ts[k - 1] >= 0.74);
+    assert_true(worst < 0.05);
+    khsph_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -809,6 +852,7 @@ int main(void)
         cmocka_unit_test_setup(test_laplace_drop, trap_fpe),
         cmocka_unit_test_setup(test_interfacial_wave, trap_fpe),
         cmocka_unit_test_setup(test_shear_layer_setup, trap_fpe),
+        cmocka_unit_test_setup(test_shear_layer_flow_seed, trap_fpe),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
