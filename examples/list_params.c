@@ -9,19 +9,28 @@
 int main(void)
 {
     /* one system per preset, every other parameter at its default */
-    khsph_system *preset[2] = {NULL, NULL};
-    for (int k = 0; k < 2; k++)
+    enum { MAXPRESET = 8 };
+    khsph_system *preset[MAXPRESET] = {NULL};
+    int npreset = 0;
+    while (npreset < MAXPRESET && khsph_param_choice(KHSPH_P_SCHEME, npreset))
+        npreset++;
+    for (int k = 0; k < npreset; k++)
         if (khsph_create(&preset[k]) != KHSPH_OK || khsph_set(preset[k], KHSPH_P_SCHEME, k))
             return 1;
-    printf("| name | units | default | min | max | paper | growth_rate | notes | meaning |\n");
-    printf("|---|---|---|---|---|---|---|---|---|\n");
+    printf("| name | units | default | min | max |");
+    for (int k = 0; k < npreset; k++)
+        printf(" %s |", khsph_param_choice(KHSPH_P_SCHEME, k));
+    printf(" notes | meaning |\n|---|---|---|---|---|");
+    for (int k = 0; k < npreset; k++)
+        printf("---|");
+    printf("---|---|\n");
     for (int i = 0; i < khsph_param_count(); i++) {
         khsph_param p = (khsph_param)i;
-        double def, lo, hi, v[2];
+        double def, lo, hi, v[MAXPRESET];
         unsigned flags;
         if (khsph_param_info(p, &def, &lo, &hi, &flags) != KHSPH_OK)
             return 1;
-        char notes[160] = "", by[2][32] = {"", ""};
+        char notes[160] = "", by[MAXPRESET][32] = {""};
         int len = 0;
         for (int b = 0; khsph_param_flag_name(b); b++)
             if ((flags & (1u << b)) && (1u << b) != KHSPH_PFLAG_CHOICE &&
@@ -36,7 +45,7 @@ int main(void)
         }
         while (len > 0 && notes[len - 1] == ' ')
             notes[--len] = '\0';
-        for (int k = 0; k < 2 && (flags & KHSPH_PFLAG_PRESET); k++) {
+        for (int k = 0; k < npreset && (flags & KHSPH_PFLAG_PRESET); k++) {
             khsph_get(preset[k], p, &v[k]);
             const char *choice = (flags & KHSPH_PFLAG_CHOICE) ? khsph_param_choice(p, (int)v[k])
                                                               : NULL;
@@ -45,11 +54,13 @@ int main(void)
             else
                 snprintf(by[k], sizeof by[k], "%g", v[k]);
         }
-        printf("| `%s` | %s | %g | %g | %g | %s | %s | %s | %s |\n", khsph_param_name(p),
-               khsph_param_units(p), def, lo, hi, by[0], by[1], notes,
-               khsph_param_description(p));
+        printf("| `%s` | %s | %g | %g | %g |", khsph_param_name(p), khsph_param_units(p), def,
+               lo, hi);
+        for (int k = 0; k < npreset; k++)
+            printf(" %s |", by[k]);
+        printf(" %s | %s |\n", notes, khsph_param_description(p));
     }
-    khsph_destroy(preset[0]);
-    khsph_destroy(preset[1]);
+    for (int k = 0; k < npreset; k++)
+        khsph_destroy(preset[k]);
     return 0;
 }

@@ -187,10 +187,10 @@ typedef enum khsph_param {
     KHSPH_P_COUNT_ = 41              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
-/* The presets (parameter scheme).  Both govern the same parameters: seed,
- * zeta0, alpha, background_pressure, background_pressure_rule,
- * hydrostatic_reference, hydrostatic_compression, fit_lo, fit_hi,
- * fit_roughness and stop_roughness.
+/* The presets (parameter scheme).  All govern the same parameters:
+ * shear_thickness, seed, zeta0, alpha, background_pressure,
+ * background_pressure_rule, hydrostatic_reference, hydrostatic_compression,
+ * fit_lo, fit_hi, fit_roughness and stop_roughness.
  *
  * KHSPH_SCHEME_PAPER: Shadloo & Yildiz's scheme and start exactly as
  *   published: the interface displaced by zeta0 = 0.03 H (seed
@@ -211,10 +211,23 @@ typedef enum khsph_param {
  *   2 zeta0, ended where the grid-scale roughness passes 0.001 dx, before
  *   the sheet's own grid modes break the interface; the run stops once the
  *   roughness passes 0.5 dx (stop_roughness).  At 150 x 150 its rates are
- *   within 1.2 % of linear theory for Ri <= 0.9 and density ratios 2-10. */
+ *   within 1.2 % of linear theory for Ri <= 0.9 and density ratios 2-10.
+ *   Its interface is a vortex sheet (shear_thickness 0).
+ * KHSPH_SCHEME_SHEAR_LAYER: the well-posed problem: the velocity
+ *   U tanh((y - H/2)/delta) of a shear layer of thickness delta = 0.05 H
+ *   (shear_thickness) across the sharp density interface, started with the
+ *   layer's own linear mode (seed flow, zeta0 = 0.002 H; the
+ *   Taylor-Goldstein mode of khsph_theory_omega_layer); the other settings
+ *   as growth_rate; the signed sinh fit from 0.2 zeta0 to 10 zeta0 (3.9
+ *   e-folds), ended where the roughness passes 0.001 dx; no stop rule, since
+ *   the layer's roll-up is well posed too.  Its rate is measured against the
+ *   layer's theory, which is lower than the sheet's (gravity stabilises a
+ *   layer at a lower Ri: docs/theory.md).  docs/validation.md has its
+ *   accuracy and convergence. */
 typedef enum khsph_scheme {
     KHSPH_SCHEME_PAPER = 0,
-    KHSPH_SCHEME_GROWTH_RATE = 1
+    KHSPH_SCHEME_GROWTH_RATE = 1,
+    KHSPH_SCHEME_SHEAR_LAYER = 2
 } khsph_scheme;
 
 /* Where a parameter's effective value comes from (khsph_source). */
@@ -472,7 +485,11 @@ typedef enum khsph_diag {
                                           * (wavelengths 4 .. 8 dx); 0 to
                                           * round-off for a flat or smooth
                                           * interface on the lattice            */
-    KHSPH_DIAG_COUNT_ = 12
+    KHSPH_DIAG_MIXING_THICKNESS = 12,    /* mixing-layer thickness [m]: the
+                                          * integral over y of 4 f (1 - f), f
+                                          * the heavy volume fraction of bands
+                                          * dx high (khsph_mixing_thickness_of) */
+    KHSPH_DIAG_COUNT_ = 13
 } khsph_diag;
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d);
@@ -494,6 +511,19 @@ KHSPH_API int khsph_get_diag(const khsph_system *sys, khsph_diag d, double *valu
 KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase,
                                  const double *volume, double L, double H, double col_width,
                                  double *zeta, double *halfheight);
+
+/**
+ * The mixing-layer thickness of any particle data: the heavy volume fraction
+ * f_j of horizontal bands [j band, (j+1) band) and  delta_mix = sum_j
+ * 4 f_j (1 - f_j) band  (empty bands count 0).  It is 0 for a flat interface
+ * that lies on a band edge, about 1.62 zeta for a sinusoidal one of amplitude
+ * zeta much larger than the band, and H for fluids fully mixed: it goes on
+ * measuring the roll-up after the first-mode amplitude saturates.  volumes
+ * NULL: all L*H/n; band <= 0: sqrt(L H / n).
+ */
+KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t *phase,
+                                        const double *volume, double L, double H, double band,
+                                        double *thickness);
 
 /* ---- the amplitude history ------------------------------------------------ */
 /* One row per sample (see "The amplitude history" under stepping). */
@@ -575,6 +605,9 @@ KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *snap, double *zeta,
  *  volumes, nx from the recorded parameter (else the lattice of n particles
  *  over L x H). */
 KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *snap, double *roughness);
+/** The mixing-layer thickness of a snapshot (khsph_mixing_thickness_of) with
+ *  the same volumes, bands dx = L / nx high when nx is recorded. */
+KHSPH_API int khsph_snapshot_mixing_thickness(const khsph_snapshot *snap, double *thickness);
 /**
  * Write an XDMF 3 file (atomically) that lets ParaView and VisIt open a series
  * of snapshots as a temporal collection of points: h5_paths as they should

@@ -9,7 +9,7 @@
 static const char *const diag_names[KHSPH_DIAG_COUNT_] = {
     "amplitude", "amplitude_halfheight", "kinetic_energy", "potential_energy",
     "momentum_x", "momentum_y", "density_deviation", "mass", "pairs", "max_neighbours", "wall_reflections",
-    "roughness"};
+    "roughness", "mixing_thickness"};
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d)
 {
@@ -74,6 +74,43 @@ KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase
         free(col);
         *halfheight = 0.5 * (hi - lo);
     }
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t *phase,
+                                        const double *volume, double L, double H, double band,
+                                        double *thickness)
+{
+    if (!y || !phase || !thickness)
+        return KHSPH_ERR_NULL_ARG;
+    if (n == 0 || !(L > 0.0) || !(H > 0.0) || !isfinite(L) || !isfinite(H) || isnan(band) ||
+        !isfinite(band))
+        return KHSPH_ERR_RANGE;
+    const double vdef = L * H / (double)n;
+    if (!(band > 0.0))
+        band = sqrt(vdef);
+    const double nb = ceil(H / band);
+    if (nb > 1e8)
+        return KHSPH_ERR_RANGE;
+    const int nband = nb < 1.0 ? 1 : (int)nb;
+    double *heavy = calloc(2 * (size_t)nband, sizeof *heavy);
+    if (!heavy)
+        return KHSPH_ERR_NOMEM;
+    double *all = heavy + nband;
+    for (size_t i = 0; i < n; i++) {
+        const double v = volume ? volume[i] : vdef, b = floor(y[i] / band);
+        const int j = !(b > 0.0) ? 0 : (b >= nband ? nband - 1 : (int)b);
+        all[j] += v;
+        heavy[j] += phase[i] == 2 ? v : 0.0;
+    }
+    double sum = 0.0;
+    for (int j = 0; j < nband; j++)
+        if (all[j] > 0.0) {
+            const double f = heavy[j] / all[j];
+            sum += 4.0 * f * (1.0 - f);
+        }
+    free(heavy);
+    *thickness = sum * band;
     return KHSPH_OK;
 }
 
@@ -148,6 +185,18 @@ static int roughness(const khsph_system *s, double *scratch, double *value)
     return nomem ? khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the roughness") : KHSPH_OK;
 }
 
+static int mixing(const khsph_system *s, double *scratch, double *value)
+{
+    double *vol = volumes(s, scratch);
+    if (!vol)
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for particle volumes");
+    int rc = khsph_mixing_thickness_of(s->n, s->a.y, s->a.phase, vol, s->L, s->H, s->dx, value);
+    if (vol != scratch)
+        free(vol);
+    return rc == KHSPH_ERR_NOMEM ? khsph__fail(s, rc, "out of memory for the mixing thickness")
+                                 : rc;
+}
+
 KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
 {
     return khsph__get_diag(s, d, value, NULL);
@@ -170,6 +219,8 @@ int khsph__get_diag(const khsph_system *s, khsph_diag d, double *value, double *
         return amplitudes(s, scratch, NULL, value);
     case KHSPH_DIAG_ROUGHNESS:
         return roughness(s, scratch, value);
+    case KHSPH_DIAG_MIXING_THICKNESS:
+        return mixing(s, scratch, value);
     case KHSPH_DIAG_KINETIC_ENERGY:
         for (size_t i = 0; i < s->n; i++)
             sum += 0.5 * A->m[i] * (A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i]);

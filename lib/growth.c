@@ -230,7 +230,7 @@ static unsigned quality(const series *h, double floor, double *v)
             dev = i ? fmax(dev, h->dev[i]) : h->dev[i];
         if (h->nb) {
             nb_max = i ? fmax(nb_max, h->nb[i]) : h->nb[i];
-            if (!(nb0 > 0.0))
+            if (!isgreater(nb0, 0.0)) /* quiet: nb0 starts as NaN */
                 nb0 = h->nb[i];
         }
         const double prev = i ? h->amp[i - 1] : 0.0;
@@ -243,13 +243,15 @@ static unsigned quality(const series *h, double floor, double *v)
     v[KHSPH_GROWTH_START_NEIGHBOURS] = nb0;
     v[KHSPH_GROWTH_WALL_REFLECTIONS] = h->reflections;
     unsigned flags = 0;
-    if (dev > COMPRESSIBLE_DEVIATION)
+    /* isgreater: dev, nb0 and nb_max are NaN for a history without them, and an
+     * ordered comparison with NaN would raise FE_INVALID */
+    if (isgreater(dev, COMPRESSIBLE_DEVIATION))
         flags |= KHSPH_GROWTH_COMPRESSIBLE;
     if (jump > NOISY_JUMP)
         flags |= KHSPH_GROWTH_NOISY;
-    if (nb0 > 0.0 && nb_max > CLUMPED_FACTOR * nb0)
+    if (isgreater(nb0, 0.0) && isgreater(nb_max, CLUMPED_FACTOR * nb0))
         flags |= KHSPH_GROWTH_CLUMPED;
-    if (h->reflections > 0.0)
+    if (isgreater(h->reflections, 0.0))
         flags |= KHSPH_GROWTH_REFLECTED;
     return flags;
 }

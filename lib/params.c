@@ -22,7 +22,7 @@ static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", 
 static const char *const pressure_rule_choices[] = {"scaled", "positive", NULL};
 static const char *const reference_choices[] = {"none", "light", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
-static const char *const scheme_choices[] = {"paper", "growth_rate", NULL};
+static const char *const scheme_choices[] = {"paper", "growth_rate", "shear_layer", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
 #define I KHSPH_PFLAG_INTEGER
@@ -123,10 +123,12 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                        BY_PRESET, 0, 1, S | I | C | G,
                                        reference_choices},
     [KHSPH_P_SCHEME] = {"scheme", "1",
-                        "preset: paper (the published scheme and start) or growth_rate (set "
-                        "up to measure the linear growth rate); it fills in the parameters "
+                        "preset: paper (the published scheme and start), growth_rate (set "
+                        "up to measure the vortex sheet's linear growth rate) or shear_layer "
+                        "(a tanh shear layer of thickness 0.05 H, well posed: its rate over "
+                        "several e-folds and its roll-up); it fills in the parameters "
                         "marked preset that the caller does not set",
-                        KHSPH_SCHEME_GROWTH_RATE, 0, 1, S | I | C, scheme_choices},
+                        KHSPH_SCHEME_GROWTH_RATE, 0, 2, S | I | C, scheme_choices},
     [KHSPH_P_SAMPLE_EVERY] = {"sample_every", "1",
                               "steps between the samples of the amplitude history (0: no "
                               "history)",
@@ -159,7 +161,7 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                  "thickness delta of the shear layer over H: the set-up's "
                                  "velocity is U tanh((y - eta)/delta) across the interface eta "
                                  "(0: a vortex sheet, +-U; KHI set-up)",
-                                 0, 0, 0.125, S, NULL},
+                                 BY_PRESET, 0, 0.125, S | G, NULL},
 };
 
 #undef S
@@ -180,20 +182,23 @@ typedef struct preset_value {
 
 static const struct {
     khsph_param p;
-    preset_value by[2]; /* indexed by khsph_scheme */
+    preset_value by[3]; /* indexed by khsph_scheme */
 } presets[] = {
-    {KHSPH_P_SEED, {{KHSPH_SEED_DISPLACEMENT, -1}, {KHSPH_SEED_FLOW, -1}}},
-    {KHSPH_P_ZETA0, {{0.03, -1}, {0.01, -1}}},
-    {KHSPH_P_ALPHA, {{0.001, -1}, {0.0, -1}}},
-    {KHSPH_P_BACKGROUND_PRESSURE, {{0.005, -1}, {0.0, -1}}},
+    {KHSPH_P_SHEAR_THICKNESS, {{0.0, -1}, {0.0, -1}, {0.05, -1}}},
+    {KHSPH_P_SEED, {{KHSPH_SEED_DISPLACEMENT, -1}, {KHSPH_SEED_FLOW, -1}, {KHSPH_SEED_FLOW, -1}}},
+    {KHSPH_P_ZETA0, {{0.03, -1}, {0.01, -1}, {0.002, -1}}},
+    {KHSPH_P_ALPHA, {{0.001, -1}, {0.0, -1}, {0.0, -1}}},
+    {KHSPH_P_BACKGROUND_PRESSURE, {{0.005, -1}, {0.0, -1}, {0.0, -1}}},
     {KHSPH_P_BACKGROUND_PRESSURE_RULE,
-     {{KHSPH_PRESSURE_SCALED, -1}, {KHSPH_PRESSURE_POSITIVE, -1}}},
-    {KHSPH_P_HYDROSTATIC_REFERENCE, {{KHSPH_REFERENCE_NONE, -1}, {KHSPH_REFERENCE_LIGHT, -1}}},
-    {KHSPH_P_HYDROSTATIC_COMPRESSION, {{0.0, -1}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}}},
-    {KHSPH_P_FIT_LO, {{0.0, -1}, {0.2, KHSPH_P_ZETA0}}},
-    {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}}},
-    {KHSPH_P_FIT_ROUGHNESS, {{0.0, -1}, {0.001, -1}}},
-    {KHSPH_P_STOP_ROUGHNESS, {{0.0, -1}, {0.5, -1}}},
+     {{KHSPH_PRESSURE_SCALED, -1}, {KHSPH_PRESSURE_POSITIVE, -1}, {KHSPH_PRESSURE_POSITIVE, -1}}},
+    {KHSPH_P_HYDROSTATIC_REFERENCE,
+     {{KHSPH_REFERENCE_NONE, -1}, {KHSPH_REFERENCE_LIGHT, -1}, {KHSPH_REFERENCE_LIGHT, -1}}},
+    {KHSPH_P_HYDROSTATIC_COMPRESSION,
+     {{0.0, -1}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}}},
+    {KHSPH_P_FIT_LO, {{0.0, -1}, {0.2, KHSPH_P_ZETA0}, {0.2, KHSPH_P_ZETA0}}},
+    {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}, {10.0, KHSPH_P_ZETA0}}},
+    {KHSPH_P_FIT_ROUGHNESS, {{0.0, -1}, {0.001, -1}, {0.001, -1}}},
+    {KHSPH_P_STOP_ROUGHNESS, {{0.0, -1}, {0.5, -1}, {0.0, -1}}},
 };
 #define NPRESET (sizeof presets / sizeof presets[0])
 

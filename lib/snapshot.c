@@ -273,6 +273,25 @@ KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *s, double *roughnes
     return s && roughness ? interface_of(s, NULL, NULL, roughness) : KHSPH_ERR_NULL_ARG;
 }
 
+KHSPH_API int khsph_snapshot_mixing_thickness(const khsph_snapshot *s, double *thickness)
+{
+    if (!s || !thickness)
+        return KHSPH_ERR_NULL_ARG;
+    int32_t *phase;
+    double *vol;
+    int rc = phases_volumes(s, &phase, &vol);
+    if (rc)
+        return rc;
+    const double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
+    const double band = s->has_param[KHSPH_P_NX] && s->param[KHSPH_P_NX] > 0.0
+                            ? L / s->param[KHSPH_P_NX] : 0.0;
+    rc = khsph_mixing_thickness_of(s->n, s->field[KHSPH_FIELD_Y], phase, vol, L, H, band,
+                                   thickness);
+    free(phase);
+    free(vol);
+    return rc;
+}
+
 /* ---- atomic files ---- */
 
 /* A temporary name beside path, unique to this process and call. */

@@ -19,6 +19,8 @@
 
 #define TWO_PI 6.283185307179586
 
+#define KHSPH__TEST_PI 3.14159265358979323846
+
 static khsph_system *new_sys(void)
 {
     khsph_system *s = NULL;
@@ -553,6 +555,64 @@ static khsph_source source(const khsph_system *s, khsph_param p)
  * parameter it governs (flag KHSPH_PFLAG_PRESET) unless the caller set it,
  * before or after choosing the preset; khsph_get returns the effective
  * value and khsph_param_source where it came from. */
+/* The mixing-layer thickness sum_j 4 f_j (1 - f_j) band of known distributions:
+ * a flat interface on a band edge gives 0, an interface H/2 + zeta sin(kx)
+ * gives zeta * int_{-1}^{1} 4 f (1 - f) ds with f = arccos(s)/pi, 1.6211 zeta
+ * (within 1 % for bands of zeta/40), fully mixed bands give H; and the
+ * system's diagnostic is the function of its particles. */
+static void test_mixing_thickness(void **state)
+{
+    (void)state;
+    enum { N = 400 };
+    const double dx = 1.0 / N, zeta = 0.1;
+    double *y = malloc(N * N * sizeof *y), *vol = malloc(N * N * sizeof *vol), t = -1.0;
+    int32_t *ph = malloc(N * N * sizeof *ph);
+    assert_non_null(y);
+    assert_non_null(ph);
+    assert_non_null(vol);
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) {
+            y[i * N + j] = (j + 0.5) * dx;
+            ph[i * N + j] = y[i * N + j] < 0.5 ? 2 : 1;
+            vol[i * N + j] = dx * dx;
+        }
+    assert_int_equal(khsph_mixing_thickness_of(N * N, y, ph, NULL, 1, 1, dx, &t), KHSPH_OK);
+    assert_true(t == 0.0);
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++)
+            ph[i * N + j] = y[i * N + j] < 0.5 + zeta * sin(2 * KHSPH__TEST_PI * (i + 0.5) * dx)
+                                ? 2 : 1;
+    assert_int_equal(khsph_mixing_thickness_of(N * N, y, ph, vol, 1, 1, dx, &t), KHSPH_OK);
+    assert_true(fabs(t / zeta / 1.6211389 - 1.0) < 0.01);
+    for (int k = 0; k < N * N; k++)
+        ph[k] = 1 + ((k / N) % 2); /* every band alternates along x */
+    assert_int_equal(khsph_mixing_thickness_of(N * N, y, ph, NULL, 1, 1, 0, &t), KHSPH_OK);
+    assert_true(fabs(t - 1.0) < 1e-12);
+    assert_int_equal(khsph_mixing_thickness_of(N * N, NULL, ph, NULL, 1, 1, 0, &t),
+                     KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_mixing_thickness_of(N * N, y, ph, NULL, 1, 1, 0, NULL),
+                     KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_mixing_thickness_of(N * N, y, ph, NULL, 0, 1, 0, &t), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_mixing_thickness_of(N * N, y, ph, NULL, 1, 1, NAN, &t),
+                     KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_mixing_thickness_of(0, y, ph, NULL, 1, 1, 0, &t), KHSPH_ERR_RANGE);
+    free(y), free(ph), free(vol);
+    /* the diagnostic: a flat interface set up on the lattice, then displaced */
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_MIXING_THICKNESS, &t), KHSPH_OK);
+    assert_true(t == 0.0);
+    khsph_destroy(s);
+    s = new_sys();
+    assert_int_equal(khsph_set_text(s, "scheme", "paper"), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_MIXING_THICKNESS, &t), KHSPH_OK);
+    assert_true(t > 0.03 && t < 3 * 0.03);
+    khsph_destroy(s);
+}
+
 static void test_presets(void **state)
 {
     (void)state;
@@ -573,7 +633,7 @@ static void test_presets(void **state)
         assert_int_equal(source(s, p), want);
         assert_true(get(s, p) == def || p == KHSPH_P_RICHARDSON);
     }
-    assert_int_equal(governed, 11);
+    assert_int_equal(governed, 12);
     assert_true(get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_ALPHA) == 0.0 &&
                 get(s, KHSPH_P_ZETA0) == 0.01 && get(s, KHSPH_P_FIT_HI) == 0.02 &&
                 get(s, KHSPH_P_FIT_LO) == 0.2 * 0.01 &&
@@ -590,6 +650,16 @@ static void test_presets(void **state)
                 get(s, KHSPH_P_FIT_HI) == 0.05);
     assert_int_equal(source(s, KHSPH_P_ZETA0), KHSPH_SOURCE_PRESET);
     assert_int_equal(source(s, KHSPH_P_SCHEME), KHSPH_SOURCE_CALLER);
+    /* shear_layer: the layer, its mode's start and the long window; no stop rule */
+    assert_int_equal(khsph_set_text(s, "scheme", "shear_layer"), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_SHEAR_THICKNESS) == 0.05 && get(s, KHSPH_P_ZETA0) == 0.002 &&
+                get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_FIT_HI) == 10 * 0.002 &&
+                get(s, KHSPH_P_FIT_LO) == 0.2 * 0.002 && get(s, KHSPH_P_STOP_ROUGHNESS) == 0 &&
+                get(s, KHSPH_P_ALPHA) == 0.002);
+    assert_int_equal(source(s, KHSPH_P_SHEAR_THICKNESS), KHSPH_SOURCE_PRESET);
+    assert_int_equal(khsph_set_text(s, "scheme", "growth_rate"), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_SHEAR_THICKNESS) == 0.0);
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, 3), KHSPH_ERR_RANGE);
     khsph_destroy(s);
     /* ... and so does one set after it */
     s = new_sys();
@@ -943,6 +1013,7 @@ int main(void)
         cmocka_unit_test(test_theory),
         cmocka_unit_test(test_fits),
         cmocka_unit_test(test_presets),
+        cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),
         cmocka_unit_test(test_growth_measure),
         cmocka_unit_test(test_snapshots),

@@ -835,6 +835,39 @@ static void test_shear_layer_flow_seed(void **state)
     khsph_destroy(s);
 }
 
+/* The shear_layer preset: a tanh layer 0.05 H thick at 40 x 40 (2 dx), started
+ * with its own mode, grows at the layer's Taylor-Goldstein rate (walls at
+ * H/2) over the preset's window, 0.2 zeta0 .. 10 zeta0 = 3.9 e-folds of
+ * amplitude: the library's sinh fit within 3 % of theory for density ratios 2
+ * and 10 (measured +1.6 % and +0.9 %; at 80 x 80 -0.3 %, docs/validation.md). */
+static void test_shear_layer_preset(void **state)
+{
+    (void)state;
+    const double ratio[2] = {2.0, 10.0}, ri[2] = {0.3, 0.4};
+    for (int c = 0; c < 2; c++) {
+        khsph_system *s = khi(40, ratio[c], "gravity", ri[c]);
+        OK(khsph_set_text(s, "scheme", "shear_layer"));
+        OK(khsph_set(s, KHSPH_P_THREADS, 2));
+        OK(khsph_set(s, KHSPH_P_STOP_AMPLITUDE, 0.025)); /* past the window's top, 0.02 */
+        OK(khsph_setup_khi(s));
+        double t_end, g[KHSPH_GROWTH_COUNT_];
+        OK(khsph_time_of_tstar(s, 4.0, &t_end));
+        const int rc = khsph_advance_to(s, t_end); /* stopped past the top, or at t* = 4 */
+        assert_true(rc == KHSPH_OK || rc == KHSPH_STOPPED);
+        OK(khsph_growth(s, KHSPH_FIT_BY_SEED, g, KHSPH_GROWTH_COUNT_));
+        const double err = g[KHSPH_GROWTH_RATE] / g[KHSPH_GROWTH_THEORY] - 1.0;
+        const double efolds = log(g[KHSPH_GROWTH_AMP_TO] / g[KHSPH_GROWTH_AMP_FROM]);
+        print_message("shear_layer preset, nx=40 ratio %g Ri %g: G %.4f, layer theory %.4f "
+                      "(%+.2f %%) over %.2f e-folds, t* %.3f..%.3f\n", ratio[c], ri[c],
+                      g[KHSPH_GROWTH_RATE], g[KHSPH_GROWTH_THEORY], 100 * err, efolds,
+                      g[KHSPH_GROWTH_TSTAR_FROM], g[KHSPH_GROWTH_TSTAR_TO]);
+        assert_true(((unsigned)g[KHSPH_GROWTH_FLAGS] & KHSPH_GROWTH_TOP_REACHED) != 0);
+        assert_true(efolds > 3.0);
+        assert_true(fabs(err) < 0.03);
+        khsph_destroy(s);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -853,6 +886,10 @@ int main(void)
         cmocka_unit_test_setup(test_interfacial_wave, trap_fpe),
         cmocka_unit_test_setup(test_shear_layer_setup, trap_fpe),
         cmocka_unit_test_setup(test_shear_layer_flow_seed, trap_fpe),
+        cmocka_unit_test_setup(test_shear_layer_preset, trap_fpe),
     };
+    /* KHSPH_TEST_FILTER=test_name (a glob) runs only the tests it matches */
+    if (getenv("KHSPH_TEST_FILTER"))
+        cmocka_set_test_filter(getenv("KHSPH_TEST_FILTER"));
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

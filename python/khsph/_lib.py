@@ -186,6 +186,8 @@ get_timer = _decl("khsph_get_timer", i, _SystemP, i, dp, errcheck=H)
 get_diag = _decl("khsph_get_diag", i, _SystemP, i, dp, errcheck=H)
 amplitude_of = _decl("khsph_amplitude_of", i, sz, f64_in, i32_in, vp, d, d, d, dp, dp,
                      errcheck=P)
+mixing_thickness_of = _decl("khsph_mixing_thickness_of", i, sz, f64_in, i32_in, vp, d, d, d,
+                            dp, errcheck=P)
 
 snapshot_new = _decl("khsph_snapshot_new", i, sz, ctypes.POINTER(_SnapshotP), errcheck=P)
 snapshot_from_system = _decl("khsph_snapshot_from_system", i, _SystemP,
@@ -207,6 +209,8 @@ snapshot_param = _decl("khsph_snapshot_param", i, _SnapshotP, i, dp, errcheck=P)
 snapshot_set_param = _decl("khsph_snapshot_set_param", i, _SnapshotP, i, d, errcheck=P)
 snapshot_amplitude = _decl("khsph_snapshot_amplitude", i, _SnapshotP, dp, dp, errcheck=P)
 snapshot_roughness = _decl("khsph_snapshot_roughness", i, _SnapshotP, dp, errcheck=P)
+snapshot_mixing_thickness = _decl("khsph_snapshot_mixing_thickness", i, _SnapshotP, dp,
+                                  errcheck=P)
 xdmf_write = _decl("khsph_xdmf_write", i, cp, sz, ctypes.POINTER(cp), dp, szp,
                    ctypes.c_char_p, sz, errcheck=E)
 

@@ -544,6 +544,12 @@ class Snapshot:
         _lib.snapshot_roughness(self._p, ctypes.byref(r))
         return r.value
 
+    def mixing_thickness(self):
+        """The mixing-layer thickness [m] (diagnostic 'mixing_thickness'; bands dx high)."""
+        r = ctypes.c_double()
+        _lib.snapshot_mixing_thickness(self._p, ctypes.byref(r))
+        return r.value
+
 
 # ---- theory and measurement ----
 def growth_rate(density_ratio, richardson, walls=True):
@@ -594,6 +600,25 @@ def _growth_result(system, rc, v):
     out["flags"] = [name for name, bit in GROWTH_FLAGS.items() if bits & bit]
     out["message"] = _lib.errmsg(system._h).decode() if rc < 0 else ""
     return out
+
+
+def mixing_thickness(y, phase, length=1.0, height=1.0, band=0.0, volume=None):
+    """The mixing-layer thickness of any particle data (khsph_mixing_thickness_of): the sum
+    over bands `band` high of 4 f (1 - f) band, f the heavy (phase 2) volume fraction; volume
+    None: all length * height / n; band <= 0: sqrt(length * height / n)."""
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    ph = np.ascontiguousarray(phase, dtype=np.int32)
+    if ph.shape != y.shape:
+        raise ValueError("y and phase must have one length")
+    v = None
+    if volume is not None:
+        v = np.ascontiguousarray(volume, dtype=np.float64)
+        if v.shape != y.shape:
+            raise ValueError("volume must have the length of y")
+    out = ctypes.c_double()
+    _lib.mixing_thickness_of(y.size, y, ph, None if v is None else v.ctypes.data_as(
+        ctypes.c_void_p), float(length), float(height), float(band), ctypes.byref(out))
+    return out.value
 
 
 def fit_growth(t_star, amplitude, lo, hi, model="cosh"):

@@ -95,7 +95,7 @@ def test_parameter_round_trip():
     # a new system's values: the default preset (growth_rate) governs alpha
     assert table["alpha"]["default"] == 0.0 and table["alpha"]["max"] == 10
     assert table["alpha"]["preset"] and not table["nx"]["preset"]
-    assert table["scheme"]["choices"] == ["paper", "growth_rate"]
+    assert table["scheme"]["choices"] == ["paper", "growth_rate", "shear_layer"]
     s = khsph.System(ri_carrier="split", richardson=0.6, ri_gravity_fraction=0.5,
                      kernel="wendland2", alpha=0.0123, nx=48, threads=2)
     p = s.params
@@ -226,6 +226,33 @@ def test_snapshot_files(tmp_path):
     assert again.fields == ["x", "y", "phase"] and again.t_star == 0.5
 
 
+def test_mixing_thickness_function_snapshot_and_diag(tmp_path):
+    """The mixing-layer thickness is one library measurement, reached three ways: for the
+    particles of a run, its snapshot and the arrays, the same value; a flat interface on a
+    band edge gives 0, bands mixed half and half give H."""
+    with khsph.System(nx=20, scheme="paper", threads=1) as s:
+        s.setup_khi()
+        s.step(3)
+        d = s.diag("mixing_thickness")
+        snap = s.snapshot()
+        snap.write(tmp_path / "m.h5")
+        y, ph = s.field("y", copy=True), s.field("phase", copy=True)
+        vol = s.field("mass", copy=True) / s.field("density", copy=True)
+        assert d > 0
+        assert math.isclose(khsph.Snapshot.read(tmp_path / "m.h5").mixing_thickness(), d,
+                            rel_tol=1e-12)
+        assert math.isclose(khsph.mixing_thickness(y, ph, 1, 1, 1 / 20, vol), d, rel_tol=1e-12)
+    n = 20
+    y = np.repeat((np.arange(n) + 0.5) / n, n)
+    assert khsph.mixing_thickness(y, np.where(y < 0.5, 2, 1), band=1 / n) == 0.0
+    assert math.isclose(khsph.mixing_thickness(y, 1 + np.arange(n * n) % 2, band=1 / n), 1.0)
+    with pytest.raises(ValueError):
+        khsph.mixing_thickness(y, y[:-1])
+    with pytest.raises(khsph.Error) as e:
+        khsph.mixing_thickness(y, np.ones_like(y), length=0)
+    assert e.value.name == "KHSPH_ERR_RANGE"
+
+
 def test_set_particles_scene():
     n = 20
     x, y = np.meshgrid((np.arange(n) + 0.5) / n, (np.arange(n) + 0.5) / n)
@@ -303,6 +330,10 @@ def test_presets_and_sources():
         assert src["richardson"] == "derived" and src["nx"] == "default"
         governed = [n for n, i in khsph.parameters().items() if i["preset"]]
         assert {src[n] for n in governed if n != "alpha"} == {"preset"}
+        assert "shear_thickness" in governed and s.get("shear_thickness") == 0
+    with khsph.System(scheme="shear_layer") as s:
+        assert s.get("shear_thickness") == 0.05 and s.get("seed") == "flow"
+        assert s.get("fit_hi") == 10 * s.get("zeta0") and s.get("stop_roughness") == 0
 
 
 def test_history_stop_rules_and_growth(tmp_path):

@@ -1,0 +1,278 @@
+#!/usr/bin/env python3
+"""The shear-layer KHI against its own linear theory: growth over several e-folds, its
+convergence with resolution, how much the rate moves with the fit window, and the
+nonlinear stage's self-convergence.
+
+    python3 scripts/layer_study.py [--nx 80,150] [--ratios 2,5,10] [--ri 0,0.2,0.4]
+        [--fine 300 [--fine-ri 0,0.2]] [--thickness 0.05] [--docs docs/validation/shear-layer] [cluster options]
+
+Each run is the library's preset shear_layer (docs/method.md, "The shear layer"): the
+velocity U tanh((y - H/2)/delta) across the sharp density interface, delta = thickness H,
+started with the layer's own linear mode (seed flow), run to t* = 4 without stop rules
+(t* = 8 for Ri >= 0.5, where the layer grows slowly; samples every 5 steps, a snapshot
+at every whole t*).  Runs go through build/tools/khsph-run
+and the study engine (scripts/study.py: a local dask cluster by default).  --fine adds the
+finest resolution for the density-ratio-2 cases only (the convergence order).
+
+Measured, per run, from its summary.json and amplitude.csv:
+  linear     the library's rate (the preset's window, khsph_growth) against the
+             Taylor-Goldstein rate of the layer with the walls (khsph_theory_omega_layer),
+             the window's e-folds ln(amp_to / amp_from);
+  window     the same library measurement (khsph_growth_of) over other windows of at least
+             3 e-folds (WINDOWS, multiples of zeta0): the largest change of the rate;
+  nonlinear  the first-mode amplitude and the mixing-layer thickness (khsph_mixing_thickness:
+             the heavy fraction's 4 f (1 - f) integrated over the height) at t* = 2, 3, 4, and
+             the differences between resolutions, with their observed order.
+Tables go to --docs: linear.csv, window.csv, nonlinear.csv, convergence.csv and layer.png.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "python"))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import study  # noqa: E402
+
+OUT = os.path.join(ROOT, "out", "layer_study")
+# other fit windows (lo, hi) as multiples of zeta0: each at least 3 e-folds (hi / lo >= 20)
+WINDOWS = ((0.1, 5.0), (0.2, 5.0), (0.1, 10.0), (0.2, 10.0), (0.5, 10.0), (0.25, 8.0),
+           (0.2, 15.0), (0.5, 15.0))
+TIMES = (2.0, 3.0, 4.0)
+
+
+def layer_run(ratio, ri, nx, thickness, scheme="shear_layer"):
+    """A run to t* = 4 with no stop rule: the shear layer, or (scheme paper or growth_rate)
+    the vortex sheet of a sheet preset on the same footing."""
+    # the layer grows slowly at Ri >= 0.5 (docs/theory.md): those runs go on to t* = 8
+    t_end = 4 if ri < 0.5 else 8
+    sets = [f"scheme={scheme}", f"nx={nx}", f"density_ratio={ratio}", "ri_carrier=gravity",
+            f"richardson={ri}", f"t_star_end={t_end}", "stop_amplitude=0", "stop_roughness=0",
+            "snapshot_every=1", "sample_every=5"]
+    if scheme == "shear_layer":
+        sets.insert(5, f"shear_thickness={thickness}")
+        name = f"layer_d{thickness:g}_r{ratio}_ri{ri:g}_nx{nx}"
+    else:
+        name, thickness = f"sheet_{scheme}_r{ratio}_ri{ri:g}_nx{nx}", 0.0
+    return dict(kind="khi", name=name, case="base.ini", sets=sets,
+                meta=dict(scheme=scheme, ratio=ratio, ri=ri, nx=nx, thickness=thickness))
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def settings_of(summary, **override):
+    """A library System with the run's own caller settings (its summary.json), for
+    khsph_growth_of and the theory."""
+    import khsph
+    p, src = summary["parameters"], summary["sources"]
+    kw = {k: v for k, v in p.items() if src.get(k) == "caller" and k != "threads"}
+    kw.update(override)
+    return khsph.System(**kw)
+
+
+def analyse(run):
+    import numpy as np
+    import khsph
+    final, res = study.result_path(run, OUT)
+    s = json.load(open(res))
+    rate = s["growth"]["rate"]
+    amp = read_csv(os.path.join(final, "amplitude.csv"))
+    t = np.array([float(r["tstar"]) for r in amp])
+    a = np.array([float(r["amplitude"]) for r in amp])
+    rough = np.array([float(r["roughness"]) for r in amp])
+    H = s["parameters"]["height"]
+    zeta0 = s["parameters"]["zeta0"]
+    G, ge = rate["rate"], rate["theory"]
+    fitted = G is not None and "fitted" in rate["flags"]
+    row = dict(run["meta"], run=run["name"], status=s["status"], tstar_end=s["tstar"],
+               G=G if fitted else float("nan"), G_theory=ge,
+               error=(G / ge - 1) if fitted and ge > 0 else float("nan"),
+               tstar_from=rate["tstar_from"], tstar_to=rate["tstar_to"],
+               efolds=(math.log(rate["amp_to"] / rate["amp_from"]) if fitted else float("nan")),
+               flags=" ".join(rate["flags"]), wall_seconds=s["wall_seconds"],
+               wall_reflections=rate["wall_reflections"],
+               message=s["message"].split(";")[0] if s["status"] != "ok" else "")
+    # the same measurement over other windows
+    moves = []
+    for lo, hi in WINDOWS:
+        with settings_of(s, fit_lo=lo * zeta0, fit_hi=hi * zeta0) as sys_:
+            g = sys_.growth_of(t, a * H, rough * H)
+        ok = g["message"] == "" and "top_reached" in g["flags"]
+        moves.append(dict(run=run["name"], **run["meta"], lo=lo, hi=hi,
+                          G=g["rate"] if ok else float("nan"),
+                          change=(g["rate"] / G - 1) if ok and fitted else float("nan"),
+                          flags=" ".join(g["flags"])))
+    ch = [abs(m["change"]) for m in moves if m["change"] == m["change"]]
+    row["window_change_max"] = max(ch) if ch else float("nan")
+    row["windows_fitted"] = len(ch)
+    # the nonlinear stage: the amplitude and the mixing thickness at t* = 2, 3, 4
+    snaps = snapshot_times(final)
+    for T in TIMES:
+        k = int(np.searchsorted(t, T))
+        row[f"amp_{T:g}"] = a[k] if k < len(t) and abs(t[k] - T) < 0.01 else float("nan")
+        path = snaps.get(T)
+        row[f"mix_{T:g}"] = mixing_thickness(path, s) if path else float("nan")
+    return row, moves
+
+
+def snapshot_times(folder):
+    """{t* (rounded to the whole snapshot time): path} of a run's snapshots."""
+    import khsph
+    out = {}
+    d = os.path.join(folder, "snapshots")
+    for name in sorted(os.listdir(d)) if os.path.isdir(d) else ():
+        if name.endswith(".h5"):
+            path = os.path.join(d, name)
+            out[round(khsph.Snapshot.read(path).t_star)] = path
+    return out
+
+
+def mixing_thickness(path, summary):
+    """The library's mixing-layer thickness of a snapshot, over H."""
+    import khsph
+    return khsph.Snapshot.read(path).mixing_thickness() / summary["parameters"]["height"]
+
+
+def order(e_coarse, e_fine, n_coarse, n_fine):
+    """Observed order of a quantity's error or difference between two resolutions."""
+    if not (e_coarse and e_fine) or e_coarse != e_coarse or e_fine != e_fine:
+        return float("nan")
+    return math.log(abs(e_coarse) / abs(e_fine)) / math.log(n_fine / n_coarse)
+
+
+def write(path, rows, keys=None):
+    keys = keys or list(rows[0].keys())
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def convergence(rows, nxs):
+    """Per case: the rate's error at each resolution and its observed order; the nonlinear
+    amplitude's and mixing thickness's differences between successive resolutions."""
+    out = []
+    cases = sorted({(r["scheme"], r["ratio"], r["ri"]) for r in rows})
+    for scheme, ratio, ri in cases:
+        by = {r["nx"]: r for r in rows if (r["scheme"], r["ratio"], r["ri"]) == (scheme, ratio, ri)}
+        ns = [n for n in nxs if n in by]
+        if len(ns) < 2:
+            continue
+        c = dict(scheme=scheme, ratio=ratio, ri=ri, resolutions=" ".join(map(str, ns)))
+        for n in ns:
+            c[f"error_{n}"] = by[n]["error"]
+        c["order_rate"] = order(by[ns[-2]]["error"], by[ns[-1]]["error"], ns[-2], ns[-1])
+        for q in [f"amp_{T:g}" for T in TIMES] + [f"mix_{T:g}" for T in TIMES]:
+            d = [by[ns[j + 1]][q] - by[ns[j]][q] for j in range(len(ns) - 1)]
+            for j, v in enumerate(d):
+                c[f"d{q}_{ns[j]}_{ns[j + 1]}"] = v
+            if len(d) >= 2:
+                c[f"order_{q}"] = order(d[-2], d[-1], ns[-2], ns[-1])
+        out.append(c)
+    return out
+
+
+def plot(rows, docs):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    for r in rows:
+        final, _ = study.result_path(dict(name=r["run"], kind="khi"), OUT)
+        amp = read_csv(os.path.join(final, "amplitude.csv"))
+        t = [float(x["tstar"]) for x in amp]
+        a = [float(x["amplitude"]) for x in amp]
+        if r["nx"] == max(x["nx"] for x in rows if x["ratio"] == r["ratio"]):
+            ax[0].semilogy(t, a, lw=1, label=f"ratio {r['ratio']}, Ri {r['ri']:g}, nx {r['nx']}")
+    ax[0].set_xlabel("t*")
+    ax[0].set_ylabel("first-mode amplitude / H")
+    ax[0].legend(fontsize=7)
+    for ratio, mk in ((2, "o"), (5, "s"), (10, "^")):
+        sel = [r for r in rows if r["ratio"] == ratio and r["error"] == r["error"]]
+        ax[1].semilogx([r["nx"] for r in sel], [100 * r["error"] for r in sel], mk,
+                       label=f"ratio {ratio}", fillstyle="none")
+    ax[1].axhline(0, color="k", lw=0.5)
+    ax[1].set_xlabel("nx")
+    ax[1].set_ylabel("G / G_layer - 1 [%]")
+    ax[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(docs, "layer.png"), dpi=90)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--nx", default="80,150")
+    ap.add_argument("--ratios", default="2,5,10")
+    ap.add_argument("--ri", default="0,0.2,0.4")
+    ap.add_argument("--fine", type=int, help="a finest resolution for density ratio 2")
+    ap.add_argument("--fine-ri", help="the Ri of the finest runs (default: all of --ri)")
+    ap.add_argument("--thickness", type=float, default=0.05)
+    ap.add_argument("--sheet", action="store_true",
+                    help="also the sheet presets (paper, growth_rate) at density ratio 2, "
+                         "Ri 0.2, at every --nx, on the same footing")
+    ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run")
+    ap.add_argument("--docs", default=os.path.join(ROOT, "docs", "validation", "shear-layer"))
+    ap.add_argument("--analyse-only", action="store_true", help="tables from the runs done")
+    study.add_cluster_args(ap)
+    a = ap.parse_args()
+    study.ensure_environment()
+    nxs = [int(x) for x in a.nx.split(",")]
+    ratios = [int(x) for x in a.ratios.split(",")]
+    ris = [float(x) for x in a.ri.split(",")]
+    runs = [layer_run(r, ri, n, a.thickness) for n in nxs for r in ratios for ri in ris]
+    if a.fine:
+        fine_ri = [float(x) for x in a.fine_ri.split(",")] if a.fine_ri else ris
+        runs += [layer_run(2, ri, a.fine, a.thickness) for ri in fine_ri]
+        nxs.append(a.fine)
+    if a.sheet:
+        runs += [layer_run(2, 0.2, n, 0.0, scheme) for scheme in ("growth_rate", "paper")
+                 for n in nxs]
+    if not a.analyse_only:
+        with study.open_client(a, a.threads) as client:
+            study.run_study(client, runs, OUT, a.threads,
+                            priority=lambda r: r["meta"]["nx"])  # the longest first
+    rows, moves = [], []
+    for r in runs:
+        if os.path.exists(study.result_path(r, OUT)[1]):
+            row, mv = analyse(r)
+            rows.append(row)
+            moves += mv
+    os.makedirs(a.docs, exist_ok=True)
+    write(os.path.join(a.docs, "linear.csv"), rows,
+          ["run", "scheme", "ratio", "ri", "nx", "thickness", "status", "tstar_end", "G",
+           "G_theory",
+           "error", "tstar_from", "tstar_to", "efolds", "window_change_max", "windows_fitted",
+           "wall_reflections", "wall_seconds", "flags", "message"])
+    write(os.path.join(a.docs, "window.csv"), moves)
+    write(os.path.join(a.docs, "nonlinear.csv"), rows,
+          ["run", "scheme", "ratio", "ri", "nx", "status", "tstar_end"] +
+          [f"amp_{T:g}" for T in TIMES] + [f"mix_{T:g}" for T in TIMES])
+    conv = convergence(rows, sorted(set(nxs)))
+    if conv:
+        keys = []
+        for c in conv:
+            keys += [k for k in c if k not in keys]
+        write(os.path.join(a.docs, "convergence.csv"), conv, keys)
+    print(f"{'run':<34} {'G':>8} {'theory':>8} {'error':>8} {'e-folds':>7} {'window':>7} "
+          f"{'t* end':>6}")
+    for r in rows:
+        print(f"{r['run']:<34} {r['G']:>8.4f} {r['G_theory']:>8.4f} {100 * r['error']:>+7.2f}% "
+              f"{r['efolds']:>7.2f} {100 * r['window_change_max']:>6.2f}% {r['tstar_end']:>6.2f}"
+              f"  {r['message']}")
+    for c in conv:
+        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in c.items()))
+    try:
+        plot(rows, a.docs)
+    except ImportError:
+        print("matplotlib missing: no figure")
+
+
+if __name__ == "__main__":
+    main()
