@@ -4,20 +4,25 @@ convergence with resolution, how much the rate moves with the fit window, and th
 nonlinear stage's self-convergence.
 
     python3 scripts/layer_study.py [--nx 80,150] [--ratios 2,5,10] [--ri 0,0.2,0.4]
-        [--fine 300 [--fine-ri 0,0.2]] [--thickness 0.05] [--docs docs/validation/shear-layer] [cluster options]
+        [--fine 300 [--fine-ri 0,0.2]] [--sheet] [--thickness 0.05]
+        [--out out/layer_study] [--docs docs/validation/shear-layer] [cluster options]
 
-Each run is the library's preset shear_layer (docs/method.md, "The shear layer"): the
-velocity U tanh((y - H/2)/delta) across the sharp density interface, delta = thickness H,
-started with the layer's own linear mode (seed flow), run to t* = 4 without stop rules
-(t* = 8 for Ri >= 0.5, where the layer grows slowly; samples every 5 steps, a snapshot
-at every whole t*).  Runs go through build/tools/khsph-run
-and the study engine (scripts/study.py: a local dask cluster by default).  --fine adds the
-finest resolution for the density-ratio-2 cases only (the convergence order).
+Each run is the library's preset shear_layer (docs/reference.md, "Presets"): the velocity
+U tanh((y - H/2)/delta) across the sharp density interface, delta = thickness H, started with
+the layer's own linear mode (seed flow), run without stop rules to t* = 4 (to t* = 8 for
+Ri >= 0.5, where the layer grows slowly), a sample every 5 steps and a snapshot at every
+whole t*.  --fine adds a finest resolution for density ratio 2 only (at --fine-ri), for the
+observed order; --sheet adds the vortex-sheet presets paper and growth_rate at ratio 2,
+Ri 0.2, at each --nx, run the same way.  The runs go through build/tools/khsph-run and the
+study engine (scripts/study.py: a local dask cluster by default, docs/cluster.md).
 
 Measured, per run, from its summary.json and amplitude.csv:
   linear     the library's rate (the preset's window, khsph_growth) against the
-             Taylor-Goldstein rate of the layer with the walls (khsph_theory_omega_layer),
-             the window's e-folds ln(amp_to / amp_from);
+             Taylor-Goldstein rate of the layer with the walls (khsph_theory_omega_layer);
+             over the window as run (from 0.2 zeta0 to 10 zeta0 or the roughness limit): the
+             amplitude's e-folds ln(zeta(t_to) / zeta(t_from)), the mode's own e-folds
+             G (t_to - t_from), and follow_max, the largest |zeta / zeta_lin - 1| against the
+             seed's linear response zeta_lin = zeta0 (G0/G) sinh(G t*) with no fit;
   window     the same library measurement (khsph_growth_of) over other windows of at least
              3 e-folds (WINDOWS, multiples of zeta0): the largest change of the rate;
   nonlinear  the first-mode amplitude and the mixing-layer thickness (khsph_mixing_thickness:
@@ -37,7 +42,8 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import study  # noqa: E402
 
-OUT = os.path.join(ROOT, "out", "layer_study")
+RUNS = os.path.join(ROOT, "out", "layer_study")
+OUT = RUNS  # the runs' folder (--out)
 # other fit windows (lo, hi) as multiples of zeta0: each at least 3 e-folds (hi / lo >= 20)
 WINDOWS = ((0.1, 5.0), (0.2, 5.0), (0.1, 10.0), (0.2, 10.0), (0.5, 10.0), (0.25, 8.0),
            (0.2, 15.0), (0.5, 15.0))
@@ -90,11 +96,23 @@ def analyse(run):
     zeta0 = s["parameters"]["zeta0"]
     G, ge = rate["rate"], rate["theory"]
     fitted = G is not None and "fitted" in rate["flags"]
+    # the window as run: its samples, the amplitude's growth over it, the mode's own e-folds
+    # G (t_to - t_from), and how closely the amplitude follows the linear response of the
+    # seed with no fit at all, zeta0 (G0/G) sinh(G t*) (G0: the sheet's rate at Ri = 0, the
+    # seed's start speed; G: the layer's theory; docs/method.md)
+    win = (t >= rate["tstar_from"]) & (t <= rate["tstar_to"]) if fitted else t < 0
+    g0 = khsph.growth_rate(run["meta"]["ratio"], 0.0) if run["meta"]["thickness"] > 0 else ge
+    lin = zeta0 * (g0 / ge) * np.sinh(ge * t[win]) if ge > 0 else np.full(win.sum(), np.nan)
+    follow = float(np.max(np.abs(a[win] / lin - 1))) if win.sum() else float("nan")
+    amp_efolds = float(np.log(a[win][-1] / a[win][0])) if win.sum() else float("nan")
     row = dict(run["meta"], run=run["name"], status=s["status"], tstar_end=s["tstar"],
                G=G if fitted else float("nan"), G_theory=ge,
                error=(G / ge - 1) if fitted and ge > 0 else float("nan"),
                tstar_from=rate["tstar_from"], tstar_to=rate["tstar_to"],
-               efolds=(math.log(rate["amp_to"] / rate["amp_from"]) if fitted else float("nan")),
+               efolds=amp_efolds,
+               mode_efolds=(ge * (rate["tstar_to"] - rate["tstar_from"]) if fitted
+                            else float("nan")),
+               follow_max=follow,
                flags=" ".join(rate["flags"]), wall_seconds=s["wall_seconds"],
                wall_reflections=rate["wall_reflections"],
                message=s["message"].split(";")[0] if s["status"] != "ok" else "")
@@ -219,25 +237,27 @@ def main():
                          "Ri 0.2, at every --nx, on the same footing")
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run")
     ap.add_argument("--docs", default=os.path.join(ROOT, "docs", "validation", "shear-layer"))
+    ap.add_argument("--out", default=RUNS, help=f"the runs' folder (default {RUNS})")
     ap.add_argument("--analyse-only", action="store_true", help="tables from the runs done")
     study.add_cluster_args(ap)
     a = ap.parse_args()
     study.ensure_environment()
+    global OUT
+    OUT = os.path.abspath(a.out)
     nxs = [int(x) for x in a.nx.split(",")]
     ratios = [int(x) for x in a.ratios.split(",")]
     ris = [float(x) for x in a.ri.split(",")]
     runs = [layer_run(r, ri, n, a.thickness) for n in nxs for r in ratios for ri in ris]
-    if a.fine:
+    if a.fine:  # first: the longest runs
         fine_ri = [float(x) for x in a.fine_ri.split(",")] if a.fine_ri else ris
-        runs += [layer_run(2, ri, a.fine, a.thickness) for ri in fine_ri]
+        runs = [layer_run(2, ri, a.fine, a.thickness) for ri in fine_ri] + runs
         nxs.append(a.fine)
     if a.sheet:
         runs += [layer_run(2, 0.2, n, 0.0, scheme) for scheme in ("growth_rate", "paper")
-                 for n in nxs]
+                 for n in sorted(set(int(x) for x in a.nx.split(",")))]
     if not a.analyse_only:
         with study.open_client(a, a.threads) as client:
-            study.run_study(client, runs, OUT, a.threads,
-                            priority=lambda r: r["meta"]["nx"])  # the longest first
+            study.run_study(client, runs, OUT, a.threads)
     rows, moves = [], []
     for r in runs:
         if os.path.exists(study.result_path(r, OUT)[1]):
@@ -248,7 +268,8 @@ def main():
     write(os.path.join(a.docs, "linear.csv"), rows,
           ["run", "scheme", "ratio", "ri", "nx", "thickness", "status", "tstar_end", "G",
            "G_theory",
-           "error", "tstar_from", "tstar_to", "efolds", "window_change_max", "windows_fitted",
+           "error", "tstar_from", "tstar_to", "efolds", "mode_efolds", "follow_max",
+           "window_change_max", "windows_fitted",
            "wall_reflections", "wall_seconds", "flags", "message"])
     write(os.path.join(a.docs, "window.csv"), moves)
     write(os.path.join(a.docs, "nonlinear.csv"), rows,
@@ -260,12 +281,12 @@ def main():
         for c in conv:
             keys += [k for k in c if k not in keys]
         write(os.path.join(a.docs, "convergence.csv"), conv, keys)
-    print(f"{'run':<34} {'G':>8} {'theory':>8} {'error':>8} {'e-folds':>7} {'window':>7} "
-          f"{'t* end':>6}")
+    print(f"{'run':<34} {'G':>8} {'theory':>8} {'error':>8} {'e-folds':>7} {'G dt':>5} "
+          f"{'follow':>7} {'window':>7} {'t* end':>6}")
     for r in rows:
         print(f"{r['run']:<34} {r['G']:>8.4f} {r['G_theory']:>8.4f} {100 * r['error']:>+7.2f}% "
-              f"{r['efolds']:>7.2f} {100 * r['window_change_max']:>6.2f}% {r['tstar_end']:>6.2f}"
-              f"  {r['message']}")
+              f"{r['efolds']:>7.2f} {r['mode_efolds']:>5.2f} {100 * r['follow_max']:>6.2f}% "
+              f"{100 * r['window_change_max']:>6.2f}% {r['tstar_end']:>6.2f}  {r['message']}")
     for c in conv:
         print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in c.items()))
     try:

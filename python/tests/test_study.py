@@ -5,6 +5,7 @@ separate scheduler with two workers started from this environment gives the same
 times aside."""
 import csv
 import json
+import math
 import os
 import pathlib
 import signal
@@ -132,3 +133,27 @@ def test_a_scheduler_gives_the_same_results(local_study, tmp_path):
     a = json.loads((docs / "summary.json").read_text())
     b = json.loads((local_study["docs"] / "summary.json").read_text())
     assert a == b
+
+
+def test_layer_study_smoke(tmp_path):
+    """scripts/layer_study.py end to end at nx 16 and 20 (density ratio 2, Ri 0): every table
+    is written, the rate is measured over the preset's 3.9 e-folds at both resolutions, every
+    window of WINDOWS is tried, and the nonlinear columns and the resolution pair are there."""
+    runs, docs = tmp_path / "runs", tmp_path / "docs"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "layer_study.py"), "--nx", "16,20",
+                        "--ratios", "2", "--ri", "0", "--workers", "2", "--out", str(runs),
+                        "--docs", str(docs)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    linear = list(csv.DictReader(open(docs / "linear.csv")))
+    assert [row["nx"] for row in linear] == ["16", "20"]
+    for row in linear:
+        assert row["status"] == "ok" and float(row["tstar_end"]) == 4
+        assert abs(float(row["efolds"]) - math.log(50)) < 1e-6
+        assert float(row["G_theory"]) > 1.7 and float(row["G"]) > 0
+    windows = list(csv.DictReader(open(docs / "window.csv")))
+    assert len(windows) == 2 * 8
+    nonlinear = list(csv.DictReader(open(docs / "nonlinear.csv")))
+    assert all(float(row["mix_4"]) > float(row["mix_2"]) > 0 for row in nonlinear)
+    conv = list(csv.DictReader(open(docs / "convergence.csv")))
+    assert len(conv) == 1 and conv[0]["resolutions"] == "16 20"
+    assert (docs / "layer.png").stat().st_size > 5000
