@@ -230,9 +230,10 @@ static int phases_volumes(const khsph_snapshot *s, int32_t **phase, double **vol
     return KHSPH_OK;
 }
 
-/* The amplitudes and the roughness of a snapshot, each when asked for. */
+/* The amplitudes, the roughness and the mixing thickness of a snapshot, each
+ * when asked for. */
 static int interface_of(const khsph_snapshot *s, double *zeta, double *halfheight,
-                        double *roughness)
+                        double *roughness, double *mixing)
 {
     int32_t *phase;
     double *vol;
@@ -258,6 +259,14 @@ static int interface_of(const khsph_snapshot *s, double *zeta, double *halfheigh
                                              nx > 1 ? nx : 1, &nomem);
         rc = nomem ? KHSPH_ERR_NOMEM : KHSPH_OK;
     }
+    if (rc == KHSPH_OK && mixing) {
+        const double band = s->has_param[KHSPH_P_NX] && s->param[KHSPH_P_NX] > 0.0
+                                ? L / s->param[KHSPH_P_NX] : 0.0;
+        rc = !s->field[KHSPH_FIELD_Y]
+                 ? KHSPH_ERR_NODATA
+                 : khsph_mixing_thickness_of(s->n, s->field[KHSPH_FIELD_Y], phase, vol, L, H,
+                                             band, mixing);
+    }
     free(phase);
     free(vol);
     return rc;
@@ -265,31 +274,17 @@ static int interface_of(const khsph_snapshot *s, double *zeta, double *halfheigh
 
 KHSPH_API int khsph_snapshot_amplitude(const khsph_snapshot *s, double *zeta, double *halfheight)
 {
-    return s ? interface_of(s, zeta, halfheight, NULL) : KHSPH_ERR_NULL_ARG;
+    return s ? interface_of(s, zeta, halfheight, NULL, NULL) : KHSPH_ERR_NULL_ARG;
 }
 
 KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *s, double *roughness)
 {
-    return s && roughness ? interface_of(s, NULL, NULL, roughness) : KHSPH_ERR_NULL_ARG;
+    return s && roughness ? interface_of(s, NULL, NULL, roughness, NULL) : KHSPH_ERR_NULL_ARG;
 }
 
 KHSPH_API int khsph_snapshot_mixing_thickness(const khsph_snapshot *s, double *thickness)
 {
-    if (!s || !thickness)
-        return KHSPH_ERR_NULL_ARG;
-    int32_t *phase;
-    double *vol;
-    int rc = phases_volumes(s, &phase, &vol);
-    if (rc)
-        return rc;
-    const double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
-    const double band = s->has_param[KHSPH_P_NX] && s->param[KHSPH_P_NX] > 0.0
-                            ? L / s->param[KHSPH_P_NX] : 0.0;
-    rc = khsph_mixing_thickness_of(s->n, s->field[KHSPH_FIELD_Y], phase, vol, L, H, band,
-                                   thickness);
-    free(phase);
-    free(vol);
-    return rc;
+    return s && thickness ? interface_of(s, NULL, NULL, NULL, thickness) : KHSPH_ERR_NULL_ARG;
 }
 
 /* ---- atomic files ---- */

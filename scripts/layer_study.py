@@ -164,13 +164,7 @@ def order(e_coarse, e_fine, n_coarse, n_fine):
     return math.log(abs(e_coarse) / abs(e_fine)) / math.log(n_fine / n_coarse)
 
 
-def write(path, rows, keys=None):
-    keys = keys or list(rows[0].keys())
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+write = study.write_csv
 
 
 def convergence(rows, nxs):

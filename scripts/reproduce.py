@@ -315,13 +315,7 @@ def read_amplitude(path):
     return rows
 
 
-def write_csv(path, rows, keys=None):
-    keys = keys or list(rows[0].keys())
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+write_csv = study.write_csv
 
 
 def critical(rows, ratio, t_end):

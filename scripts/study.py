@@ -224,6 +224,18 @@ def execute(run, out, threads, root=ROOT):
     return run["name"], "done" if p.returncode == 0 else f"exit {p.returncode}", time.time() - t0
 
 
+def write_csv(path, rows, keys=None):
+    """A study table: rows (dicts) as CSV, the columns `keys` (default: the first row's), floats
+    with 6 significant digits."""
+    import csv
+    keys = keys or list(rows[0].keys())
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
 # ---- the study ----
 class Progress:
     """One progress line on stderr: done / total, running, time left."""
