@@ -22,7 +22,8 @@ Measured, per run, from its summary.json and amplitude.csv:
              over the window as run (from 0.2 zeta0 to 10 zeta0 or the roughness limit): the
              amplitude's e-folds ln(zeta(t_to) / zeta(t_from)), the mode's own e-folds
              G (t_to - t_from), and follow_max, the largest |zeta / zeta_lin - 1| against the
-             seed's linear response zeta_lin = zeta0 (G0/G) sinh(G t*) with no fit;
+             seed's linear response with no fit, zeta_lin = zeta0 (G0/G) sinh(G t*) for the
+             flow seed (G0: the rate at Ri = 0) and zeta0 cosh(G t*) for the paper's start;
   window     the same library measurement (khsph_growth_of) over other windows of at least
              3 e-folds (WINDOWS, multiples of zeta0): the largest change of the rate;
   nonlinear  the first-mode amplitude and the mixing-layer thickness (khsph_mixing_thickness:
@@ -101,9 +102,14 @@ def analyse(run):
     # seed with no fit at all, zeta0 (G0/G) sinh(G t*) (G0: the sheet's rate at Ri = 0, the
     # seed's start speed; G: the layer's theory; docs/method.md)
     win = (t >= rate["tstar_from"]) & (t <= rate["tstar_to"]) if fitted else t < 0
-    g0 = khsph.growth_rate(run["meta"]["ratio"], 0.0) if run["meta"]["thickness"] > 0 else ge
-    lin = zeta0 * (g0 / ge) * np.sinh(ge * t[win]) if ge > 0 else np.full(win.sum(), np.nan)
-    follow = float(np.max(np.abs(a[win] / lin - 1))) if win.sum() else float("nan")
+    g0 = khsph.growth_rate(run["meta"]["ratio"], 0.0)
+    if ge > 0 and rate["model"] == "sinh":  # the flow seed (shear_layer, growth_rate)
+        lin = zeta0 * (g0 / ge) * np.sinh(ge * t[win])
+    elif ge > 0 and rate["model"] == "cosh":  # the displacement start (paper)
+        lin = zeta0 * np.cosh(ge * t[win])
+    else:
+        lin = np.full(win.sum(), np.nan)
+    follow = float(np.max(np.abs(a[win] / H / lin - 1))) if win.sum() else float("nan")
     amp_efolds = float(np.log(a[win][-1] / a[win][0])) if win.sum() else float("nan")
     row = dict(run["meta"], run=run["name"], status=s["status"], tstar_end=s["tstar"],
                G=G if fitted else float("nan"), G_theory=ge,
@@ -120,7 +126,7 @@ def analyse(run):
     moves = []
     for lo, hi in WINDOWS:
         with settings_of(s, fit_lo=lo * zeta0, fit_hi=hi * zeta0) as sys_:
-            g = sys_.growth_of(t, a * H, rough * H)
+            g = sys_.growth_of(t, a, rough)  # both in m, as recorded
         ok = g["message"] == "" and "top_reached" in g["flags"]
         moves.append(dict(run=run["name"], **run["meta"], lo=lo, hi=hi,
                           G=g["rate"] if ok else float("nan"),
@@ -133,7 +139,7 @@ def analyse(run):
     snaps = snapshot_times(final)
     for T in TIMES:
         k = int(np.searchsorted(t, T))
-        row[f"amp_{T:g}"] = a[k] if k < len(t) and abs(t[k] - T) < 0.01 else float("nan")
+        row[f"amp_{T:g}"] = a[k] / H if k < len(t) and abs(t[k] - T) < 0.01 else float("nan")
         path = snaps.get(T)
         row[f"mix_{T:g}"] = mixing_thickness(path, s) if path else float("nan")
     return row, moves

@@ -56,7 +56,8 @@ flags=$(PKG_CONFIG_PATH="$stage/$libdir/pkgconfig" pkg-config --define-variable=
 cc -std=c11 -o "$w/list_params" "$root/examples/list_params.c" $flags
 out=$(LD_LIBRARY_PATH="$stage/$libdir" "$w/list_params")
 head=${out%%$'\n'*}
-[ "$head" = "| name | units | default | min | max | paper | growth_rate | notes | meaning |" ] ||
+want=$(grep -m1 '^| name | units |' "$root/docs/reference.md") # the reference's table header
+[ "$head" = "$want" ] ||
     { echo "FAIL: the program built against the installed khsph.pc printed '$head'"; exit 1; }
 ok "a program builds against the installed pkg-config file ($flags) and runs"
 echo "$pass passed, 0 failed"
