@@ -198,27 +198,43 @@ def convergence(rows, nxs):
 
 
 def plot(rows, docs):
+    """layer.png: left, the amplitude against the seed's linear response at 150 x 150 (or the
+    finest --nx), no fit; right, the rate error against resolution."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
+    import khsph
+    layer = [r for r in rows if r["scheme"] == "shear_layer"]
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for r in rows:
-        final, _ = study.result_path(dict(name=r["run"], kind="khi"), OUT)
+    show = max((r["nx"] for r in layer), key=lambda n: (sum(x["nx"] == n for x in layer), n),
+               default=None)
+    for r in (x for x in layer if x["nx"] == show):
+        final, res = study.result_path(dict(name=r["run"], kind="khi"), OUT)
+        s = json.load(open(res))
         amp = read_csv(os.path.join(final, "amplitude.csv"))
-        t = [float(x["tstar"]) for x in amp]
-        a = [float(x["amplitude"]) for x in amp]
-        if r["nx"] == max(x["nx"] for x in rows if x["ratio"] == r["ratio"]):
-            ax[0].semilogy(t, a, lw=1, label=f"ratio {r['ratio']}, Ri {r['ri']:g}, nx {r['nx']}")
+        t = np.array([float(x["tstar"]) for x in amp])
+        a = np.array([float(x["amplitude"]) for x in amp]) / s["parameters"]["height"]
+        g, g0 = r["G_theory"], khsph.growth_rate(r["ratio"], 0.0)
+        m = (t > 0.05) & (t < 3.0)
+        lin = s["parameters"]["zeta0"] * (g0 / g) * np.sinh(g * t[m])
+        ax[0].plot(t[m], 100 * (a[m] / lin - 1), lw=1,
+                   label=f"ratio {r['ratio']}, Ri {r['ri']:g}")
+        ax[0].axvline(r["tstar_to"], color=ax[0].lines[-1].get_color(), lw=0.5, ls=":")
+    ax[0].set_ylim(-5, 5)
     ax[0].set_xlabel("t*")
-    ax[0].set_ylabel("first-mode amplitude / H")
-    ax[0].legend(fontsize=7)
+    ax[0].set_ylabel("zeta / (zeta0 (G0/G) sinh(G t*)) - 1 [%]")
+    ax[0].set_title(f"amplitude against linear theory, no fit, nx {show} (dotted: window end)",
+                    fontsize=9)
+    ax[0].legend(fontsize=6, ncol=2)
     for ratio, mk in ((2, "o"), (5, "s"), (10, "^")):
-        sel = [r for r in rows if r["ratio"] == ratio and r["error"] == r["error"]]
+        sel = [r for r in layer if r["ratio"] == ratio and r["error"] == r["error"]]
         ax[1].semilogx([r["nx"] for r in sel], [100 * r["error"] for r in sel], mk,
                        label=f"ratio {ratio}", fillstyle="none")
     ax[1].axhline(0, color="k", lw=0.5)
     ax[1].set_xlabel("nx")
     ax[1].set_ylabel("G / G_layer - 1 [%]")
+    ax[1].set_title("fitted rate against the layer's theory (Ri 0 to 0.6)", fontsize=9)
     ax[1].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(docs, "layer.png"), dpi=90)
