@@ -137,8 +137,9 @@ def test_a_scheduler_gives_the_same_results(local_study, tmp_path):
 
 def test_layer_study_smoke(tmp_path):
     """scripts/layer_study.py end to end at nx 16 and 20 (density ratio 2, Ri 0): every table
-    is written, the rate is measured over the preset's 3.9 e-folds at both resolutions, every
-    window of WINDOWS is tried, and the nonlinear columns and the resolution pair are there."""
+    is written, the rate is measured over (part of) the preset's window at both resolutions,
+    every window of WINDOWS is tried, and the nonlinear columns and the resolution pair are
+    there."""
     runs, docs = tmp_path / "runs", tmp_path / "docs"
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "layer_study.py"), "--nx", "16,20",
                         "--ratios", "2", "--ri", "0", "--workers", "2", "--out", str(runs),
@@ -148,7 +149,10 @@ def test_layer_study_smoke(tmp_path):
     assert [row["nx"] for row in linear] == ["16", "20"]
     for row in linear:
         assert row["status"] == "ok" and float(row["tstar_end"]) == 4
-        assert abs(float(row["efolds"]) - math.log(50)) < 1e-6
+        # the window as run: at most the preset's 0.2 .. 10 zeta0, ln 50 e-folds
+        assert 1.0 < float(row["efolds"]) <= math.log(50) + 1e-9
+        assert 0 < float(row["mode_efolds"]) < float(row["efolds"])
+        assert 0 <= float(row["follow_max"]) < 1
         assert float(row["G_theory"]) > 1.7 and float(row["G"]) > 0
     windows = list(csv.DictReader(open(docs / "window.csv")))
     assert len(windows) == 2 * 8
