@@ -211,7 +211,7 @@ typedef enum khsph_param {
  *   2 zeta0, ended where the grid-scale roughness passes 0.001 dx, before
  *   the sheet's own grid modes break the interface; the run stops once the
  *   roughness passes 0.5 dx (stop_roughness).  At 150 x 150 its rates are
- *   within 1.2 % of linear theory for Ri <= 0.9 and density ratios 2-10.
+ *   within 1.5 % of linear theory for Ri <= 0.9 and density ratios 2-10.
  *   Its interface is a vortex sheet (shear_thickness 0).
  * KHSPH_SCHEME_SHEAR_LAYER: the well-posed problem: the velocity
  *   U tanh((y - H/2)/delta) of a shear layer of thickness delta = 0.05 H
