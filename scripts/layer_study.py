@@ -136,31 +136,26 @@ def analyse(run):
     row["window_change_max"] = max(ch) if ch else float("nan")
     row["windows_fitted"] = len(ch)
     # the nonlinear stage: the amplitude and the mixing thickness at t* = 2, 3, 4
-    snaps = snapshot_times(final)
+    snaps = snapshots_by_time(final)
     for T in TIMES:
         k = int(np.searchsorted(t, T))
         row[f"amp_{T:g}"] = a[k] / H if k < len(t) and abs(t[k] - T) < 0.01 else float("nan")
-        path = snaps.get(T)
-        row[f"mix_{T:g}"] = mixing_thickness(path, s) if path else float("nan")
+        row[f"mix_{T:g}"] = (snaps[T].mixing_thickness() / H  # the library's measurement
+                             if T in snaps else float("nan"))
     return row, moves
 
 
-def snapshot_times(folder):
-    """{t* (rounded to the whole snapshot time): path} of a run's snapshots."""
+def snapshots_by_time(folder):
+    """{t* (rounded to the whole snapshot time): khsph.Snapshot} of a run's snapshots, each
+    file read once."""
     import khsph
     out = {}
     d = os.path.join(folder, "snapshots")
     for name in sorted(os.listdir(d)) if os.path.isdir(d) else ():
         if name.endswith(".h5"):
-            path = os.path.join(d, name)
-            out[round(khsph.Snapshot.read(path).t_star)] = path
+            snap = khsph.Snapshot.read(os.path.join(d, name))
+            out[round(snap.t_star)] = snap
     return out
-
-
-def mixing_thickness(path, summary):
-    """The library's mixing-layer thickness of a snapshot, over H."""
-    import khsph
-    return khsph.Snapshot.read(path).mixing_thickness() / summary["parameters"]["height"]
 
 
 def order(e_coarse, e_fine, n_coarse, n_fine):
