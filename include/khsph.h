@@ -244,14 +244,24 @@ typedef enum khsph_kernel {
     KHSPH_KERNEL_WENDLAND2 = 1  /* Wendland C2, support 2h                  */
 } khsph_kernel;
 
-/* Walls at y = 0 and y = H: mirrored ghost particles in both modes.  With
- * KHSPH_WALLS_GHOST a particle that crosses a wall stops the run
- * (KHSPH_ERR_ESCAPE); with KHSPH_WALLS_REFLECT it is reflected specularly
- * (y -> -y or 2H - y, vy -> -vy: a free-slip wall, x-momentum and kinetic
- * energy unchanged) and counted (KHSPH_DIAG_WALL_REFLECTIONS). */
+/* Walls at y = 0 and y = H: mirrored ghost particles in every mode.
+ * KHSPH_WALLS_BARRIER (the default) adds a repulsive barrier in a layer of
+ * dx/4 at each wall, inside the half spacing that separates the first row of
+ * the lattice from the wall: a particle at a gap d < d0 = dx/4 is pushed off
+ * the wall with the acceleration c^2/d0 (d0/d - 1)^2, zero (with its slope) at
+ * d0 and unbounded at the wall, a conservative force whose potential is
+ * c^2 (d0/d + 2 ln(d/d0) - d/d0) (Monaghan 1994's repulsive boundary force,
+ * kept inside the layer).  A particle farther than dx/4 from both walls feels
+ * nothing of it; one that reaches a wall all the same stops the run
+ * (KHSPH_ERR_ESCAPE).  With KHSPH_WALLS_GHOST the mirror ghosts alone hold
+ * the fluid and a particle that crosses a wall stops the run; with
+ * KHSPH_WALLS_REFLECT it is reflected specularly (y -> -y or 2H - y, vy ->
+ * -vy: a free-slip wall, x-momentum and kinetic energy unchanged) and counted
+ * (KHSPH_DIAG_WALL_REFLECTIONS). */
 typedef enum khsph_walls {
-    KHSPH_WALLS_GHOST = 0,  /* a particle through a wall stops the run  */
-    KHSPH_WALLS_REFLECT = 1 /* it is reflected (free slip) and counted  */
+    KHSPH_WALLS_GHOST = 0,   /* a particle through a wall stops the run     */
+    KHSPH_WALLS_REFLECT = 1, /* it is reflected (free slip) and counted     */
+    KHSPH_WALLS_BARRIER = 2  /* a repulsive layer of dx/4 keeps particles in */
 } khsph_walls;
 
 /* How khsph_setup_khi perturbs the interface (k = 2 pi / L).

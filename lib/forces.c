@@ -833,3 +833,30 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
         vys[i] = vy[i] + eps * vys[i];
     });
 }
+
+/* The walls' barrier (walls = barrier, khsph.h): a particle at a gap
+ * d < d0 = dx/4 from a wall gets c^2/d0 (d0/d - 1)^2 off the wall.  Only the
+ * bottom and top rows of cells can hold such a particle.  The gap is kept
+ * above d0/100 (a particle at or beyond the wall, which the step's checks then
+ * report, gets the barrier's value there and no division by zero). */
+static double barrier(double d, double d0, double k)
+{
+    double q = fmax(d / d0, 0.01);
+    double e = 1.0 / q - 1.0;
+    return k * e * e;
+}
+
+void khsph__wall_barrier(khsph_system *s, khsph__parts *P)
+{
+    const khsph__cells *c = &s->cells;
+    const double d0 = 0.25 * s->dx, k = s->c * s->c / d0, H = s->H;
+    const int ncx = c->ncx, top = (c->ncy - 1) * ncx;
+    const int b0 = c->start[0], b1 = c->start[ncx];
+    const int t0 = c->start[top], t1 = c->start[top + ncx];
+    for (int i = b0; i < b1; i++)
+        if (P->y[i] < d0)
+            P->ay[i] += barrier(P->y[i], d0, k);
+    for (int i = t0; i < t1; i++)
+        if (H - P->y[i] < d0)
+            P->ay[i] -= barrier(H - P->y[i], d0, k);
+}

@@ -105,6 +105,8 @@ static void compute_accelerations(khsph_system *s, khsph__parts *B)
     } else {
         KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__eos(s, B); khsph__pass_forces(s, B));
     }
+    if (s->param[KHSPH_P_WALLS] == KHSPH_WALLS_BARRIER)
+        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__wall_barrier(s, B));
 }
 
 int khsph__evaluate(khsph_system *s, int set_mass)

@@ -198,6 +198,8 @@ void khsph__pass_colour(khsph_system *s, khsph__parts *P);
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P);
 void khsph__pass_forces(khsph_system *s, khsph__parts *P);
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P);
+/* walls = barrier: add the walls' repulsion to a (after khsph__pass_forces) */
+void khsph__wall_barrier(khsph_system *s, khsph__parts *P);
 /* Equation of state and surface-tension acceleration (per particle). */
 void khsph__eos(khsph_system *s, khsph__parts *P);
 

@@ -17,7 +17,7 @@ typedef struct param_def {
 } param_def;
 
 static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
-static const char *const walls_choices[] = {"ghost", "reflect", NULL};
+static const char *const walls_choices[] = {"ghost", "reflect", "barrier", NULL};
 static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", NULL};
 static const char *const pressure_rule_choices[] = {"scaled", "positive", NULL};
 static const char *const reference_choices[] = {"none", "light", NULL};
@@ -94,9 +94,11 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_PROFILE] = {"profile", "1", "1: accumulate seconds per pass (khsph_get_timer)", 0,
                          0, 1, I, NULL},
     [KHSPH_P_WALLS] = {"walls", "1",
-                       "ghost: a particle crossing a wall stops the run; reflect: it is "
-                       "reflected (free slip) and counted",
-                       KHSPH_WALLS_REFLECT, 0, 1, I | C, walls_choices},
+                       "mirror ghosts, and barrier: a repulsive layer of dx/4 at each wall "
+                       "keeps particles in; ghost: nothing more; reflect: a particle that "
+                       "crosses is reflected (free slip) and counted (a crossing stops the "
+                       "run otherwise)",
+                       KHSPH_WALLS_BARRIER, 0, 2, I | C, walls_choices},
     [KHSPH_P_SEED] = {"seed", "1",
                       "KHI perturbation: displacement (phases along the sine, the paper's), "
                       "eigenmode (plus the growing linear mode's velocity) or flow (a flat "

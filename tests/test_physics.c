@@ -559,6 +559,94 @@ static void test_failure_keeps_state(void **state)
     khsph_destroy(s);
 }
 
+/* The walls' barrier (walls = barrier, khsph.h).  A 20 x 20 lattice of one
+ * fluid at rest (c = 10 m/s) with one particle of the bottom row thrown at
+ * the wall at 2 m/s (Mach 0.2, ten times the flow's usual speed against c):
+ *   - with the mirror ghosts alone (walls = ghost) it goes through the wall,
+ *     and the run stops with KHSPH_ERR_ESCAPE;
+ *   - with the barrier it turns back, and its gap never falls below d*, the
+ *     gap at which the barrier's potential c^2 (d0/d + 2 ln(d/d0) - d/d0)
+ *     equals its kinetic energy v^2/2 (the fluid's pressure only slows it
+ *     further), over 400 steps;
+ *   - the barrier is zero beyond dx/4: the KHI case (paper preset, nx 20,
+ *     50 steps, no particle within dx/4 of a wall) runs bit for bit as with
+ *     walls = ghost. */
+static void test_wall_barrier(void **state)
+{
+    (void)state;
+    enum { NL = 20, NP = NL * NL, KICKED = 10 };
+    const double dx = 1.0 / NL, c = 10.0, v = 2.0, d0 = 0.25 * dx;
+    double x[NP], y[NP], vx[NP], vy[NP];
+    int32_t ph[NP];
+    for (int i = 0; i < NP; i++) {
+        x[i] = (i % NL + 0.5) * dx;
+        y[i] = (i / NL + 0.5) * dx;
+        vx[i] = vy[i] = 0.0;
+        ph[i] = 1;
+    }
+    vy[KICKED] = -v;
+    /* d*: the barrier's potential at d* is v^2/2 (bisection on d/d0) */
+    double lo = 1e-6, hi = 1.0;
+    for (int k = 0; k < 200; k++) {
+        double q = 0.5 * (lo + hi), phi = c * c * (1.0 / q + 2.0 * log(q) - q);
+        if (phi > 0.5 * v * v)
+            lo = q;
+        else
+            hi = q;
+    }
+    const double dstar = lo * d0;
+    int rc[2];
+    double gap[2];
+    for (int m = 0; m < 2; m++) {
+        khsph_system *s = NULL;
+        CREATE_PAPER(&s);
+        OK(khsph_set(s, KHSPH_P_NX, NL));
+        OK(khsph_set(s, KHSPH_P_DENSITY_RATIO, 1.0));
+        OK(khsph_set(s, KHSPH_P_SOUND_SPEED, c));
+        OK(khsph_set(s, KHSPH_P_ALPHA, 0.0));
+        OK(khsph_set(s, KHSPH_P_WALLS, m == 0 ? KHSPH_WALLS_GHOST : KHSPH_WALLS_BARRIER));
+        OK(khsph_set_particles(s, NP, x, y, vx, vy, ph, NULL));
+        gap[m] = 1.0;
+        rc[m] = KHSPH_OK;
+        for (int k = 0; k < 400 && rc[m] == KHSPH_OK; k++) {
+            rc[m] = khsph_step(s, 1);
+            const double *py;
+            const int32_t *id;
+            OK(khsph_field_f64(s, KHSPH_FIELD_Y, &py));
+            OK(khsph_field_i32(s, KHSPH_FIELD_ID, &id));
+            for (int i = 0; i < NP; i++)
+                if (id[i] == KICKED && py[i] < gap[m])
+                    gap[m] = py[i];
+        }
+        printf("# walls = %s: %s after the kick; least gap of the kicked particle %.4g dx "
+               "(barrier d0 = 0.25 dx, d* = %.4g dx)\n",
+               m == 0 ? "ghost" : "barrier", khsph_errname(rc[m]), gap[m] / dx, dstar / dx);
+        khsph_destroy(s);
+    }
+    assert_int_equal(rc[0], KHSPH_ERR_ESCAPE);
+    assert_int_equal(rc[1], KHSPH_OK);
+    assert_true(gap[1] >= dstar && gap[1] < d0);
+    /* beyond dx/4 the barrier is zero */
+    khsph_system *k[2];
+    const double *yk[2];
+    size_t n;
+    for (int m = 0; m < 2; m++) {
+        k[m] = khi(20, 2.0, "gravity", 0.1);
+        OK(khsph_set(k[m], KHSPH_P_WALLS, m == 0 ? KHSPH_WALLS_GHOST : KHSPH_WALLS_BARRIER));
+        OK(khsph_setup_khi(k[m]));
+        OK(khsph_step(k[m], 50));
+        OK(khsph_field_f64(k[m], KHSPH_FIELD_Y, &yk[m]));
+    }
+    OK(khsph_particle_count(k[0], &n));
+    double least = 1.0;
+    for (size_t i = 0; i < n; i++)
+        least = fmin(least, fmin(yk[1][i], 1.0 - yk[1][i]));
+    assert_true(least > d0);
+    assert_memory_equal(yk[0], yk[1], n * sizeof *yk[0]);
+    khsph_destroy(k[0]);
+    khsph_destroy(k[1]);
+}
+
 /* Shear-free interfacial gravity wave (docs/theory.md): with U = 0 the displaced
  * interface is a standing wave, w^2 = k g (rho2 - rho1) / (rho1 coth(k h1) +
  * rho2 coth(k h2)); for density ratio 2, g = 2 m/s^2, k = 2 pi, h1 = h2 =
@@ -881,6 +969,7 @@ int main(void)
         cmocka_unit_test_setup(test_flow_seed, trap_fpe),
         cmocka_unit_test_setup(test_threads, trap_fpe),
         cmocka_unit_test(test_failure_keeps_state),
+        cmocka_unit_test_setup(test_wall_barrier, trap_fpe),
         cmocka_unit_test(test_restart_bitwise),
         cmocka_unit_test_setup(test_laplace_drop, trap_fpe),
         cmocka_unit_test_setup(test_interfacial_wave, trap_fpe),
