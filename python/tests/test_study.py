@@ -161,3 +161,31 @@ def test_layer_study_smoke(tmp_path):
     conv = list(csv.DictReader(open(docs / "convergence.csv")))
     assert len(conv) == 1 and conv[0]["resolutions"] == "16 20"
     assert (docs / "layer.png").stat().st_size > 5000
+
+
+def test_stability_map_smoke(tmp_path):
+    """scripts/stability_map.py end to end at nx 16 (growth_rate, density ratio 2, Ri 0 and
+    Ri 2 by gravity and by surface tension): every point gets a class from the library's
+    measurement, t* reached is at most 4, Ri 0 has a finite rate error against the sheet's
+    theory, the stable side (Ri 2 > Ri_c = 1.0037) has no theory rate, a failure names its
+    cause, and the tables and the figure are written."""
+    runs, docs = tmp_path / "runs", tmp_path / "docs"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "stability_map.py"), "--nx", "16",
+                        "--presets", "growth_rate", "--ratios", "2", "--ri", "0", "2",
+                        "--no-scans", "--workers", "2", "--runs", str(runs), "--out",
+                        str(docs)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    rows = list(csv.DictReader(open(docs / "map.csv")))
+    assert sorted((row["ri"], row["carrier"]) for row in rows) == [
+        ("0", "gravity"), ("2", "gravity"), ("2", "sigma")]
+    classes = {"accurate", "within 5 %", "inaccurate", "failed", "stable side"}
+    for row in rows:
+        assert row["cls"] in classes
+        assert 0 < float(row["tstar_reached"]) <= 4
+        assert (row["cls"] == "failed") == (row["cause"] != "")
+        if row["ri"] == "0":
+            assert float(row["G_theory"]) > 2.6 and math.isfinite(float(row["error"]))
+        else:
+            assert float(row["G_theory"]) == 0 and row["cls"] in ("stable side", "failed")
+    assert (docs / "map.png").stat().st_size > 5000
+    assert list(csv.DictReader(open(docs / "scans.csv"))) == []
