@@ -13,7 +13,9 @@ NAME is one of:
                   density ratio 2): period from the first zero of the standing wave against
                   w^2 = k g (rho2 - rho1) / (rho1 coth k h1 + rho2 coth k h2).
   wave_capillary  the same with surface tension only (sigma = 20 N/m, g = 0):
-                  w^2 = sigma k^3 / (rho1 coth k h1 + rho2 coth k h2).
+                  w^2 = sigma k^3 / (rho1 coth k h1 + rho2 coth k h2); started from the
+                  lattice displaced with the interface (no staircase of switched phases) and
+                  with h = 1.6 dx.
   laplace         a resting 2D drop (R = 0.2 m, sigma = 1 N/m, equal densities, 6 s):
                   pressure jump against sigma / R.  Its ringing (the n = 2 shape mode's period
                   is 10 s) is damped by a fixed kinematic viscosity nu = alpha h c / 8 =
@@ -78,14 +80,32 @@ def _first_zero(ts, a):
     return ts[im] + 0.5 * h * (a0 - a2) / (a0 - 2 * a1 + a2), a1 / a[0]
 
 
-def _wave(nx, threads, g, sigma):
+def _conforming_lattice(nx, zeta0):
+    """The lattice displaced with the interface: y -> y + zeta0 H sin(k x) (1 - |2y/H - 1|),
+    phases by the lattice row (heavy below H/2): the interface lies between two rows of
+    particles all along the wave, with no staircase of switched phases."""
+    x, y = _lattice(nx)
+    phase = np.where(y < 0.5, 2, 1).astype(np.int32)
+    y = y + zeta0 * np.sin(K * x) * (1.0 - np.abs(2.0 * y - 1.0))
+    return x, y, phase
+
+
+def _wave(nx, threads, g, sigma, conforming=False, **params):
     rho1, rho2 = 1000.0, 2000.0
     coth = 1.0 / math.tanh(K * 0.5)
     w2 = K * (g * (rho2 - rho1) + sigma * K * K) / (rho1 * coth + rho2 * coth)
     T = 2 * math.pi / math.sqrt(w2)
     with khsph.System(scheme="paper", nx=nx, density_ratio=2, velocity=0.0, gravity=g,
-                      sigma=sigma, sample_every=5, threads=threads) as s:
-        s.setup_khi()
+                      sigma=sigma, sample_every=5, threads=threads, **params) as s:
+        if conforming:
+            # the sound speed the KHI set-up would take with U = 0: factor sqrt(sigma / (rho1 H))
+            c = s.get("sound_speed_factor") * math.sqrt(sigma / rho1)
+            s.set("sound_speed", c)
+            x, y, phase = _conforming_lattice(nx, s.get("zeta0"))
+            zero = np.zeros_like(x)
+            s.set_particles(x, y, zero, zero, phase)
+        else:
+            s.setup_khi()
         # the library's amplitude history, sampled every 5 steps (sample_every)
         dipped = False  # fell below half its start: the first minimum is near
         while s.time < 0.6 * T:
@@ -111,7 +131,11 @@ def wave_gravity(nx, threads):
 
 
 def wave_capillary(nx, threads):
-    return _wave(nx, threads, 0.0, 20.0)
+    # the paper's start switches phases along the sine, a staircase whose particle-scale
+    # curvature drives the surface force out of balance: at nx 150 the run fails by the
+    # density bound at t = 0.49 s even from the conforming start with h = dx
+    # (docs/STABILITY.md); the conforming start with h = 1.6 dx runs past the first minimum
+    return _wave(nx, threads, 0.0, 20.0, conforming=True, h_over_dx=1.6)
 
 
 def _drop_system(nx, threads, R, sigma, alpha, vel):

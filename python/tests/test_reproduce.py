@@ -6,6 +6,7 @@ import json
 import math
 import os
 
+import numpy as np
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -56,6 +57,24 @@ def test_laplace_component():
     res = components.run("laplace", 40, threads=2)
     assert res["theory"] == pytest.approx(5.0)
     assert res["error"] < 0.05, json.dumps(res)
+
+
+def test_capillary_wave_component():
+    """The shear-free capillary wave (docs/theory.md): w^2 = sigma k^3 / (rho1 coth(k H/2) +
+    rho2 coth(k H/2)), density ratio 2, sigma = 20 N/m, started from the lattice displaced with
+    the interface.  At nx = 80 the period must be within 5 %, the target for this check
+    (measured +4.2 %; +2.7 % at nx 150).  The start puts every column's interface between two
+    rows: each column's highest heavy particle lies below zeta(x) and its lowest light one
+    above, and no particle moves by more than zeta0 or leaves the box."""
+    nx = 80
+    x, y, phase = components._conforming_lattice(nx, 0.03)
+    x0, y0 = components._lattice(nx)
+    eta = 0.5 + 0.03 * np.sin(components.K * x)
+    assert np.all(y[phase == 2] < eta[phase == 2]) and np.all(y[phase == 1] > eta[phase == 1])
+    assert np.all(np.abs(y - y0) <= 0.03) and np.all((y > 0) & (y < 1))
+    res = components.run("wave_capillary", nx, threads=2)
+    assert res["theory"] == pytest.approx(4.8952, rel=1e-4)
+    assert abs(res["error"]) < 0.05, json.dumps(res)
 
 
 def test_driver_names_the_library_preset():
