@@ -298,10 +298,16 @@ typedef enum khsph_seed {
  * c: |U| for the KHI lattice, the largest particle speed for
  * khsph_set_particles.  The pressure level at a sheared interface costs
  * accuracy (G^2 rises with it); this is the least that keeps the force
- * pressure positive. */
+ * pressure positive.
+ * KHSPH_PRESSURE_DYNAMIC: the same, with the least force pressure lifted to
+ * rho_heavy v_ref^2, the heavy fluid's dynamic pressure: the flow's pressure
+ * varies by about that much, and the light fluid's pressure must not fall
+ * below zero under it (where it does, its particles clump and pass the
+ * density bound; docs/STABILITY.md).  At density ratio 1 it is POSITIVE. */
 typedef enum khsph_pressure_rule {
-    KHSPH_PRESSURE_SCALED = 0,  /* p0 = background_pressure rho_heavy c^2      */
-    KHSPH_PRESSURE_POSITIVE = 1 /* least force pressure lifted to rho_light v^2 */
+    KHSPH_PRESSURE_SCALED = 0,   /* p0 = background_pressure rho_heavy c^2      */
+    KHSPH_PRESSURE_POSITIVE = 1, /* least force pressure lifted to rho_light v^2 */
+    KHSPH_PRESSURE_DYNAMIC = 2   /* least force pressure lifted to rho_heavy v^2 */
 } khsph_pressure_rule;
 
 /* Which hydrostatic pressure the pair force leaves out (the same continuum

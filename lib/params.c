@@ -19,7 +19,7 @@ typedef struct param_def {
 static const char *const kernel_choices[] = {"quintic", "wendland2", NULL};
 static const char *const walls_choices[] = {"ghost", "reflect", "barrier", NULL};
 static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", NULL};
-static const char *const pressure_rule_choices[] = {"scaled", "positive", NULL};
+static const char *const pressure_rule_choices[] = {"scaled", "positive", "dynamic", NULL};
 static const char *const reference_choices[] = {"none", "light", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
 static const char *const scheme_choices[] = {"paper", "growth_rate", "shear_layer", NULL};
@@ -114,8 +114,9 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                           "scaled: p0 = background_pressure rho_heavy c^2 "
                                           "(eq. 17); positive: the least initial force "
                                           "pressure is lifted to rho_light v_ref^2, and "
-                                          "background_pressure rho_heavy c^2 is added",
-                                          BY_PRESET, 0, 1, S | I | C | G,
+                                          "background_pressure rho_heavy c^2 is added; "
+                                          "dynamic: the same, lifted to rho_heavy v_ref^2",
+                                          BY_PRESET, 0, 2, S | I | C | G,
                                           pressure_rule_choices},
     [KHSPH_P_HYDROSTATIC_REFERENCE] = {"hydrostatic_reference", "1",
                                        "none: the pair force uses the pressure p; light: it "

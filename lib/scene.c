@@ -157,20 +157,23 @@ static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat
     return KHSPH_OK;
 }
 
-/* background_pressure_rule = positive: lift the least initial force
+/* background_pressure_rule = positive (dynamic): lift the least initial force
  * pressure, min_i c^2 (rho_i - rho0_i) - p_ref(y_i) over the target
- * densities, to rho_light v_ref^2 (khsph.h, khsph_pressure_rule). */
+ * densities, to rho_light (rho_heavy) v_ref^2 (khsph.h, khsph_pressure_rule). */
 static void lift_pressure(khsph_system *s)
 {
     s->p0_lift = 0.0;
-    if ((int)s->param[KHSPH_P_BACKGROUND_PRESSURE_RULE] == KHSPH_PRESSURE_POSITIVE) {
+    const int rule = (int)s->param[KHSPH_P_BACKGROUND_PRESSURE_RULE];
+    if (rule != KHSPH_PRESSURE_SCALED) {
         const khsph__parts *A = &s->a;
         const double c2 = s->c * s->c, rs = khsph__reference_density(s) * s->g, H = s->H;
         double low = HUGE_VAL;
         for (size_t i = 0; i < s->n; i++)
             low = fmin(low, c2 * (A->rho[i] - khsph__rest_density(s, A->phase[i])) -
                                 rs * (H - A->y[i]));
-        s->p0_lift = fmin(s->rho1, s->rho2) * s->vref * s->vref - low;
+        const double rho = rule == KHSPH_PRESSURE_DYNAMIC ? fmax(s->rho1, s->rho2)
+                                                          : fmin(s->rho1, s->rho2);
+        s->p0_lift = rho * s->vref * s->vref - low;
     }
     khsph__set_p0(s);
 }

@@ -4,7 +4,8 @@ by gravity and by surface tension, for the presets paper, growth_rate and shear_
 nx = 80 and 150, and one-parameter scans around the recommended preset.
 
     python3 scripts/stability_map.py [--nx 80 150] [--presets ...] [--ratios ...] [--ri ...]
-                                     [--no-scans] [--analyse-only] [--out docs/stability]
+                                     [--no-scans] [--set KEY=VALUE ...] [--analyse-only]
+                                     [--out docs/stability]
                                      [--scheduler ADDR | --slurm ...]
 
 Every run goes to t* = 4 with no stop rule (stop_roughness = 0, stop_amplitude = 0), with the
@@ -62,19 +63,20 @@ def run_of(scheme, nx, ratio, ri, carrier, extra=()):
             "snapshot_every=0", "sample_every=5"] + [f"{k}={v}" for k, v in extra]
     name = f"{scheme}_nx{nx}_r{ratio}_ri{ri:g}_{carrier}" + "".join(
         f"_{k}{v}" for k, v in extra)
+    scan = ",".join(k for k, _ in extra)
     return dict(kind="khi", name=name, case="base.ini", sets=sets,
                 meta=dict(scheme=scheme, nx=nx, ratio=ratio, ri=ri, carrier=carrier,
-                          scan=extra[0][0] if extra else "", value=extra[0][1] if extra else ""))
+                          scan=scan, value=",".join(str(v) for _, v in extra)))
 
 
-def map_points(presets, nxs, ratios, ris):
+def map_points(presets, nxs, ratios, ris, extra=()):
     out = []
     for scheme in presets:
         for nx in nxs:
             for ratio in ratios:
                 for ri in ris:
                     for carrier in (("gravity",) if ri == 0 else CARRIERS):
-                        out.append(run_of(scheme, nx, ratio, ri, carrier))
+                        out.append(run_of(scheme, nx, ratio, ri, carrier, extra))
     return out
 
 
@@ -214,6 +216,9 @@ def main():
     ap.add_argument("--ratios", type=float, nargs="+", default=list(RATIOS))
     ap.add_argument("--ri", type=float, nargs="+", default=list(RIS))
     ap.add_argument("--no-scans", action="store_true", help="leave out the one-parameter scans")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a parameter for every point of the map (the grid again under another "
+                         "setting; its runs are named for it); the scans are left out")
     ap.add_argument("--analyse-only", action="store_true", help="tables from the cached runs")
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "stability"),
@@ -223,7 +228,12 @@ def main():
     a = ap.parse_args()
     RUNS = a.runs
     ratios = [int(r) if r == int(r) else r for r in a.ratios]
-    runs = map_points(a.presets, a.nx, ratios, a.ri) + ([] if a.no_scans else scan_points())
+    extra = [tuple(kv.split("=", 1)) for kv in a.set]
+    if any(len(kv) != 2 for kv in extra):
+        ap.error("--set takes KEY=VALUE")
+    scans_on = not (a.no_scans or extra)
+    runs = map_points(a.presets, a.nx, ratios, a.ri, extra) + (scan_points() if scans_on
+                                                                else [])
     if not a.analyse_only:
         study.ensure_environment()
         with study.open_client(a, a.threads) as client:
@@ -232,10 +242,10 @@ def main():
                                 r["meta"]["scheme"] == "paper"))
     # the full grid: the defaults and the options together
     full = map_points(PRESETS, sorted(set(NXS) | set(a.nx)), sorted(set(RATIOS) | set(ratios)),
-                      sorted(set(RIS) | set(a.ri)))
+                      sorted(set(RIS) | set(a.ri)), extra)
     rows = [classify(r) for r in full if os.path.exists(study.result_path(r, RUNS)[1])]
-    scans = [classify(r) for r in scan_points()
-             if os.path.exists(study.result_path(r, RUNS)[1])]
+    scans = [] if extra else [classify(r) for r in scan_points()
+                              if os.path.exists(study.result_path(r, RUNS)[1])]
     os.makedirs(a.out, exist_ok=True)
     study.write_csv(os.path.join(a.out, "map.csv"), rows, KEYS)
     study.write_csv(os.path.join(a.out, "scans.csv"), scans, KEYS)

@@ -225,6 +225,7 @@ static double min_pressure(const khsph_system *s)
  *     = -180.9 Pa, the negative pressure the rule is for;
  *   positive, 0: the least pressure is rho_light U^2 = 250 Pa;
  *   positive, 0.001: that plus 0.001 rho_heavy c^2 = 1250 Pa;
+ *   dynamic, 0: the least pressure is rho_heavy U^2 = 2500 Pa;
  *   positive, 0.001 set after set-up: the same p0 (the lift is kept), seen
  *     in the pressure field after one step, bit for bit;
  *   khsph_set_particles (reference densities, largest speed 0.8 m/s): the
@@ -248,6 +249,17 @@ static void test_pressure_rule(void **state)
         printf("# rule %s, background_pressure %g: least pressure %.6f Pa (want %.6f)\n",
                k == 0 ? "scaled" : "positive", k == 2 ? 0.001 : 0.0, m, w);
         assert_true(fabs(m / w - 1.0) < 1e-9);
+    }
+    /* dynamic: the least force pressure is lifted to the heavy fluid's rho2 U^2 */
+    {
+        khsph_system *d = khi(20, 10.0, "gravity", 0.6);
+        OK(khsph_set(d, KHSPH_P_BACKGROUND_PRESSURE, 0.0));
+        OK(khsph_set_text(d, "background_pressure_rule", "dynamic"));
+        OK(khsph_setup_khi(d));
+        const double m = min_pressure(d);
+        printf("# rule dynamic: least pressure %.6f Pa (want %.6f)\n", m, rho2 * U * U);
+        assert_true(fabs(m / (rho2 * U * U) - 1.0) < 1e-9);
+        khsph_destroy(d);
     }
     /* the rule is fixed with the particles; background_pressure is not */
     assert_int_equal(khsph_set(s[3], KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_SCALED),
