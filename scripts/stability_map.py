@@ -17,10 +17,11 @@ library's defaults otherwise (walls = barrier).  Each point is classified:
                 could be fitted where theory has a growing mode;
   within 5 %    it reached t* = 4 with a rate error between 2 % and 5 %;
   accurate      it reached t* = 4 with a rate error of at most 2 %;
-  stable side   theory has no growing mode (Ri above critical), or one that grows by less
-                than one e-fold by t* = 4 (G_theory t* < 1; the shear layer just below its
-                critical Ri): it reached t* = 4; the largest amplitude over the run, in units of
-                zeta0, is kept.
+  stable side   theory has no growing mode (Ri above critical): it reached t* = 4; the
+                largest amplitude over the run, in units of zeta0, is kept;
+  slow          it reached t* = 4, but theory's mode grows by less than one e-fold by then
+                (G_theory t* < 1: the shear layer just below its critical Ri, the sheet at
+                density ratio 1000), too little to measure a rate.
 The grid of points is the product of the options; runs are cached in out/stability/NAME/
 (--runs; reused when made with the same settings), and the tables hold every point of the
 grid of the defaults and the options together that has a result, so that several invocations (a cheap grid at nx = 80, a subset at 150)
@@ -106,9 +107,11 @@ def classify(run):
     code = s["message"].split(":")[0] if s["status"] != "ok" else ""
     if s["status"] != "ok":
         cls, cause = "failed", CAUSES.get(code, code or s["status"])
-    elif not ge * min(reached, 4.0) >= 1.0:
-        # no growing mode, or one that grows by less than one e-fold by t* = 4
+    elif not ge > 0:
         cls, cause = "stable side", ""
+    elif ge * min(reached, 4.0) < 1.0:
+        # a growing mode too slow to measure: under one e-fold by t* = 4
+        cls, cause = "slow", ""
     elif not fitted or abs(err) > INACCURATE:
         cls, cause = "inaccurate", ""
     elif abs(err) > ACCURATE:
@@ -129,7 +132,7 @@ KEYS = ["scheme", "nx", "ratio", "ri", "carrier", "scan", "value", "cls", "cause
         "max_density_deviation", "wall_reflections", "steps", "wall_seconds", "run", "message"]
 
 COLOUR = {"accurate": "#2e8b57", "within 5 %": "#9acd32", "inaccurate": "#e6a700",
-          "failed": "#c0392b", "stable side": "#7f8c8d"}
+          "failed": "#c0392b", "stable side": "#7f8c8d", "slow": "#c8c8c8"}
 
 
 def plot(rows, out):
@@ -159,6 +162,7 @@ def plot(rows, out):
                             textcoords="offset points", xytext=(0, 7), ha="center",
                             fontsize=6)
         ax.set_yscale("log")
+        ax.set_xlim(-0.2, max(r["ri"] for r in rows) + 0.2)
         ax.set_xlabel("Ri (square: gravity, circle: sigma)")
         ax.set_title(f"{sch}, nx = {nx}", fontsize=9)
     axes[0][0].set_ylabel("density ratio")
@@ -177,6 +181,8 @@ def cell(r):
         return f"F {r['cause']} t* {r['tstar_reached']:.2f}"
     if r["cls"] == "stable side":
         return f"S (max {r['max_amplitude_over_zeta0']:.1f} zeta0)"
+    if r["cls"] == "slow":
+        return f"slow (G t* = {r['G_theory'] * 4:.2f})"
     return {"accurate": "A", "within 5 %": "W", "inaccurate": "I"}[r["cls"]] + e
 
 
@@ -184,8 +190,8 @@ def markdown(rows, scans):
     """The map as Markdown tables (OUT/map.md): one per preset and resolution, density ratio
     against Ri and its carrier; then the scans."""
     out = ["A: accurate (|error| <= 2 %), W: within 5 %, I: inaccurate (> 5 % or no rate), "
-           "S: stable side (theory has no growing mode, or under one e-fold by t* = 4; largest "
-           "amplitude), F: failed (cause, t* of failure).", ""]
+           "S: stable side (theory has no growing mode; largest amplitude), slow: theory's mode "
+           "grows by under one e-fold by t* = 4, F: failed (cause, t* of failure).", ""]
     for sch in PRESETS:
         for nx in sorted({r["nx"] for r in rows}):
             sel = [r for r in rows if r["scheme"] == sch and r["nx"] == nx]

@@ -178,7 +178,7 @@ def test_stability_map_smoke(tmp_path):
     rows = list(csv.DictReader(open(docs / "map.csv")))
     assert sorted((row["ri"], row["carrier"]) for row in rows) == [
         ("0", "gravity"), ("2", "gravity"), ("2", "sigma")]
-    classes = {"accurate", "within 5 %", "inaccurate", "failed", "stable side"}
+    classes = {"accurate", "within 5 %", "inaccurate", "failed", "stable side", "slow"}
     for row in rows:
         assert row["cls"] in classes
         assert 0 < float(row["tstar_reached"]) <= 4
