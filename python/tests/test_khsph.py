@@ -91,7 +91,9 @@ def test_parameter_round_trip():
             "alpha", "xsph_epsilon", "sound_speed_factor", "background_pressure", "kernel",
             "h_over_dx", "cfl", "threads"} <= set(table)
     assert table["kernel"]["choices"] == ["quintic", "wendland2"]
-    assert table["background_pressure_rule"]["choices"] == ["scaled", "positive"]
+    assert table["background_pressure_rule"]["choices"] == ["scaled", "positive", "dynamic"]
+    assert table["walls"]["choices"] == ["ghost", "reflect", "barrier"]
+    assert table["walls"]["default"] == 2
     # a new system's values: the default preset (growth_rate) governs alpha
     assert table["alpha"]["default"] == 0.0 and table["alpha"]["max"] == 10
     assert table["alpha"]["preset"] and not table["nx"]["preset"]
