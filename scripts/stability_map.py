@@ -4,7 +4,8 @@ by gravity and by surface tension, for the presets paper, growth_rate and shear_
 nx = 80 and 150, and one-parameter scans around the recommended preset.
 
     python3 scripts/stability_map.py [--nx 80 150] [--presets ...] [--ratios ...] [--ri ...]
-                                     [--no-scans] [--set KEY=VALUE ...] [--analyse-only]
+                                     [--carriers ...] [--no-scans] [--set KEY=VALUE ...]
+                                     [--analyse-only]
                                      [--out docs/stability]
                                      [--scheduler ADDR | --slurm ...]
 
@@ -24,10 +25,10 @@ library's defaults otherwise (walls = barrier).  Each point is classified:
                 density ratio 1000), too little to measure a rate.
 The grid of points is the product of the options; runs are cached in out/stability/NAME/
 (--runs; reused when made with the same settings), and the tables hold every point of the
-grid of the defaults and the options together that has a result, so that several invocations (a cheap grid at nx = 80, a subset at 150)
-add up.  Writes OUT/map.csv, OUT/scans.csv, OUT/map.md (the tables docs/STABILITY.md shows)
-and OUT/map.png.  The runs go through
-dask.distributed (scripts/study.py: a local cluster by default).
+grid of the defaults and the options together that has a result, so that several
+invocations (a cheap grid at nx = 80, a subset at 150) add up.  Writes OUT/map.csv,
+OUT/scans.csv, OUT/map.md (the tables docs/STABILITY.md shows) and OUT/map.png.  The runs
+go through dask.distributed (scripts/study.py: a local cluster by default).
 """
 import argparse
 import csv
@@ -70,13 +71,13 @@ def run_of(scheme, nx, ratio, ri, carrier, extra=()):
                           scan=scan, value=",".join(str(v) for _, v in extra)))
 
 
-def map_points(presets, nxs, ratios, ris, extra=()):
+def map_points(presets, nxs, ratios, ris, extra=(), carriers=CARRIERS):
     out = []
     for scheme in presets:
         for nx in nxs:
             for ratio in ratios:
                 for ri in ris:
-                    for carrier in (("gravity",) if ri == 0 else CARRIERS):
+                    for carrier in (("gravity",) if ri == 0 else carriers):
                         out.append(run_of(scheme, nx, ratio, ri, carrier, extra))
     return out
 
@@ -221,6 +222,8 @@ def main():
     ap.add_argument("--presets", nargs="+", default=list(PRESETS), choices=PRESETS)
     ap.add_argument("--ratios", type=float, nargs="+", default=list(RATIOS))
     ap.add_argument("--ri", type=float, nargs="+", default=list(RIS))
+    ap.add_argument("--carriers", nargs="+", default=list(CARRIERS), choices=CARRIERS,
+                    help="what carries Ri > 0")
     ap.add_argument("--no-scans", action="store_true", help="leave out the one-parameter scans")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a parameter for every point of the map (the grid again under another "
@@ -238,8 +241,8 @@ def main():
     if any(len(kv) != 2 for kv in extra):
         ap.error("--set takes KEY=VALUE")
     scans_on = not (a.no_scans or extra)
-    runs = map_points(a.presets, a.nx, ratios, a.ri, extra) + (scan_points() if scans_on
-                                                                else [])
+    runs = map_points(a.presets, a.nx, ratios, a.ri, extra, a.carriers)
+    runs += scan_points() if scans_on else []
     if not a.analyse_only:
         study.ensure_environment()
         with study.open_client(a, a.threads) as client:
