@@ -98,9 +98,7 @@ def _wave(nx, threads, g, sigma, conforming=False, **params):
     with khsph.System(scheme="paper", nx=nx, density_ratio=2, velocity=0.0, gravity=g,
                       sigma=sigma, sample_every=5, threads=threads, **params) as s:
         if conforming:
-            # the sound speed the KHI set-up would take with U = 0: factor sqrt(sigma / (rho1 H))
-            c = s.get("sound_speed_factor") * math.sqrt(sigma / rho1)
-            s.set("sound_speed", c)
+            # at rest, so the library scales c as the KHI set-up does with U = 0 (khsph.h)
             x, y, phase = _conforming_lattice(nx, s.get("zeta0"))
             zero = np.zeros_like(x)
             s.set_particles(x, y, zero, zero, phase)
