@@ -38,12 +38,11 @@ int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_
     size_t nc = (size_t)c->ncx * (size_t)c->ncy;
     c->start = calloc(nc + 1, sizeof *c->start);
     c->count = calloc(nc, sizeof *c->count);
-    c->base = calloc(nc, sizeof *c->base);
     c->cell_of = calloc(n ? n : 1, sizeof *c->cell_of);
     c->perm = calloc(n ? n : 1, sizeof *c->perm);
     c->lo = calloc(nc, sizeof *c->lo);
     c->hi = calloc(nc, sizeof *c->hi);
-    if (!c->start || !c->count || !c->base || !c->cell_of || !c->perm || !c->lo || !c->hi) {
+    if (!c->start || !c->count || !c->cell_of || !c->perm || !c->lo || !c->hi) {
         khsph__cells_free(c);
         return KHSPH_ERR_NOMEM;
     }
@@ -54,8 +53,6 @@ void khsph__cells_free(khsph__cells *c)
 {
     free(c->start);
     free(c->count);
-    free(c->base);
-    c->base = NULL;
     free(c->hist);
     c->hist = NULL;
     c->hist_room = 0;

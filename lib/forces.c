@@ -37,6 +37,7 @@
 #include "kernel.h"
 
 #include <math.h>
+#include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -65,7 +66,7 @@
         }                                                                           \
     } while (0)
 
-/* The half list.  Particle i owns entries [nboff[i], nboff[i + 1]): for each
+/* The half list.  Particle i owns entries [nboff[i], nboff[i] + nbn[i]): for each
  * pair it owns, j << 4 | image code, W and F = (dW/dr)/r (20 bytes a pair).
  *
  *   KHSPH__OWNERS(s, P, ACTIVE) { ...i's locals...
@@ -87,6 +88,7 @@
     KHSPH__CELLS_IN_PHASES(s, cell_)                                                \
     const int32_t *nbj_ = (s)->nbj;                                                 \
     const int64_t *off_ = (s)->nboff;                                               \
+    const int *nbn_ = (s)->cells.cell_of;                                           \
     const double *nbw_ = (s)->nbw, *nbf_ = (s)->nbf;                                \
     const double *px_ = (P)->x, *py_ = (P)->y;                                      \
     const khsph__images *im_ = &(s)->img;                                           \
@@ -96,7 +98,7 @@
 
 #define KHSPH__OWNED_PAIRS(...)                                                    \
     do {                                                                            \
-        const size_t o_ = (size_t)off_[i], e_ = (size_t)off_[i + 1];                \
+        const size_t o_ = (size_t)off_[i], e_ = o_ + (size_t)nbn_[i];               \
         const double xi_ = px_[i], yi_ = py_[i];                                    \
         for (size_t k_ = o_; k_ < e_; k_++) {                                       \
             const int32_t c_ = nbj_[k_];                                            \
@@ -357,10 +359,10 @@ walk_avx2_count(const khsph__range *rg, int nr, const double *x, const double *y
 
 __attribute__((target("avx2,popcnt"), noinline)) static void
 walk_avx2_fill(const khsph__range *rg, int nr, const double *x, const double *y, int a, int b,
-               double sup2, int32_t *ja, double *ra, int ka, int32_t *jb, double *rb, int kb)
+               double sup2, int32_t *ja, double *ra, int capa, int32_t *jb, double *rb,
+               int capb, int *ka, int *kb)
 {
-    int cb;
-    walk_avx2(1, rg, nr, x, y, a, b, sup2, ja, ra, ka, jb, rb, kb, &cb);
+    *ka = walk_avx2(1, rg, nr, x, y, a, b, sup2, ja, ra, capa, jb, rb, capb, kb);
 }
 #else
 #define KHSPH__AVX2_WALK 0
@@ -394,159 +396,243 @@ KHSPH__INLINE int walk_scalar(const int store, const khsph__range *rg, int nr, c
 }
 
 /* ---- density and the half list ----
- * Two walks: the first counts the pairs each particle owns (in parallel over
- * all cells), a prefix sum places each particle's entries, and the second,
- * in two phases of rows, writes them, turns their r^2 (kept in a per-thread
- * buffer) into W and F (once per kernel type), and adds each
- * pair's W to both particles' psi and counts each particle's neighbours
- * (KHSPH_DIAG_PAIRS, KHSPH_DIAG_MAX_NEIGHBOURS).  The list is exactly as long
- * as the pairs; it grows (and never shrinks) when they outnumber its room.
- * count_pairs returns the most pairs one particle owns. */
-static int count_pairs(khsph_system *s, const khsph__parts *P, const int avx2)
+ * One walk, in the four phases of the pair passes: the particles of a cell,
+ * two by two, walk their ranges into a per-thread buffer (codes and r^2);
+ * the cell's entries are then appended to the thread's part of the list,
+ * their r^2 become W and F in one batch (once per kernel type), and each
+ * pair's W is added to both particles' psi and counts each particle's
+ * neighbours (KHSPH_DIAG_PAIRS, KHSPH_DIAG_MAX_NEIGHBOURS).  Thread t of nt
+ * takes the same share of each phase's items every time
+ * (khsph__thread_items) and appends to its own part of the list.  The
+ * parts are laid out at the first pass, for another team, or when a
+ * thread's pairs outgrow its part: every thread counts its share's pairs
+ * with a counting walk, each part gets its thread's pairs, 1/64 more and 64
+ * (room for the pairs to grow by), and the pass starts again.  Where an
+ * entry lies does not change the list's content, the order of each
+ * particle's entries or any sum: the results are the same for any layout
+ * and thread count. */
+
+/* The candidates of a cell's ranges: a bound on the pairs each of its
+ * particles owns. */
+static int range_candidates(const khsph__range *rg, int nr)
 {
-    khsph__cells *C = &s->cells;
-    const int ncell = C->ncx * C->ncy, nth = (int)s->param[KHSPH_P_THREADS];
-    const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
-    const double *x = P->x, *y = P->y;
-    int64_t *off = s->nboff, *base = C->base;
-    int *cnt = C->cell_of, *per_cell = C->count; /* free between sorts */
-    int most = 0;
-    (void)nth, (void)avx2;
-#pragma omp parallel num_threads(nth)
-    {
-#pragma omp for schedule(static) reduction(max : most)
-        for (int cell = 0; cell < ncell; cell++) {
-            khsph__range rg[7];
-            const int nr = half_ranges(C, L, H, cell, rg);
-            const int iend = C->start[cell + 1];
-            int sum = 0;
-            for (int i = C->start[cell]; i < iend; i += 2) {
-                const int b = i + 1 < iend ? i + 1 : i; /* particles two by two */
-                int ni, nb;
-#if KHSPH__AVX2_WALK
-                if (avx2) {
-                    ni = walk_avx2_count(rg, nr, x, y, i, b, sup2, &nb);
-                } else
-#endif
-                {
-                    ni = walk_scalar(0, rg, nr, x, y, i, sup2, NULL, NULL);
-                    nb = b > i ? walk_scalar(0, rg, nr, x, y, b, sup2, NULL, NULL) : ni;
-                }
-                cnt[i] = ni;
-                cnt[b] = nb;
-                sum += b > i ? ni + nb : ni;
-                most = ni > most ? ni : most;
-                most = nb > most ? nb : most;
-            }
-            per_cell[cell] = sum;
-        }
-#pragma omp single
-        {
-            int64_t at = 0;
-            for (int cell = 0; cell < ncell; cell++)
-                base[cell] = at, at += per_cell[cell];
-            off[s->n] = at;
-        }
-#pragma omp for schedule(static)
-        for (int cell = 0; cell < ncell; cell++) {
-            int64_t at = base[cell];
-            for (int i = C->start[cell]; i < C->start[cell + 1]; i++)
-                off[i] = at, at += cnt[i];
-        }
-    }
-    return most;
+    int n = 0;
+    for (int r = 0; r < nr; r++)
+        n += rg[r].j1 - rg[r].j0;
+    return n;
 }
 
-/* psi_i = W(0) + the W of i's pairs; room: the length of each r^2 buffer */
-KHSPH__INLINE void fill_impl(khsph_system *s, khsph__parts *P, const int type, const int avx2,
-                             const size_t room)
+/* The pairs that the particles of cells [c0, c1) own (the counting walk). */
+static int64_t count_pairs(const khsph_system *s, const khsph__parts *P, const int avx2, int c0,
+                           int c1)
 {
     const khsph__cells *C = &s->cells;
-    const int nth = (int)s->param[KHSPH_P_THREADS];
+    const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
+    const double *x = P->x, *y = P->y;
+    int64_t sum = 0;
+    (void)avx2;
+    for (int cell = c0; cell < c1; cell++) {
+        khsph__range rg[7];
+        const int nr = half_ranges(C, L, H, cell, rg);
+        const int iend = C->start[cell + 1];
+        for (int i = C->start[cell]; i < iend; i += 2) {
+            const int b = i + 1 < iend ? i + 1 : i; /* particles two by two */
+            int ni, nb;
+#if KHSPH__AVX2_WALK
+            if (avx2) {
+                ni = walk_avx2_count(rg, nr, x, y, i, b, sup2, &nb);
+            } else
+#endif
+            {
+                ni = walk_scalar(0, rg, nr, x, y, i, sup2, NULL, NULL);
+                nb = b > i ? walk_scalar(0, rg, nr, x, y, b, sup2, NULL, NULL) : 0;
+            }
+            sum += b > i ? ni + nb : ni;
+        }
+    }
+    return sum;
+}
+
+/* Each thread's part of the list for a team of nt: its pairs, 1/64 more and 64. */
+static int layout_list(khsph_system *s, int nt)
+{
+    int64_t at = 0;
+    for (int t = 0; t < nt; t++) {
+        s->listbase[t] = at;
+        at += s->listpairs[t] + s->listpairs[t] / 64 + 64;
+    }
+    s->listbase[nt] = at;
+    s->list_threads = nt;
+    s->list_layouts++;
+    if ((size_t)at > s->nbroom) /* particles clumped beyond the list's room */
+        return khsph__grow_neighbours(s, (size_t)at + (size_t)at / 16 + 64);
+    return KHSPH_OK;
+}
+
+/* psi_i = W(0) + the W of i's pairs; each thread's buffers: two halves of
+ * `half` entries. */
+KHSPH__INLINE int fill_impl(khsph_system *s, khsph__parts *P, const int type, const int avx2,
+                            const size_t half)
+{
+    const khsph__cells *C = &s->cells;
+    const int nth = (int)s->param[KHSPH_P_THREADS], n = (int)s->n;
     const double L = s->L, H = s->H, sup2 = s->kern.support * s->kern.support;
     const double ih = s->kern.inv_h, norm = s->kern.norm;
     const double w0 = khsph__kernel_w(&s->kern, 0.0);
     const double *x = P->x, *y = P->y;
-    const int64_t *off = s->nboff;
-    int32_t *nbj = s->nbj, *nnb = s->nnb;
-    double *psi = P->psi, *pairbuf = s->pairbuf, *nbw = s->nbw, *nbf = s->nbf;
+    int64_t *off = s->nboff;
+    int *nbn = C->cell_of;
+    double *psi = P->psi;
+    int redo = 0, rc = KHSPH_OK;
     (void)avx2, (void)nth;
-    KHSPH__EACH(s, psi[i] = w0; nnb[i] = 1);
 #pragma omp parallel num_threads(nth)
     {
 #ifdef _OPENMP
-        const size_t t = (size_t)omp_get_thread_num();
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
 #else
-        const size_t t = 0;
+        const int t = 0, nt = 1;
 #endif
-        double *buf[2] = {pairbuf + 2 * t * room, pairbuf + (2 * t + 1) * room};
-        for (int phase = 0; phase < 4; phase++) { /* as KHSPH__CELLS_IN_PHASES */
-            const int items = khsph__phase_items(C, phase);
-#pragma omp for schedule(static)
-            for (int item = 0; item < items; item++) {
-            int c0, c1;
-            khsph__phase_item(C, phase, item, &c0, &c1);
-            for (int cell = c0; cell < c1; cell++) {
-                khsph__range rg[7];
-                const int nr = half_ranges(C, L, H, cell, rg);
-                const int iend = C->start[cell + 1];
-                for (int a = C->start[cell]; a < iend; a += 2) {
-                    const int b = a + 1 < iend ? a + 1 : a; /* walked together */
-#if KHSPH__AVX2_WALK
-                    if (avx2)
-                        walk_avx2_fill(rg, nr, x, y, a, b, sup2, nbj + off[a], buf[0],
-                                       (int)(off[a + 1] - off[a]), nbj + off[b], buf[1],
-                                       (int)(off[b + 1] - off[b]));
-                    else
-#endif
-                    for (int i = a; i <= b; i++)
-                        walk_scalar(1, rg, nr, x, y, i, sup2, nbj + off[i], buf[i - a]);
-                    for (int i = a; i <= b; i++) {
-                        const int m = (int)(off[i + 1] - off[i]);
-                        const int32_t *codes = nbj + off[i];
-                        double *w = nbw + off[i];
-                        if (type == KHSPH_KERNEL_QUINTIC)
-                            kernel_quintic(norm, ih, buf[i - a], w, nbf + off[i], m);
-                        else
-                            kernel_wendland2(norm, ih, buf[i - a], w, nbf + off[i], m);
-                        double si = 0.0;
-                        for (int k = 0; k < m; k++) {
-                            const int j = codes[k] >> 4;
-                            si += w[k];
-                            if (j != i) { /* not i's own ghost */
-                                psi[j] += w[k];
-                                nnb[j]++;
-                            }
-                        }
-                        psi[i] += si;
-                        nnb[i] += m;
+        int32_t *tj = s->pairjbuf + (size_t)t * 2 * half;
+        double *tr = s->pairbuf + (size_t)t * 2 * half;
+#pragma omp single
+        redo = nt != s->list_threads; /* first pass, or another team */
+        for (;;) {
+            if (redo) { /* count this thread's share, then lay the parts out */
+                int64_t mine = 0;
+                for (int phase = 0; phase < 4; phase++) {
+                    int q0, q1;
+                    khsph__thread_items(khsph__phase_items(C, phase), t, nt, &q0, &q1);
+                    for (int item = q0; item < q1; item++) {
+                        int c0, c1;
+                        khsph__phase_item(C, phase, item, &c0, &c1);
+                        mine += count_pairs(s, P, avx2, c0, c1);
                     }
                 }
+                s->listpairs[t] = mine;
+#pragma omp barrier
+#pragma omp single
+                {
+                    rc = layout_list(s, nt);
+                    redo = 0; /* every thread has seen it set */
+                }
+                if (rc != KHSPH_OK)
+                    break;
             }
+            /* the list as laid out (read after the barrier that ends the single) */
+            int32_t *nbj = s->nbj, *nnb = s->nnb;
+            double *nbw = s->nbw, *nbf = s->nbf;
+#pragma omp for schedule(static)
+            for (int i = 0; i < n; i++)
+                psi[i] = w0, nnb[i] = 1;
+            int64_t at = s->listbase[t];
+            const int64_t end = s->listbase[t + 1];
+            int outgrown = 0;
+            for (int phase = 0; phase < 4; phase++) {
+                int q0, q1;
+                khsph__thread_items(khsph__phase_items(C, phase), t, nt, &q0, &q1);
+                for (int item = q0; item < q1 && !outgrown; item++) {
+                    int c0, c1;
+                    khsph__phase_item(C, phase, item, &c0, &c1);
+                    for (int cell = c0; cell < c1; cell++) {
+                        khsph__range rg[7];
+                        const int nr = half_ranges(C, L, H, cell, rg);
+                        const int cap = range_candidates(rg, nr) + 4; /* a particle's room */
+                        const int i0 = C->start[cell], iend = C->start[cell + 1];
+                        /* the cell's entries: those of its 1st, 3rd, ... particles from
+                         * tj, tr, those of its 2nd, 4th, ... from tj + half, tr + half */
+                        int used[2] = {0, 0};
+                        for (int a = i0; a < iend; a += 2) {
+                            const int b = a + 1 < iend ? a + 1 : a; /* walked together */
+                            int32_t *ja = tj + used[0], *jb = tj + half + used[1];
+                            double *ra = tr + used[0], *rb = tr + half + used[1];
+                            int ka, kb = 0;
+#if KHSPH__AVX2_WALK
+                            if (avx2)
+                                walk_avx2_fill(rg, nr, x, y, a, b, sup2, ja, ra, cap, jb, rb, cap,
+                                               &ka, &kb);
+                            else
+#endif
+                            {
+                                ka = walk_scalar(1, rg, nr, x, y, a, sup2, ja, ra);
+                                if (b > a)
+                                    kb = walk_scalar(1, rg, nr, x, y, b, sup2, jb, rb);
+                            }
+                            nbn[a] = ka;
+                            used[0] += ka;
+                            if (b > a) {
+                                nbn[b] = kb;
+                                used[1] += kb;
+                            }
+                        }
+                        if (at + used[0] + used[1] > end) { /* outgrew this thread's part */
+                            outgrown = 1;
+                            break;
+                        }
+                        for (int h = 0; h < 2; h++) {
+                            const int64_t o = at + (h ? used[0] : 0);
+                            memcpy(nbj + o, tj + h * half, (size_t)used[h] * sizeof *tj);
+                            if (type == KHSPH_KERNEL_QUINTIC)
+                                kernel_quintic(norm, ih, tr + h * half, nbw + o, nbf + o, used[h]);
+                            else
+                                kernel_wendland2(norm, ih, tr + h * half, nbw + o, nbf + o,
+                                                 used[h]);
+                        }
+                        int64_t next[2] = {at, at + used[0]};
+                        at += used[0] + used[1];
+                        for (int i = i0; i < iend; i++) {
+                            const int m = nbn[i];
+                            const int64_t o = next[(i - i0) & 1];
+                            const int32_t *codes = nbj + o;
+                            const double *w = nbw + o;
+                            double si = 0.0;
+                            for (int k = 0; k < m; k++) {
+                                const int j = codes[k] >> 4;
+                                si += w[k];
+                                if (j != i) { /* not i's own ghost */
+                                    psi[j] += w[k];
+                                    nnb[j]++;
+                                }
+                            }
+                            psi[i] += si;
+                            nnb[i] += m;
+                            off[i] = o;
+                            next[(i - i0) & 1] += m;
+                        }
+                    }
+                }
+#pragma omp barrier
             }
+            if (outgrown) {
+#pragma omp atomic write
+                redo = 1;
+            }
+#pragma omp barrier
+            const int again = redo;
+#pragma omp barrier
+            if (!again)
+                break;
         }
     }
+    return rc;
 }
 
 int khsph__pass_density(khsph_system *s, khsph__parts *P)
 {
+    const khsph__cells *C = &s->cells;
     const int avx2 = !s->scalar_walk && khsph__simd_walk_available();
-    const int most = count_pairs(s, P, avx2);
-    const size_t pairs = (size_t)s->nboff[s->n];
-    int rc = KHSPH_OK;
-    if (pairs > s->nbroom) /* particles clumped beyond the list's room */
-        rc = khsph__grow_neighbours(s, pairs + pairs / 16 + 64);
-    /* two r^2 buffers a thread, each with room for a particle's pairs and 3 more lanes */
-    const size_t room = (size_t)most + 4;
-    if (rc == KHSPH_OK)
-        rc = khsph__grow_pair_buffers(s, 2 * room * (size_t)s->param[KHSPH_P_THREADS]);
+    const int ncell = C->ncx * C->ncy;
+    int most = 0; /* the fullest cell */
+    for (int c = 0; c < ncell; c++)
+        most = C->start[c + 1] - C->start[c] > most ? C->start[c + 1] - C->start[c] : most;
+    /* half a thread's buffer: the entries of half a cell's particles, each at most
+     * its 7 ranges' candidates and 4 lanes */
+    const size_t half = ((size_t)most + 1) / 2 * (7 * (size_t)most + 4);
+    const int rc = khsph__grow_pair_buffers(s, 2 * half, (int)s->param[KHSPH_P_THREADS]);
     if (rc != KHSPH_OK)
         return rc;
     if (s->kern.type == KHSPH_KERNEL_QUINTIC)
-        fill_impl(s, P, KHSPH_KERNEL_QUINTIC, avx2, room);
-    else
-        fill_impl(s, P, KHSPH_KERNEL_WENDLAND2, avx2, room);
-    return KHSPH_OK;
+        return fill_impl(s, P, KHSPH_KERNEL_QUINTIC, avx2, half);
+    return fill_impl(s, P, KHSPH_KERNEL_WENDLAND2, avx2, half);
 }
 
 int khsph__simd_walk_available(void)

@@ -43,10 +43,9 @@ typedef struct khsph__cells {
     int nseg;         /* segments a row is cut into for the pair passes (cells.c) */
     double csx, csy;  /* cell sides */
     int *start;       /* ncx*ncy + 1 */
-    int *count;       /* scratch, ncx*ncy: the pairs the cell's particles own */
-    int64_t *base;    /* scratch, ncx*ncy: the cell's first entry in the half list */
-    int *cell_of;     /* scratch, per particle: its cell in the sort, the pairs it
-                         owns in the density pass */
+    int *count;       /* scratch, ncx*ncy */
+    int *cell_of;     /* per particle: its cell in the sort, then (from the density
+                         pass to the next sort) the pairs it owns in the half list */
     int *perm;        /* new order: slot k takes old particle perm[k] */
     int *hist;        /* scratch of the sort: a histogram per thread */
     size_t hist_room;
@@ -94,6 +93,14 @@ static inline void khsph__phase_item(const khsph__cells *c, int p, int q, int *c
     *c1 = row * c->ncx + (seg + 1) * c->ncx / c->nseg;
 }
 
+/* The items [*q0, *q1) of a phase of `items` that thread t of nt takes in
+ * the density pass (forces.c). */
+static inline void khsph__thread_items(int items, int t, int nt, int *q0, int *q1)
+{
+    *q0 = (int)((int64_t)items * t / nt);
+    *q1 = (int)((int64_t)items * (t + 1) / nt);
+}
+
 int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_t n);
 void khsph__cells_free(khsph__cells *c);
 /* Bin positions (x in [0,L), y clamped to the rows) and compute perm and
@@ -137,12 +144,20 @@ struct khsph_system {
 
     int32_t *nnb;         /* neighbours of each particle at the last density pass
                              (itself and every neighbour and ghost) */
-    /* the half list (forces.c): particle i owns entries [nboff[i], nboff[i + 1]) */
+    /* the half list (forces.c): particle i owns entries [nboff[i], nboff[i] + nbn[i]),
+     * nbn the memory of cells.cell_of; the entries that thread t of the density
+     * pass writes are in [listbase[t], listbase[t + 1]) */
     int64_t *nboff;       /* n + 1 */
     size_t nbroom;        /* entries allocated */
+    int64_t *listbase;    /* list_threads + 1 */
+    int64_t *listpairs;   /* the pairs each thread's share had when the list was laid out */
+    int list_threads;     /* the team the list is laid out for (0: none yet) */
+    int list_room;        /* threads that listbase and listpairs have room for */
+    int64_t list_layouts; /* times the list was laid out from a counting walk */
     int32_t *nbj;         /* j << 4 | image code */
     double *nbw, *nbf;    /* W, (dW/dr)/r */
-    double *pairbuf;      /* the density pass's r^2 and W buffers (forces.c) */
+    double *pairbuf;      /* the density pass's per-thread r^2 buffers (forces.c) */
+    int32_t *pairjbuf;    /* and its per-thread code buffers, as long */
     size_t pairbuf_room;
     khsph__images img;
     double timer[KHSPH_TIMER_COUNT_];
@@ -192,8 +207,9 @@ int khsph__pass_density(khsph_system *s, khsph__parts *P);
 int khsph__simd_walk_available(void); /* 1 where the density pass walks in AVX2 */
 /* (system.c) make room for `room` entries of the half list */
 int khsph__grow_neighbours(khsph_system *s, size_t room);
-/* (system.c) make room for `room` doubles of the density pass's buffers */
-int khsph__grow_pair_buffers(khsph_system *s, size_t room);
+/* (system.c) make room for nth threads' density pass buffers of `room`
+ * entries each, and for the list's layout for nth threads */
+int khsph__grow_pair_buffers(khsph_system *s, size_t room, int nth);
 void khsph__pass_colour(khsph_system *s, khsph__parts *P);
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P);
 void khsph__pass_forces(khsph_system *s, khsph__parts *P);

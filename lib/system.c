@@ -150,8 +150,14 @@ void khsph__free_state(khsph_system *s)
     free(s->nbf);
     s->nbw = s->nbf = NULL;
     free(s->pairbuf);
+    free(s->pairjbuf);
     s->pairbuf = NULL;
+    s->pairjbuf = NULL;
     s->pairbuf_room = 0;
+    free(s->listbase);
+    free(s->listpairs);
+    s->listbase = s->listpairs = NULL;
+    s->list_threads = s->list_room = 0;
     s->nbj = NULL;
     s->nbroom = 0;
     khsph__cells_free(&s->cells);
@@ -213,6 +219,7 @@ int khsph__grow_neighbours(khsph_system *s, size_t room)
 {
     /* the old entries are rewritten: free them first, so the peak is the new list */
     free(s->nbj), free(s->nbw), free(s->nbf);
+    s->list_threads = 0; /* the next density pass lays the list out again */
     s->nbj = malloc(room * sizeof *s->nbj);
     s->nbw = malloc(room * sizeof *s->nbw);
     s->nbf = malloc(room * sizeof *s->nbf);
@@ -228,15 +235,29 @@ int khsph__grow_neighbours(khsph_system *s, size_t room)
     return KHSPH_OK;
 }
 
-int khsph__grow_pair_buffers(khsph_system *s, size_t room)
+int khsph__grow_pair_buffers(khsph_system *s, size_t room, int nth)
 {
+    if (nth > s->list_room) {
+        free(s->listbase);
+        free(s->listpairs);
+        s->listbase = calloc((size_t)nth + 1, sizeof *s->listbase);
+        s->listpairs = calloc((size_t)nth, sizeof *s->listpairs);
+        s->list_threads = 0; /* laid out again */
+        s->list_room = s->listbase && s->listpairs ? nth : 0;
+        if (!s->list_room)
+            return khsph__fail(s, KHSPH_ERR_NOMEM,
+                               "cannot allocate the neighbour list's layout (%d threads)", nth);
+    }
+    room *= (size_t)nth;
     if (room <= s->pairbuf_room)
         return KHSPH_OK;
     room += room / 4;
     free(s->pairbuf);
+    free(s->pairjbuf);
     s->pairbuf = malloc(room * sizeof *s->pairbuf);
-    s->pairbuf_room = s->pairbuf ? room : 0;
-    if (!s->pairbuf)
+    s->pairjbuf = malloc(room * sizeof *s->pairjbuf);
+    s->pairbuf_room = s->pairbuf && s->pairjbuf ? room : 0;
+    if (!s->pairbuf_room)
         return khsph__fail(s, KHSPH_ERR_NOMEM,
                            "cannot allocate the density pass's buffers (%zu values)", room);
     return KHSPH_OK;

@@ -121,6 +121,12 @@ typedef struct nbr {
     double r2;
 } nbr;
 
+static int cmp_i64(const void *a, const void *b)
+{
+    const int64_t p = *(const int64_t *)a, q = *(const int64_t *)b;
+    return (p > q) - (p < q);
+}
+
 static int cmp_nbr(const void *a, const void *b)
 {
     const nbr *p = a, *q = b;
@@ -166,6 +172,82 @@ static khsph_system *make_system(int np, const double *x, const double *y, const
     return s;
 }
 
+/* The end of particle i's entries in the half list, and the pairs in it. */
+static int64_t owned_end(const khsph_system *s, int i)
+{
+    return s->nboff[i] + s->cells.cell_of[i];
+}
+static size_t list_pairs(const khsph_system *s)
+{
+    size_t total = 0;
+    for (size_t i = 0; i < s->n; i++)
+        total += (size_t)s->cells.cell_of[i];
+    return total;
+}
+
+/* The particles' entries lie in the list's room and do not overlap. */
+static void assert_entries_disjoint(const khsph_system *s)
+{
+    const int n = (int)s->n;
+    int64_t *lo = malloc((size_t)n * sizeof *lo);
+    assert_non_null(lo);
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        assert_true(s->nboff[i] >= 0 && (size_t)owned_end(s, i) <= s->nbroom);
+        if (s->cells.cell_of[i] > 0)
+            lo[m++] = s->nboff[i] * 4096 + i; /* sorted by start, then i */
+    }
+    qsort(lo, (size_t)m, sizeof *lo, cmp_i64);
+    for (int k = 0; k + 1 < m; k++)
+        assert_true(owned_end(s, (int)(lo[k] % 4096)) <= lo[k + 1] / 4096);
+    free(lo);
+}
+
+/* Each particle's entries, W, F, psi and neighbour count, in particle order. */
+typedef struct packed_list {
+    size_t n, total;
+    int32_t *nbn, *nnb, *nbj;
+    double *w, *f, *psi;
+} packed_list;
+
+static packed_list pack_list(const khsph_system *s)
+{
+    const size_t n = s->n, total = list_pairs(s);
+    packed_list p = {n, total, malloc(n * sizeof(int32_t)), malloc(n * sizeof(int32_t)),
+                     malloc((total + 1) * sizeof(int32_t)), malloc((total + 1) * sizeof(double)),
+                     malloc((total + 1) * sizeof(double)), malloc(n * sizeof(double))};
+    assert_non_null(p.nbn && p.nnb && p.nbj && p.w && p.f && p.psi);
+    size_t at = 0;
+    for (size_t i = 0; i < n; i++) {
+        p.nbn[i] = s->cells.cell_of[i];
+        p.nnb[i] = s->nnb[i];
+        p.psi[i] = s->a.psi[i];
+        for (int64_t k = s->nboff[i]; k < owned_end(s, (int)i); k++, at++) {
+            p.nbj[at] = s->nbj[k];
+            p.w[at] = s->nbw[k];
+            p.f[at] = s->nbf[k];
+        }
+    }
+    return p;
+}
+
+static void assert_packed_equal(const packed_list *a, const packed_list *b)
+{
+    assert_int_equal(a->n, b->n);
+    assert_int_equal(a->total, b->total);
+    assert_memory_equal(a->nbn, b->nbn, a->n * sizeof(int32_t));
+    assert_memory_equal(a->nnb, b->nnb, a->n * sizeof(int32_t));
+    assert_memory_equal(a->psi, b->psi, a->n * sizeof(double));
+    assert_memory_equal(a->nbj, b->nbj, a->total * sizeof(int32_t));
+    assert_memory_equal(a->w, b->w, a->total * sizeof(double));
+    assert_memory_equal(a->f, b->f, a->total * sizeof(double));
+}
+
+static void free_packed(packed_list *p)
+{
+    free(p->nbn), free(p->nnb), free(p->nbj), free(p->w), free(p->f), free(p->psi);
+}
+
 /* The half list holds each pair once (forces.c): owner i's entry (j, image)
  * stands for j' as i's neighbour and i as j's (i's mirror image for a
  * ghost).  Check that, expanded so, it gives every particle exactly the
@@ -185,17 +267,17 @@ static void test_half_list(void **state)
                                                          : KHSPH_KERNEL_QUINTIC, 0.0);
         assert_int_equal(khsph__grow_neighbours(s, 8), KHSPH_OK); /* room for 8 pairs only */
         assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
-        assert_true(s->nbroom >= (size_t)s->nboff[NP]); /* it grew */
+        const size_t total = list_pairs(s);
+        assert_true(s->nbroom >= total); /* it grew */
+        assert_entries_disjoint(s);
         const khsph__parts *A = &s->a;
         const double L = s->L, H = s->H, s2 = s->kern.support * s->kern.support;
-        const size_t total = (size_t)s->nboff[NP];
         int *cnt = calloc(NP, sizeof *cnt);
         nbr *got = malloc(2 * total * sizeof *got);
         size_t *at = calloc(NP + 1, sizeof *at);
         assert_non_null(cnt && got && at);
         for (int i = 0; i < NP; i++) {
-            assert_true(s->nboff[i + 1] >= s->nboff[i]);
-            for (int64_t k = s->nboff[i]; k < s->nboff[i + 1]; k++) {
+            for (int64_t k = s->nboff[i]; k < owned_end(s, i); k++) {
                 const int j = s->nbj[k] >> 4;
                 cnt[i]++;
                 if (j != i)
@@ -206,7 +288,7 @@ static void test_half_list(void **state)
             at[i + 1] = at[i] + (size_t)cnt[i];
         memset(cnt, 0, NP * sizeof *cnt);
         for (int i = 0; i < NP; i++)
-            for (int64_t k = s->nboff[i]; k < s->nboff[i + 1]; k++) {
+            for (int64_t k = s->nboff[i]; k < owned_end(s, i); k++) {
                 const int j = s->nbj[k] >> 4, code = s->nbj[k] & 15;
                 const double rx = A->x[i] - (A->x[j] + s->img.sx[code]);
                 const double ry = A->y[i] - (s->img.ys[code] * A->y[j] + s->img.yo[code]);
@@ -266,7 +348,7 @@ static void test_interface_marking(void **state)
     const khsph__parts *A = &s->a;
     int marked = 0, unmarked = 0, mixed_pairs = 0;
     for (int i = 0; i < NP; i++) {
-        for (int64_t k = s->nboff[i]; k < s->nboff[i + 1]; k++) {
+        for (int64_t k = s->nboff[i]; k < owned_end(s, i); k++) {
             const int j = s->nbj[k] >> 4;
             if (A->phase[j] != A->phase[i]) {
                 mixed_pairs++;
@@ -301,33 +383,57 @@ static void test_simd_walk(void **state)
         scatter(NP, x, y, ph, 777 + (uint64_t)kern, 1);
         khsph_system *s = make_system(NP, x, y, ph, kern ? KHSPH_KERNEL_WENDLAND2
                                                          : KHSPH_KERNEL_QUINTIC, 0.0);
-        int64_t *off[2];
-        int32_t *nbj[2], *nnb[2];
-        double *psi[2];
+        packed_list got[2];
         for (int pass = 0; pass < 2; pass++) {
             s->scalar_walk = pass; /* 0: AVX2, 1: scalar */
             assert_int_equal(khsph__grow_neighbours(s, 8), KHSPH_OK); /* room for 8 only */
             assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
-            const size_t total = (size_t)s->nboff[NP];
-            off[pass] = malloc((NP + 1) * sizeof(int64_t));
-            nbj[pass] = malloc(total * sizeof(int32_t));
-            nnb[pass] = malloc(NP * sizeof(int32_t));
-            psi[pass] = malloc(NP * sizeof(double));
-            assert_non_null(off[pass] && nbj[pass] && nnb[pass] && psi[pass]);
-            memcpy(off[pass], s->nboff, (NP + 1) * sizeof(int64_t));
-            memcpy(nbj[pass], s->nbj, total * sizeof(int32_t));
-            memcpy(nnb[pass], s->nnb, NP * sizeof(int32_t));
-            memcpy(psi[pass], s->a.psi, NP * sizeof(double));
+            assert_entries_disjoint(s);
+            got[pass] = pack_list(s);
         }
-        assert_memory_equal(off[0], off[1], (NP + 1) * sizeof(int64_t));
-        const size_t total = (size_t)off[0][NP];
-        assert_memory_equal(nbj[0], nbj[1], total * sizeof(int32_t));
-        assert_memory_equal(nnb[0], nnb[1], NP * sizeof(int32_t));
-        assert_memory_equal(psi[0], psi[1], NP * sizeof(double));
+        assert_packed_equal(&got[0], &got[1]);
         for (int pass = 0; pass < 2; pass++)
-            free(off[pass]), free(nbj[pass]), free(nnb[pass]), free(psi[pass]);
+            free_packed(&got[pass]);
         khsph_destroy(s);
     }
+}
+
+/* The list's layout (forces.c): each thread appends to its part of the
+ * list.  The same list (each particle's entries in order, W and F), psi and
+ * neighbour counts come out for 1, 2 and 3 threads and from a pass whose
+ * parts were too small for its pairs (set to 64 entries each): that pass
+ * lays the list out again from a counting walk, once; a pass that fits does
+ * not. */
+static void test_list_layout(void **state)
+{
+    (void)state;
+    enum { NP = 2000 };
+    static double x[NP], y[NP];
+    static int32_t ph[NP];
+    scatter(NP, x, y, ph, 999, 1);
+    khsph_system *s = make_system(NP, x, y, ph, KHSPH_KERNEL_QUINTIC, 0.0);
+    assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
+    packed_list ref = pack_list(s);
+    for (int threads = 1; threads <= 3; threads++) {
+        assert_int_equal(khsph_set(s, KHSPH_P_THREADS, threads), KHSPH_OK);
+        assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK); /* laid out for the team */
+        int64_t layouts = s->list_layouts;
+        assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK); /* fits: no new layout */
+        assert_int_equal(s->list_layouts, layouts);
+        packed_list fit = pack_list(s);
+        assert_packed_equal(&ref, &fit);
+        free_packed(&fit);
+        for (int t = 0; t <= s->list_threads; t++)
+            s->listbase[t] = 64 * t; /* parts of 64 entries: every thread outgrows its part */
+        assert_int_equal(khsph__pass_density(s, &s->a), KHSPH_OK);
+        assert_int_equal(s->list_layouts, layouts + 1);
+        assert_entries_disjoint(s);
+        packed_list redone = pack_list(s);
+        assert_packed_equal(&ref, &redone);
+        free_packed(&redone);
+    }
+    free_packed(&ref);
+    khsph_destroy(s);
 }
 
 static void test_too_small(void **state)
@@ -347,6 +453,7 @@ int main(void)
         cmocka_unit_test(test_half_list),
         cmocka_unit_test(test_interface_marking),
         cmocka_unit_test(test_simd_walk),
+        cmocka_unit_test(test_list_layout),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
