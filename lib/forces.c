@@ -103,13 +103,20 @@
         for (size_t k_ = o_; k_ < e_; k_++) {                                       \
             const int32_t c_ = nbj_[k_];                                            \
             const int j = c_ >> 4, code_ = c_ & 15;                                 \
-            const double ys = im_->ys[code_], mir = im_->mir[code_];                \
-            const double rx = xi_ - (px_[j] + im_->sx[code_]);                      \
-            const double ry = yi_ - (ys * py_[j] + im_->yo[code_]);                 \
             const double w = nbw_[k_], f = nbf_[k_];                                \
             const int self = j == i;                                                \
-            (void)ys, (void)mir, (void)w, (void)f, (void)self, (void)rx, (void)ry;  \
-            __VA_ARGS__;                                                            \
+            if (code_ == 0) { /* the image is j itself: the terms without it */     \
+                const double ys = 1.0, mir = 0.0;                                   \
+                const double rx = xi_ - px_[j], ry = yi_ - py_[j];                  \
+                (void)ys, (void)mir, (void)w, (void)f, (void)self, (void)rx, (void)ry; \
+                __VA_ARGS__;                                                        \
+            } else {                                                                \
+                const double ys = im_->ys[code_], mir = im_->mir[code_];            \
+                const double rx = xi_ - (px_[j] + im_->sx[code_]);                  \
+                const double ry = yi_ - (ys * py_[j] + im_->yo[code_]);             \
+                (void)ys, (void)mir, (void)w, (void)f, (void)self, (void)rx, (void)ry; \
+                __VA_ARGS__;                                                        \
+            }                                                                       \
         }                                                                           \
     } while (0)
 
@@ -190,9 +197,17 @@ typedef struct khsph__range {
  * particle's ranges (cells.c): the half the particle owns.  At most 7. */
 static int half_ranges(const khsph__cells *C, double L, double H, int cell, khsph__range rg[7])
 {
+    const int ncx = C->ncx, cx = cell % ncx, cy = cell / ncx;
+    if (cx > 0 && cx < ncx - 1 && cy > 0 && cy < C->ncy - 1) {
+        /* an interior cell: its own, the east cell and the row above, no image */
+        const int *st = C->start;
+        rg[0] = (khsph__range){st[cell], st[cell + 1], 0.0, 1.0, 0.0, 0, 1};
+        rg[1] = (khsph__range){st[cell + 1], st[cell + 2], 0.0, 1.0, 0.0, 0, 0};
+        rg[2] = (khsph__range){st[cell + ncx - 1], st[cell + ncx + 2], 0.0, 1.0, 0.0, 0, 0};
+        return 3;
+    }
     khsph__nref nb[9]; /* rows below, own, above; columns west, own, east */
     khsph__neighbour_cells(C, L, H, cell, nb);
-    const int cy = cell / C->ncx;
     int nr = 0, take[7], own[7];
 #define KHSPH__TAKE(k, o) (take[nr] = (k), own[nr++] = (o))
     KHSPH__TAKE(4, 1);
