@@ -45,13 +45,19 @@
 /* The cells in four phases (cells.c): in each, the segments of rows that
  * touch disjoint particles run in parallel, each segment's cells in order by
  * one thread, so each particle receives its terms in an order that does not
- * depend on the thread count.  In the body: cell, and C_ the cell list. */
-#define KHSPH__CELLS_IN_PHASES(s, cell)                                            \
+ * depend on the thread count.  In the body: cell, and C_ the cell list.  The
+ * statement after s (with i a particle's index) runs for every particle
+ * before the phases, END's after them, in the same parallel region. */
+#define KHSPH__CELLS_IN_PHASES(s, cell, ...)                                       \
     do {                                                                            \
         const khsph__cells *C_ = &(s)->cells;                                       \
-        const int nth_ = (int)(s)->param[KHSPH_P_THREADS];                          \
+        const int nth_ = (int)(s)->param[KHSPH_P_THREADS], n_ = (int)(s)->n;        \
         (void)nth_;                                                                 \
-        _Pragma("omp parallel num_threads(nth_)")                                   \
+        _Pragma("omp parallel num_threads(nth_)") {                                 \
+        _Pragma("omp for schedule(static)")                                         \
+        for (int i = 0; i < n_; i++) {                                              \
+            __VA_ARGS__;                                                            \
+        }                                                                           \
         for (int p_ = 0; p_ < 4; p_++) {                                            \
             const int items_ = khsph__phase_items(C_, p_);                          \
             _Pragma("omp for schedule(static)")                                 \
@@ -60,19 +66,24 @@
                 khsph__phase_item(C_, p_, q_, &c0_, &c1_);                          \
                 for (int cell = c0_; cell < c1_; cell++) {
 
-#define KHSPH__CELLS_IN_PHASES_END                                                 \
+#define KHSPH__CELLS_IN_PHASES_END(...)                                            \
                 }                                                                   \
             }                                                                       \
+        }                                                                           \
+        _Pragma("omp for schedule(static)")                                         \
+        for (int i = 0; i < n_; i++) {                                              \
+            __VA_ARGS__;                                                            \
+        }                                                                           \
         }                                                                           \
     } while (0)
 
 /* The half list.  Particle i owns entries [nboff[i], nboff[i] + nbn[i]): for each
  * pair it owns, j << 4 | image code, W and F = (dW/dr)/r (20 bytes a pair).
  *
- *   KHSPH__OWNERS(s, P, ACTIVE) { ...i's locals...
+ *   KHSPH__OWNERS(s, P, ACTIVE, ...every i's sums set...) { ...i's locals...
  *       KHSPH__OWNED_PAIRS({ ...the pair's terms... });
  *       ...i's locals into i's sums...
- *   } KHSPH__OWNERS_END;
+ *   } KHSPH__OWNERS_END(...every i's sums used...);
  *
  * visits the owners i for which ACTIVE holds, in two phases of rows, and each pair
  * they own, with r_i - r_j' recomputed from the cell-sorted positions by the
@@ -84,8 +95,8 @@
  * particle's terms is fixed.  In the pair: i, j, rx, ry, ys (the image's y
  * sign: -1 for a ghost), mir (1 for a ghost), self (a particle with its own
  * ghost: add to i only), w, f. */
-#define KHSPH__OWNERS(s, P, ACTIVE)                                                \
-    KHSPH__CELLS_IN_PHASES(s, cell_)                                                \
+#define KHSPH__OWNERS(s, P, ACTIVE, ...)                                           \
+    KHSPH__CELLS_IN_PHASES(s, cell_, __VA_ARGS__)                                   \
     const int32_t *nbj_ = (s)->nbj;                                                 \
     const int64_t *off_ = (s)->nboff;                                               \
     const int *nbn_ = (s)->cells.cell_of;                                           \
@@ -120,20 +131,9 @@
         }                                                                           \
     } while (0)
 
-#define KHSPH__OWNERS_END                                                          \
+#define KHSPH__OWNERS_END(...)                                                     \
     }                                                                               \
-    KHSPH__CELLS_IN_PHASES_END
-
-/* A loop over every particle (its own values only). */
-#define KHSPH__EACH(s, ...)                                                        \
-    do {                                                                            \
-        const int n_ = (int)(s)->n, nth_ = (int)(s)->param[KHSPH_P_THREADS];        \
-        (void)nth_;                                                                 \
-        _Pragma("omp parallel for schedule(static) num_threads(nth_)")              \
-        for (int i = 0; i < n_; i++) {                                              \
-            __VA_ARGS__;                                                            \
-        }                                                                           \
-    } while (0)
+    KHSPH__CELLS_IN_PHASES_END(__VA_ARGS__)
 
 #if defined(__GNUC__)
 #define KHSPH__INLINE static inline __attribute__((always_inline))
@@ -659,23 +659,6 @@ int khsph__simd_walk_available(void)
 #endif
 }
 
-/* p from eq. 17; the pair force's term is (p - p_ref(y)) / psi^2, p_ref the
- * hydrostatic reference (0 without one: p - 0 is p, bit for bit) */
-void khsph__eos(khsph_system *s, khsph__parts *P)
-{
-    const double c2 = s->c * s->c, p0 = s->p0, r1 = s->rho1, dr = s->rho2 - s->rho1;
-    const double rs = khsph__reference_density(s) * s->g, H = s->H;
-    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth)
-    for (int i = 0; i < n; i++) {
-        double rho = P->m[i] * P->psi[i];
-        double p = p0 + c2 * (rho - (r1 + dr * khsph__colour(P->phase[i])));
-        P->rho[i] = rho;
-        P->p[i] = p;
-        s->pterm[i] = (p - rs * (H - P->y[i])) / (P->psi[i] * P->psi[i]);
-    }
-}
 
 /* Mark the particles whose 3 x 3 cell block holds more than one phase: only
  * they can have a neighbour of another colour.  Elsewhere every term
@@ -731,8 +714,7 @@ void khsph__pass_colour(khsph_system *s, khsph__parts *P)
     double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn;
     uint8_t *nrel = s->nrel;
     mark_interface(s, P);
-    KHSPH__EACH(s, gx[i] = gy[i] = 0.0);
-    KHSPH__OWNERS(s, P, mixed[i]) {
+    KHSPH__OWNERS(s, P, mixed[i], gx[i] = gy[i] = 0.0) {
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({
             if (ph[j] != ph[i]) {
@@ -748,8 +730,7 @@ void khsph__pass_colour(khsph_system *s, khsph__parts *P)
         });
         gx[i] += sx;
         gy[i] += sy;
-    } KHSPH__OWNERS_END;
-    KHSPH__EACH(s, {
+    } KHSPH__OWNERS_END({
         const double g = sqrt(gx[i] * gx[i] + gy[i] * gy[i]);
         const int ok = mixed[i] && g > thr;
         nrel[i] = (uint8_t)ok;
@@ -776,11 +757,10 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
     const double sigma = s->sigma;
     double *num = P->ax, *den = P->ay, *gx = s->gx, *gy = s->gy;
     const double w0 = khsph__kernel_w(&s->kern, 0.0); /* i's own term: W(0) / psi_i */
-    KHSPH__EACH(s, {
+    KHSPH__OWNERS(s, P, nrel[i], {
         num[i] = 0.0;
         den[i] = nrel[i] ? w0 / psi[i] : 0.0;
-    });
-    KHSPH__OWNERS(s, P, nrel[i]) {
+    }) {
         double si = 0.0, di = 0.0;
         KHSPH__OWNED_PAIRS({
             if (nrel[j]) {
@@ -796,8 +776,7 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
         });
         num[i] += si;
         den[i] += di;
-    } KHSPH__OWNERS_END;
-    KHSPH__EACH(s, {
+    } KHSPH__OWNERS_END({
         const double kappa = den[i] > 0.0 ? num[i] / den[i] : 0.0;
         const double st = sigma * kappa / (psi[i] * m[i]);
         gx[i] = st * gx[i];
@@ -829,8 +808,20 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
     const double *psi = P->psi, *rho = P->rho, *vx = P->vx, *vy = P->vy, *pt = s->pterm;
     const double *y = P->y, *m = P->m, *gx = s->gx, *gy = s->gy; /* gx, gy: the surface force */
     double *ax = P->ax, *ay = P->ay; /* the force sums, then the accelerations */
-    KHSPH__EACH(s, ax[i] = ay[i] = 0.0);
-    KHSPH__OWNERS(s, P, 1) {
+    /* first every particle's rho, p and pair term: p from eq. 17, the pair term
+     * (p - p_ref(y)) / psi^2 with p_ref the hydrostatic reference (0 without
+     * one: p - 0 is p, bit for bit) */
+    const double c2 = s->c * s->c, p0 = s->p0, r1 = s->rho1, dr = s->rho2 - s->rho1;
+    const double H = s->H;
+    double *rhow = P->rho, *pw = P->p, *ptw = s->pterm;
+    KHSPH__OWNERS(s, P, 1, {
+        const double rh = m[i] * psi[i];
+        const double p = p0 + c2 * (rh - (r1 + dr * khsph__colour(P->phase[i])));
+        rhow[i] = rh;
+        pw[i] = p;
+        ptw[i] = (p - rs * (H - y[i])) / (psi[i] * psi[i]);
+        ax[i] = ay[i] = 0.0;
+    }) {
         const double pti = pt[i], rhoi = rho[i], psii = psi[i], vxi = vx[i], vyi = vy[i];
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({
@@ -865,8 +856,7 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
         });
         ax[i] += sx;
         ay[i] += sy;
-    } KHSPH__OWNERS_END;
-    KHSPH__EACH(s, {
+    } KHSPH__OWNERS_END({
         const double im = 1.0 / m[i];
         double axi = ax[i] * im;
         double ayi = ay[i] * im - g;
@@ -912,8 +902,7 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
     const double eps = s->param[KHSPH_P_XSPH_EPSILON];
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
-    KHSPH__EACH(s, vxs[i] = vys[i] = 0.0);
-    KHSPH__OWNERS(s, P, 1) {
+    KHSPH__OWNERS(s, P, 1, vxs[i] = vys[i] = 0.0) {
         const double psii = psi[i], vxi = vx[i], vyi = vy[i];
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({
@@ -928,8 +917,7 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
         });
         vxs[i] += sx;
         vys[i] += sy;
-    } KHSPH__OWNERS_END;
-    KHSPH__EACH(s, {
+    } KHSPH__OWNERS_END({
         vxs[i] = vx[i] + eps * vxs[i];
         vys[i] = vy[i] + eps * vys[i];
     });

@@ -98,13 +98,10 @@ static int predict_and_sort(khsph_system *s, double half)
 static void compute_accelerations(khsph_system *s, khsph__parts *B)
 {
     if (s->sigma > 0.0) {
-        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__eos(s, B));
         KHSPH__TIMED(s, KHSPH_TIMER_COLOUR, khsph__pass_colour(s, B));
         KHSPH__TIMED(s, KHSPH_TIMER_CURVATURE, khsph__pass_curvature(s, B));
-        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__pass_forces(s, B));
-    } else {
-        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__eos(s, B); khsph__pass_forces(s, B));
     }
+    KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__pass_forces(s, B));
     if (s->param[KHSPH_P_WALLS] == KHSPH_WALLS_BARRIER)
         KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__wall_barrier(s, B));
 }

@@ -212,12 +212,11 @@ int khsph__grow_neighbours(khsph_system *s, size_t room);
 int khsph__grow_pair_buffers(khsph_system *s, size_t room, int nth);
 void khsph__pass_colour(khsph_system *s, khsph__parts *P);
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P);
+/* rho, p (eq. 17) and the pair term of every particle, then a */
 void khsph__pass_forces(khsph_system *s, khsph__parts *P);
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P);
 /* walls = barrier: add the walls' repulsion to a (after khsph__pass_forces) */
 void khsph__wall_barrier(khsph_system *s, khsph__parts *P);
-/* Equation of state and surface-tension acceleration (per particle). */
-void khsph__eos(khsph_system *s, khsph__parts *P);
 
 /* profiling (system.c): run STMT, adding its wall time to timer K when the
  * profile parameter is on. */
