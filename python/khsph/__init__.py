@@ -8,8 +8,9 @@ instability (Shadloo & Yildiz), through ctypes.
         g = s.growth()                 # the library's measured rate (preset growth_rate)
         print(g["rate"], g["theory"])
 
-The library is found through KHSPH_LIBRARY (a path to libkhsph.so), then this
-checkout's build*/lib folders, then the system library path.
+The library is the file KHSPH_LIBRARY names where it is set (and only that
+file); else the first of this checkout's build*/lib folders, the copy bundled in
+the installed package and the system library path that has one.
 """
 
 from ._lib import Error, path as library_path, version_string as _vs

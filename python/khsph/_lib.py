@@ -25,13 +25,16 @@ class Error(Exception):
 
 
 def _candidates():
-    """Where libkhsph is looked for, in order: KHSPH_LIBRARY (a developer's
-    override), the build folders of the checkout this package sits in (when it
-    is imported from a source tree), the copy bundled inside the installed
-    package (pip install .), then the system's library path."""
+    """Where libkhsph is looked for: KHSPH_LIBRARY alone where it is set (a
+    developer's override: nothing else is tried, so a wrong path is an error
+    rather than another build loaded in its place); else, in order, the build
+    folders of the checkout this package sits in (when it is imported from a
+    source tree), the copy bundled inside the installed package (pip install
+    .), then the system's library path."""
     env = os.environ.get("KHSPH_LIBRARY")
     if env:
         yield "environment variable KHSPH_LIBRARY", env
+        return
     root = pathlib.Path(__file__).resolve().parents[2]
     if (root / "meson.build").exists() and (root / "include" / "khsph.h").exists():
         for build in sorted(root.glob("build*")):
