@@ -180,7 +180,7 @@ static size_t array_stride(size_t n, size_t size)
  * callocs are page-aligned mmaps that all start at one offset in the page,
  * so such a loop's streams evict each other from L1 (the copy after the sort
  * took 4 times as long in such a layout).  The half list is allocated by the
- * first density pass, exactly as long as the pairs and a little more. */
+ * first density pass, as long as the pairs and a little more (forces.c). */
 int khsph__alloc_particles(khsph_system *s, size_t n)
 {
     int rc = KHSPH_OK;
