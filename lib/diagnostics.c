@@ -118,7 +118,7 @@ KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t
  * in a new array that the caller frees; NULL when out of memory. */
 static double *volumes(const khsph_system *s, double *scratch)
 {
-    double *vol = scratch ? scratch : malloc(s->n * sizeof *vol);
+    double *vol = scratch ? scratch : calloc(s->n ? s->n : 1, sizeof *vol);
     if (vol)
         for (size_t i = 0; i < s->n; i++)
             vol[i] = 1.0 / s->a.psi[i];
