@@ -70,7 +70,7 @@
                 }                                                                   \
             }                                                                       \
         }                                                                           \
-        _Pragma("omp for schedule(static)")                                         \
+        _Pragma("omp for schedule(static) nowait") /* the region's end waits */    \
         for (int i = 0; i < n_; i++) {                                              \
             __VA_ARGS__;                                                            \
         }                                                                           \
@@ -509,10 +509,11 @@ KHSPH__INLINE int fill_impl(khsph_system *s, khsph__parts *P, const int type, co
 #endif
         int32_t *tj = s->pairjbuf + (size_t)t * 2 * half;
         double *tr = s->pairbuf + (size_t)t * 2 * half;
-#pragma omp single
-        redo = nt != s->list_threads; /* first pass, or another team */
+        /* the first pass, or another team: every thread reads it before the
+         * barrier that precedes the layout */
+        int again = nt != s->list_threads;
         for (;;) {
-            if (redo) { /* count this thread's share, then lay the parts out */
+            if (again) { /* count this thread's share, then lay the parts out */
                 int64_t mine = 0;
                 for (int phase = 0; phase < 4; phase++) {
                     int q0, q1;
@@ -528,7 +529,7 @@ KHSPH__INLINE int fill_impl(khsph_system *s, khsph__parts *P, const int type, co
 #pragma omp single
                 {
                     rc = layout_list(s, nt);
-                    redo = 0; /* every thread has seen it set */
+                    redo = 0; /* every thread has read it (before the barrier above) */
                 }
                 if (rc != KHSPH_OK)
                     break;
@@ -615,15 +616,15 @@ KHSPH__INLINE int fill_impl(khsph_system *s, khsph__parts *P, const int type, co
                         }
                     }
                 }
-#pragma omp barrier
-            }
-            if (outgrown) {
+                if (outgrown) {
 #pragma omp atomic write
-                redo = 1;
+                    redo = 1;
+                }
+#pragma omp barrier
             }
-#pragma omp barrier
-            const int again = redo;
-#pragma omp barrier
+            /* after the last phase's barrier: the same for every thread */
+#pragma omp atomic read
+            again = redo;
             if (!again)
                 break;
         }
