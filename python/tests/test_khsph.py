@@ -21,6 +21,28 @@ def test_version_and_library():
     assert khsph.library_path
 
 
+def test_library_override_is_the_only_one_tried(tmp_path):
+    """KHSPH_LIBRARY that names no file is an ImportError naming it, not another build loaded
+    in its place (the checkout's build folders would otherwise be found)."""
+    import os
+    import pathlib
+    import subprocess
+    import sys
+    root = pathlib.Path(__file__).resolve().parents[2]
+    missing = tmp_path / "no-such" / "libkhsph.so"
+    env = dict(os.environ, PYTHONPATH=str(root / "python"), KHSPH_LIBRARY=str(missing))
+    r = subprocess.run([sys.executable, "-c", "import khsph"], env=env, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode != 0
+    assert "ImportError" in r.stderr and str(missing) in r.stderr
+    assert "build folder" not in r.stderr  # nothing else was looked at
+    env["KHSPH_LIBRARY"] = khsph.library_path  # the one loaded here works as an override
+    r = subprocess.run([sys.executable, "-c", "import khsph; print(khsph.library_path)"],
+                       env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == khsph.library_path
+
+
 def test_fields_match_the_c_api():
     """A view is the C library's array itself, and equals the copy-out path."""
     with small() as s:
