@@ -85,16 +85,19 @@
  *       ...i's locals into i's sums...
  *   } KHSPH__OWNERS_END(...every i's sums used...);
  *
- * visits the owners i for which ACTIVE holds, in two phases of rows, and each pair
- * they own, with r_i - r_j' recomputed from the cell-sorted positions by the
- * arithmetic of the walk (so bit for bit the vector whose W and F the list
- * holds; a pass that does not use it does not compute it).  A pass adds i's
- * terms to locals (a register each, where a store to i's sum would wait for
- * the previous one) and j's terms to j's sums, then i's locals to its sums:
- * the cells of one colour touch disjoint particles, so the order of each
- * particle's terms is fixed.  In the pair: i, j, rx, ry, ys (the image's y
- * sign: -1 for a ghost), mir (1 for a ghost), self (a particle with its own
- * ghost: add to i only), w, f. */
+ * sets every particle's sums, visits the owners i for which ACTIVE holds, in
+ * the four phases of row segments, and each pair they own, then uses every
+ * particle's sums, all in one parallel region.  r_i - r_j' is recomputed
+ * from the cell-sorted positions by the arithmetic of the walk (so bit for
+ * bit the vector whose W and F the list holds; a pass that does not use it
+ * does not compute it; for an unimaged pair, code 0, the body is compiled
+ * without the image's shift, sign and offset, which leave x and y as they
+ * are).  A pass adds i's terms to locals (a register each, where a store to
+ * i's sum would wait for the previous one) and j's terms to j's sums, then
+ * i's locals to its sums: the segments of one phase touch disjoint
+ * particles, so the order of each particle's terms is fixed.  In the pair:
+ * i, j, rx, ry, ys (the image's y sign: -1 for a ghost), mir (1 for a
+ * ghost), self (a particle with its own ghost: add to i only), w, f. */
 #define KHSPH__OWNERS(s, P, ACTIVE, ...)                                           \
     KHSPH__CELLS_IN_PHASES(s, cell_, __VA_ARGS__)                                   \
     const int32_t *nbj_ = (s)->nbj;                                                 \
