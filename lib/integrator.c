@@ -138,19 +138,12 @@ static int is_bad(const khsph_system *s, const khsph__parts *B, int i, double bo
     return fabs(B->rho[i] / rho0 - 1.0) > bound || !(B->y[i] > 0.0 && B->y[i] < s->H);
 }
 
-static int check_state(khsph_system *s, int64_t step)
+/* Report the first offending particle at or after `first` (the index that the
+ * position update's scan found, n when none), as a serial scan would. */
+static int check_state(khsph_system *s, int64_t step, int first)
 {
     const khsph__parts *B = &s->b;
     const double bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION], H = s->H;
-    /* find the first offending particle in parallel (min of indices is
-     * exact), then report it as the serial scan would */
-    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    int first = n;
-    (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth) reduction(min : first)
-    for (int i = 0; i < n; i++)
-        if (i < first && is_bad(s, B, i, bound))
-            first = i;
     for (size_t i = (size_t)first; i < s->n; i++) {
         const double v[8] = {B->x[i], B->y[i], B->vx[i], B->vy[i],
                              B->rho[i], B->p[i], B->ax[i], B->ay[i]};
@@ -189,14 +182,21 @@ static void update_velocities(khsph__parts *B, int n, int nth, double dt)
     }
 }
 
-/* Step 6.  With walls = reflect, a particle beyond a wall (at the mid-step
- * position or now) is mirrored back with vy reversed; returns how many. */
-static long update_positions(khsph__parts *B, const double *ux, const double *uy, int n, int nth,
-                             double dt, double L, double H, int reflect)
+/* Step 6, and the first check of step 7.  With walls = reflect, a particle
+ * beyond a wall (at the mid-step position or now) is mirrored back with vy
+ * reversed; returns how many.  *first: the first particle that breaks a check
+ * (is_bad) in its new state, n when none (min of indices: exact for any
+ * thread count). */
+static long update_positions(const khsph_system *s, khsph__parts *B, const double *ux,
+                             const double *uy, double dt, int *first)
 {
+    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
+    const double L = s->L, H = s->H, bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION];
+    const int reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
     long count = 0;
+    int bad = n;
     (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth) reduction(+ : count)
+#pragma omp parallel for schedule(static) num_threads(nth) reduction(+ : count) reduction(min : bad)
     for (int i = 0; i < n; i++) {
         double x = B->x[i] + 0.5 * dt * ux[i];
         B->x[i] = x < 0.0 ? x + L : (x >= L ? x - L : x);
@@ -212,14 +212,16 @@ static long update_positions(khsph__parts *B, const double *ux, const double *uy
             }
         }
         B->y[i] = y;
+        if (i < bad && is_bad(s, B, i, bound))
+            bad = i;
     }
+    *first = bad;
     return count;
 }
 
 static int one_step(khsph_system *s, double dt)
 {
     const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    const double L = s->L;
     (void)nth;
     int rc;
     KHSPH__TIMED(s, KHSPH_TIMER_CELLS, rc = predict_and_sort(s, 0.5 * dt));
@@ -238,11 +240,10 @@ static int one_step(khsph_system *s, double dt)
         uy = s->vys;
     }
     long flips = 0;
-    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE,
-                 flips = update_positions(B, ux, uy, n, nth, dt, L, s->H,
-                                          s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT));
+    int first = n;
+    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, flips = update_positions(s, B, ux, uy, dt, &first));
     s->flips = flips;
-    KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1));
+    KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1, first));
     return rc;
 }
 
