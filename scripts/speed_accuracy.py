@@ -13,7 +13,7 @@ zeta = a e^{G t*} + b e^{-G t*} over zeta(0)..0.05 H, for growth_rate (which als
 stops once the grid-scale roughness passes 0.5 dx) the signed sinh fit over
 0.2 zeta0..2 zeta0 ended by its roughness limit; the error is |G/G_e - 1| with G_e = 2.480 (walls at H/2),
 the cost the run's wall time (the whole run, as a user pays it).  The library's
-default walls (reflect).  Runs already done (out/speed_accuracy/NAME/
+default walls (barrier).  Runs already done (out/speed_accuracy/NAME/
 summary.json) are reused: delete that folder to re-measure after a change of
 the build.  The runs go through dask.distributed (scripts/study.py); since the wall time
 is what it measures, the local cluster runs one at a time by default (--workers 1; a
