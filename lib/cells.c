@@ -37,12 +37,11 @@ int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_
     c->csy = H / c->ncy;
     size_t nc = (size_t)c->ncx * (size_t)c->ncy;
     c->start = calloc(nc + 1, sizeof *c->start);
-    c->count = calloc(nc, sizeof *c->count);
     c->cell_of = calloc(n ? n : 1, sizeof *c->cell_of);
     c->perm = calloc(n ? n : 1, sizeof *c->perm);
     c->lo = calloc(nc, sizeof *c->lo);
     c->hi = calloc(nc, sizeof *c->hi);
-    if (!c->start || !c->count || !c->cell_of || !c->perm || !c->lo || !c->hi) {
+    if (!c->start || !c->cell_of || !c->perm || !c->lo || !c->hi) {
         khsph__cells_free(c);
         return KHSPH_ERR_NOMEM;
     }
@@ -52,7 +51,6 @@ int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_
 void khsph__cells_free(khsph__cells *c)
 {
     free(c->start);
-    free(c->count);
     free(c->hist);
     c->hist = NULL;
     c->hist_room = 0;
@@ -60,7 +58,7 @@ void khsph__cells_free(khsph__cells *c)
     free(c->perm);
     free(c->lo);
     free(c->hi);
-    c->start = c->count = c->cell_of = c->perm = NULL;
+    c->start = c->cell_of = c->perm = NULL;
     c->lo = c->hi = NULL;
 }
 

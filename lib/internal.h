@@ -43,7 +43,6 @@ typedef struct khsph__cells {
     int nseg;         /* segments a row is cut into for the pair passes (cells.c) */
     double csx, csy;  /* cell sides */
     int *start;       /* ncx*ncy + 1 */
-    int *count;       /* scratch, ncx*ncy */
     int *cell_of;     /* per particle: its cell in the sort, then (from the density
                          pass to the next sort) the pairs it owns in the half list */
     int *perm;        /* new order: slot k takes old particle perm[k] */
