@@ -480,10 +480,14 @@ static int layout_list(khsph_system *s, int nt)
         at += s->listpairs[t] + s->listpairs[t] / 64 + 64;
     }
     s->listbase[nt] = at;
-    s->list_threads = nt;
     s->list_layouts++;
-    if ((size_t)at > s->nbroom) /* particles clumped beyond the list's room */
-        return khsph__grow_neighbours(s, (size_t)at + (size_t)at / 16 + 64);
+    /* particles clumped beyond the list's room (growing it resets list_threads) */
+    if ((size_t)at > s->nbroom) {
+        const int rc = khsph__grow_neighbours(s, (size_t)at + (size_t)at / 16 + 64);
+        if (rc != KHSPH_OK)
+            return rc;
+    }
+    s->list_threads = nt;
     return KHSPH_OK;
 }
 
