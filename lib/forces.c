@@ -47,8 +47,13 @@
  * one thread, so each particle receives its terms in an order that does not
  * depend on the thread count.  In the body: cell, and C_ the cell list.  The
  * statement after s (with i a particle's index) runs for every particle
- * before the phases, END's after them, in the same parallel region. */
-#define KHSPH__CELLS_IN_PHASES(s, cell, ...)                                       \
+ * before the phases, END's after them, in the same parallel region.  Which
+ * thread takes a segment changes no bit: SPREAD 0 gives each thread one run
+ * of consecutive segments (rows: the passes over every particle, whose
+ * neighbours stay in the thread's cache), SPREAD 1 deals them out one at a
+ * time (the interface passes, whose work lies in a few rows that one run
+ * would leave to one thread). */
+#define KHSPH__CELLS_IN_PHASES(s, cell, SPREAD, ...)                               \
     do {                                                                            \
         const khsph__cells *C_ = &(s)->cells;                                       \
         const int nth_ = (int)(s)->param[KHSPH_P_THREADS], n_ = (int)(s)->n;        \
@@ -60,7 +65,8 @@
         }                                                                           \
         for (int p_ = 0; p_ < 4; p_++) {                                            \
             const int items_ = khsph__phase_items(C_, p_);                          \
-            _Pragma("omp for schedule(static)")                                 \
+            const int chunk_ = (SPREAD) ? 1 : (items_ + nth_ - 1) / nth_;           \
+            _Pragma("omp for schedule(static, chunk_)")                          \
             for (int q_ = 0; q_ < items_; q_++) {                                   \
                 int c0_, c1_;                                                       \
                 khsph__phase_item(C_, p_, q_, &c0_, &c1_);                          \
@@ -80,16 +86,16 @@
 /* The half list.  Particle i owns entries [nboff[i], nboff[i] + nbn[i]): for each
  * pair it owns, j << 4 | image code, W and F = (dW/dr)/r (20 bytes a pair).
  *
- *   KHSPH__OWNERS(s, P, ACTIVE, ...every i's sums set...) { ...i's locals...
+ *   KHSPH__OWNERS(s, P, ACTIVE, SPREAD, ...every i's sums set...) { ...i's locals...
  *       KHSPH__OWNED_PAIRS({ ...the pair's terms... });
  *       ...i's locals into i's sums...
  *   } KHSPH__OWNERS_END(...every i's sums used...);
  *
  * sets every particle's sums, visits the owners i for which ACTIVE holds, in
  * the four phases of row segments, and each pair they own, then uses every
- * particle's sums, all in one parallel region.  r_i - r_j' is recomputed
- * from the cell-sorted positions by the arithmetic of the walk (so bit for
- * bit the vector whose W and F the list holds; a pass that does not use it
+ * particle's sums, all in one parallel region (SPREAD: KHSPH__CELLS_IN_PHASES).
+ * r_i - r_j' is recomputed from the cell-sorted positions by the arithmetic
+ * of the walk (so bit for bit the vector whose W and F the list holds; a pass that does not use it
  * does not compute it; for an unimaged pair, code 0, the body is compiled
  * without the image's shift, sign and offset, which leave x and y as they
  * are).  A pass adds i's terms to locals (a register each, where a store to
@@ -98,8 +104,8 @@
  * particles, so the order of each particle's terms is fixed.  In the pair:
  * i, j, rx, ry, ys (the image's y sign: -1 for a ghost), mir (1 for a
  * ghost), self (a particle with its own ghost: add to i only), w, f. */
-#define KHSPH__OWNERS(s, P, ACTIVE, ...)                                           \
-    KHSPH__CELLS_IN_PHASES(s, cell_, __VA_ARGS__)                                   \
+#define KHSPH__OWNERS(s, P, ACTIVE, SPREAD, ...)                                   \
+    KHSPH__CELLS_IN_PHASES(s, cell_, SPREAD, __VA_ARGS__)                           \
     const int32_t *nbj_ = (s)->nbj;                                                 \
     const int64_t *off_ = (s)->nboff;                                               \
     const int *nbn_ = (s)->cells.cell_of;                                           \
@@ -722,7 +728,7 @@ void khsph__pass_colour(khsph_system *s, khsph__parts *P)
     double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn;
     uint8_t *nrel = s->nrel;
     mark_interface(s, P);
-    KHSPH__OWNERS(s, P, mixed[i], gx[i] = gy[i] = 0.0) {
+    KHSPH__OWNERS(s, P, mixed[i], 1, gx[i] = gy[i] = 0.0) {
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({
             if (ph[j] != ph[i]) {
@@ -765,7 +771,7 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
     const double sigma = s->sigma;
     double *num = P->ax, *den = P->ay, *gx = s->gx, *gy = s->gy;
     const double w0 = khsph__kernel_w(&s->kern, 0.0); /* i's own term: W(0) / psi_i */
-    KHSPH__OWNERS(s, P, nrel[i], {
+    KHSPH__OWNERS(s, P, nrel[i], 1, {
         num[i] = 0.0;
         den[i] = nrel[i] ? w0 / psi[i] : 0.0;
     }) {
@@ -822,7 +828,7 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
     const double c2 = s->c * s->c, p0 = s->p0, r1 = s->rho1, dr = s->rho2 - s->rho1;
     const double H = s->H;
     double *rhow = P->rho, *pw = P->p, *ptw = s->pterm;
-    KHSPH__OWNERS(s, P, 1, {
+    KHSPH__OWNERS(s, P, 1, 0, {
         const double rh = m[i] * psi[i];
         const double p = p0 + c2 * (rh - (r1 + dr * khsph__colour(P->phase[i])));
         rhow[i] = rh;
@@ -910,7 +916,7 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
     const double eps = s->param[KHSPH_P_XSPH_EPSILON];
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
-    KHSPH__OWNERS(s, P, 1, vxs[i] = vys[i] = 0.0) {
+    KHSPH__OWNERS(s, P, 1, 0, vxs[i] = vys[i] = 0.0) {
         const double psii = psi[i], vxi = vx[i], vyi = vy[i];
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({

@@ -133,10 +133,11 @@ static int append_sample(khsph_system *s)
     row[KHSPH_HIST_STEP] = (double)s->steps;
     row[KHSPH_HIST_TIME] = s->t;
     khsph_tstar(s, &row[KHSPH_HIST_TSTAR]);
+    double v[KHSPH_DIAG_COUNT_];
+    if ((rc = khsph__sample_diags(s, v)) != KHSPH_OK)
+        return rc;
     for (int c = KHSPH_HIST_AMPLITUDE; c < KHSPH_HIST_COUNT_; c++)
-        /* between steps the step's scratch pterm is free */
-        if ((rc = khsph__get_diag(s, column_diag[c], &row[c], s->pterm)) != KHSPH_OK)
-            return rc;
+        row[c] = v[column_diag[c]];
     s->hist_n++;
     s->since_sample = 0;
     s->hist_peak = fmax(s->hist_peak, row[KHSPH_HIST_AMPLITUDE]);

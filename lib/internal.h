@@ -241,8 +241,10 @@ int khsph__theory_roots(double rho1, double rho2, double u1, double u2, double g
                         double k, double h1, double h2, double *wc, double *lam, int *growing);
 
 /* diagnostics (diagnostics.c): sum over heavy (phase 2) particles of
- * V_i e^{-i k x_i} as (re, im), V_i = volume[i], or vdef when volume is NULL;
- * (2/L) times it is the interface's first Fourier mode. */
+ * V_i e^{-i k x_i} as (re, im), V_i = volume[i], or vdef when volume is NULL,
+ * serially in particle order; (2/L) times it is the interface's first
+ * Fourier mode.  The set-up's phase of the seed (scene.c); the diagnostics
+ * sum in blocks (diagnostics.c). */
 void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const double *volume,
                        double vdef, double k, double *re, double *im);
 
@@ -275,9 +277,10 @@ static inline double khsph__rest_density(const khsph_system *s, int32_t phase)
 int khsph__seed_layer(khsph_system *s, double U, double zr, double zi, double zeta, double lam0,
                       int flat);
 
-/* khsph_get_diag with room for n values in scratch (NULL: its own
- * allocation), so that sampling allocates nothing (diagnostics.c) */
-int khsph__get_diag(const khsph_system *s, khsph_diag d, double *value, double *scratch);
+/* Every diagnostic the history samples (growth.c) into v[KHSPH_DIAG_*], in
+ * one parallel pass, each the value khsph_get_diag gives bit for bit.  Uses
+ * the step's scratch arrays pterm, gx and gy: call it between steps. */
+int khsph__sample_diags(khsph_system *s, double *v);
 
 /* integrator (integrator.c) */
 double khsph__compute_dt(const khsph_system *s);
@@ -301,7 +304,8 @@ void khsph__history_free(khsph_system *s);
 /* Replace the history with n rows (a checkpoint's), peak recomputed. */
 int khsph__history_restore(khsph_system *s, const double *rows, size_t n);
 /* The grid-scale roughness of heavy particles (KHSPH_DIAG_ROUGHNESS) for
- * any data: modes m = max(2, nx/8) .. max(2, nx/4) of the heavy volume. */
+ * any data: modes m = max(2, nx/8) .. max(2, nx/4) of the heavy volume
+ * (volume: each particle's, not NULL). */
 double khsph__roughness_of(size_t n, const double *x, const int32_t *phase,
                            const double *volume, double L, int nx, int *nomem);
 

@@ -803,6 +803,56 @@ static void test_history_and_stops(void **state)
     khsph_destroy(b);
 }
 
+/* The history's sampled row is what khsph_get_diag gives for each column, bit
+ * for bit, and the same on any thread count: the sampler computes every
+ * column in one parallel pass (sums in fixed blocks of particles), the
+ * diagnostics one at a time.  A state with a bent, moving interface (paper
+ * preset, sine start, L = 1.25) on 1, 2 and 3 threads, 1280 particles: 5 blocks. */
+static void test_history_is_diagnostics(void **state)
+{
+    (void)state;
+    static const int col[] = {KHSPH_HIST_AMPLITUDE,        KHSPH_HIST_AMPLITUDE_HALFHEIGHT,
+                              KHSPH_HIST_KINETIC_ENERGY,   KHSPH_HIST_POTENTIAL_ENERGY,
+                              KHSPH_HIST_MOMENTUM_X,       KHSPH_HIST_DENSITY_DEVIATION,
+                              KHSPH_HIST_ROUGHNESS,        KHSPH_HIST_MAX_NEIGHBOURS,
+                              KHSPH_HIST_WALL_REFLECTIONS};
+    static const khsph_diag diag[] = {KHSPH_DIAG_AMPLITUDE,        KHSPH_DIAG_AMPLITUDE_HALFHEIGHT,
+                                      KHSPH_DIAG_KINETIC_ENERGY,   KHSPH_DIAG_POTENTIAL_ENERGY,
+                                      KHSPH_DIAG_MOMENTUM_X,       KHSPH_DIAG_DENSITY_DEVIATION,
+                                      KHSPH_DIAG_ROUGHNESS,        KHSPH_DIAG_MAX_NEIGHBOURS,
+                                      KHSPH_DIAG_WALL_REFLECTIONS};
+    double first[9];
+    for (int threads = 1; threads <= 3; threads++) {
+        khsph_system *s = new_sys();
+        assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_LENGTH, 1.25), KHSPH_OK);
+        assert_int_equal(khsph_set(s, KHSPH_P_THREADS, threads), KHSPH_OK);
+        assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+        assert_int_equal(khsph_step(s, 20), KHSPH_OK);
+        const size_t last = history_count(s) - 1;
+        assert_true(history_at(s, KHSPH_HIST_STEP, last) == 20.0);
+        for (int k = 0; k < 9; k++) {
+            double v = NAN;
+            assert_int_equal(khsph_get_diag(s, diag[k], &v), KHSPH_OK);
+            const double h = history_at(s, col[k], last);
+            if (!(h == v))
+                fail_msg("column %d: history %.17g, diagnostic %.17g (%d threads)", col[k], h, v,
+                         threads);
+            if (threads == 1)
+                first[k] = h;
+            else if (!(h == first[k]))
+                fail_msg("column %d: %.17g on %d threads, %.17g on 1", col[k], h, threads,
+                         first[k]);
+        }
+        double zeta = 0.0, rough = 0.0;
+        assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_AMPLITUDE, &zeta), KHSPH_OK);
+        assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_ROUGHNESS, &rough), KHSPH_OK);
+        assert_true(zeta > 0.005 && rough >= 0.0 && rough < zeta); /* a bent interface */
+        khsph_destroy(s);
+    }
+}
+
 /* The measured growth rate by the library's rules (khsph.h) on synthetic
  * histories, where the answer is known exactly. */
 static void test_growth_measure(void **state)
@@ -1015,6 +1065,7 @@ int main(void)
         cmocka_unit_test(test_presets),
         cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),
+        cmocka_unit_test(test_history_is_diagnostics),
         cmocka_unit_test(test_growth_measure),
         cmocka_unit_test(test_snapshots),
     };
