@@ -190,7 +190,9 @@ typedef enum khsph_param {
 /* The presets (parameter scheme).  All govern the same parameters:
  * shear_thickness, seed, zeta0, alpha, background_pressure,
  * background_pressure_rule, hydrostatic_reference, hydrostatic_compression,
- * fit_lo, fit_hi, fit_roughness and stop_roughness.
+ * fit_lo, fit_hi, fit_roughness, stop_roughness, h_over_dx and
+ * sound_speed_factor (h = dx and c = 20 v_ref under each, but for
+ * shear_layer with surface tension).
  *
  * KHSPH_SCHEME_PAPER: Shadloo & Yildiz's scheme and start exactly as
  *   published: the interface displaced by zeta0 = 0.03 H (seed
@@ -223,7 +225,17 @@ typedef enum khsph_param {
  *   the layer's roll-up is well posed too.  Its rate is measured against the
  *   layer's theory, which is lower than the sheet's (gravity stabilises a
  *   layer at a lower Ri: docs/theory.md).  docs/validation.md has its
- *   accuracy and convergence. */
+ *   accuracy and convergence.  Where surface tension carries some of Ri
+ *   (ri_carrier sigma or split with Ri > 0, or given with sigma > 0) it
+ *   widens the kernel and speeds up sound, h_over_dx 2 and
+ *   sound_speed_factor 40 (the same time step, about 3.5 times the work of
+ *   a step): with h = dx such runs fail at the particle scale before t* = 2
+ *   (before t* = 1 at 150 x 150); with them every such point of the
+ *   stability map reaches t* = 4 at 80 x 80 and fails later or not at all
+ *   at 150 x 150, and the rate is higher than the layer's theory where the
+ *   kernel is as wide as the layer (+3.5 to +31 % at Ri 0.5;
+ *   docs/STABILITY.md).  This is the preset for a run into the roll-up;
+ *   growth_rate is the one for a rate with surface tension. */
 typedef enum khsph_scheme {
     KHSPH_SCHEME_PAPER = 0,
     KHSPH_SCHEME_GROWTH_RATE = 1,

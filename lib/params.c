@@ -54,15 +54,18 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_XSPH_EPSILON] = {"xsph_epsilon", "1", "XSPH velocity-averaging factor (eq. 19)",
                               0.1, 0, 1, 0, NULL},
     [KHSPH_P_SOUND_SPEED_FACTOR] = {"sound_speed_factor", "1",
-                                    "c = factor * v_ref when sound_speed is 0", 20, 1, 1000, S,
-                                    NULL},
+                                    "c = factor * v_ref when sound_speed is 0 (shear_layer: 40 "
+                                    "where surface tension carries Ri)",
+                                    BY_PRESET, 1, 1000, S | G, NULL},
     [KHSPH_P_BACKGROUND_PRESSURE] = {"background_pressure", "1",
                                      "p0 of eq. 17 in units of rho_heavy c^2", BY_PRESET, -1, 10,
                                      G, NULL},
     [KHSPH_P_KERNEL] = {"kernel", "1", "smoothing kernel: quintic (support 3h) or wendland2 (2h)",
                         KHSPH_KERNEL_QUINTIC, 0, 1, S | I | C, kernel_choices},
-    [KHSPH_P_H_OVER_DX] = {"h_over_dx", "1", "smoothing length over particle spacing",
-                           1.0, 0.5, 4, S, NULL},
+    [KHSPH_P_H_OVER_DX] = {"h_over_dx", "1",
+                           "smoothing length over particle spacing (shear_layer: 2 where surface "
+                           "tension carries Ri)",
+                           BY_PRESET, 0.5, 4, S | G, NULL},
     [KHSPH_P_CFL] = {"cfl", "1", "safety factor on every time-step limit (CFL, force, viscous, capillary)",
                      0.25, 1e-4, 2, 0, NULL},
     [KHSPH_P_THREADS] = {"threads", "1", "OpenMP threads used by this handle",
@@ -202,8 +205,36 @@ static const struct {
     {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}, {10.0, KHSPH_P_ZETA0}}},
     {KHSPH_P_FIT_ROUGHNESS, {{0.0, -1}, {0.001, -1}, {0.001, -1}}},
     {KHSPH_P_STOP_ROUGHNESS, {{0.0, -1}, {0.5, -1}, {0.0, -1}}},
+    {KHSPH_P_H_OVER_DX, {{1.0, -1}, {1.0, -1}, {1.0, -1}}},
+    {KHSPH_P_SOUND_SPEED_FACTOR, {{20.0, -1}, {20.0, -1}, {20.0, -1}}},
 };
 #define NPRESET (sizeof presets / sizeof presets[0])
+
+/* shear_layer where surface tension carries some of Ri: a kernel twice as
+ * wide and a sound speed twice as fast (the same time step, about 3.5 times
+ * the work of a step), which carry its runs to t* = 4 where the particle
+ * scale fails first otherwise (docs/STABILITY.md) */
+static const struct {
+    khsph_param p;
+    double v;
+} layer_tension[] = {{KHSPH_P_H_OVER_DX, 2.0}, {KHSPH_P_SOUND_SPEED_FACTOR, 40.0}};
+
+/* Does surface tension carry some of Ri (or, with ri_carrier given, is
+ * sigma set)?  From the effective values before derive(). */
+static int carries_tension(const double *eff)
+{
+    const double ri = eff[KHSPH_P_RICHARDSON];
+    switch ((int)eff[KHSPH_P_RI_CARRIER]) {
+    case KHSPH_RI_SIGMA:
+        return ri > 0.0;
+    case KHSPH_RI_SPLIT:
+        return ri > 0.0 && eff[KHSPH_P_RI_GRAVITY_FRACTION] < 1.0;
+    case KHSPH_RI_GIVEN:
+        return eff[KHSPH_P_SIGMA] > 0.0;
+    default:
+        return 0;
+    }
+}
 
 int khsph__param_valid(khsph_param p) { return (int)p >= 0 && (int)p < KHSPH_P_COUNT_; }
 
@@ -232,6 +263,10 @@ static int resolve(const double *user, const unsigned char *set, const double *f
         eff[p] = pv.of >= 0 ? fmin(pv.v * eff[pv.of], defs[p].max) : pv.v;
         src[p] = KHSPH_SOURCE_PRESET;
     }
+    if (scheme == KHSPH_SCHEME_SHEAR_LAYER && carries_tension(eff))
+        for (size_t k = 0; k < sizeof layer_tension / sizeof layer_tension[0]; k++)
+            if (!set[layer_tension[k].p])
+                eff[layer_tension[k].p] = layer_tension[k].v;
     if (fixed)
         for (int p = 0; p < KHSPH_P_COUNT_; p++)
             if (defs[p].flags & KHSPH_PFLAG_STRUCTURAL) {
