@@ -102,6 +102,21 @@ static void heavy_block(size_t i0, size_t i1, const double *x, const int32_t *ph
     }
 }
 
+/* The blocks' partials part[b * w + j] (nb blocks of w values) for j in
+ * [j0, j1) into out[j - j0]: summed in block order, or, for j in [max0,
+ * max1), their largest. */
+static void reduce_blocks(const double *part, size_t nb, size_t w, size_t j0, size_t j1,
+                          size_t max0, size_t max1, double *out)
+{
+    for (size_t j = j0; j < j1; j++) {
+        const int largest = j >= max0 && j < max1;
+        double v = 0.0;
+        for (size_t b = 0; b < nb; b++)
+            v = largest ? fmax(v, part[b * w + j]) : v + part[b * w + j];
+        out[j - j0] = v;
+    }
+}
+
 /* The heavy volume's block sums (heavy_block) over n particles into out, in
  * one thread.  KHSPH_ERR_NOMEM when the blocks' partials cannot be
  * allocated. */
@@ -117,11 +132,7 @@ static int heavy_sums(size_t n, const double *x, const int32_t *phase, const dou
         const size_t i1 = (q + 1) * bs < n ? (q + 1) * bs : n;
         heavy_block(q * bs, i1, x, phase, NULL, volume, vdef, h, part + q * w, NULL, NULL);
     }
-    for (size_t j = 0; j < w; j++) {
-        out[j] = 0.0;
-        for (size_t q = 0; q < nb; q++)
-            out[j] += part[q * w + j];
-    }
+    reduce_blocks(part, nb, w, 0, w, 0, 0, out);
     free(part);
     return KHSPH_OK;
 }
@@ -145,8 +156,12 @@ static double columns_halfheight(const double *col, int ncol, double w)
     return 0.5 * (hi - lo);
 }
 
-/* The roughness modes of a lattice of nx columns: m1 = max(2, nx/8) to
- * m2 = max(m1, nx/4). */
+/* The grid-scale roughness of the interface (KHSPH_DIAG_ROUGHNESS) is the
+ * heavy volume's Fourier modes m1..m2.  A square lattice, flat or bent by a
+ * smooth flow, has none (each row's sum over an exact period vanishes), so
+ * it starts at round-off and measures the grid-scale modes that the vortex
+ * sheet amplifies.  The modes of a lattice of nx columns: m1 = max(2, nx/8)
+ * to m2 = max(m1, nx/4). */
 static void roughness_modes(int nx, heavy_spec *h)
 {
     const int m1 = nx / 8 > 2 ? nx / 8 : 2, m2 = nx / 4 > m1 ? nx / 4 : m1;
@@ -322,34 +337,26 @@ static int handle_sums(const khsph_system *s, unsigned want, const heavy_spec *h
 {
     const size_t n = s->n, bs = block_size(n), nb = (n + bs - 1) / bs;
     const size_t w = SUM_COUNT_ + (h ? heavy_width(h) : 0);
-    double *own = nb * w <= room ? NULL : malloc(nb * w * sizeof *own);
-    if (own)
-        part = own;
-    else if (nb * w > room)
+    double *buf = nb * w <= room ? part : malloc(nb * w * sizeof *buf);
+    if (!buf)
         return KHSPH_ERR_NOMEM;
-    memset(part, 0, nb * w * sizeof *part);
+    memset(buf, 0, nb * w * sizeof *buf);
     const int nth = (int)s->param[KHSPH_P_THREADS];
     (void)nth;
 #pragma omp parallel for schedule(static, 1) num_threads(nth)
     for (size_t b = 0; b < nb; b++) {
         const size_t i0 = b * bs, i1 = i0 + bs < n ? i0 + bs : n;
         if (want)
-            particle_block(s, i0, i1, want, part + b * w);
+            particle_block(s, i0, i1, want, buf + b * w);
         if (h)
             heavy_block(i0, i1, s->a.x, s->a.phase, s->a.psi, NULL, 0.0, h,
-                        part + b * w + SUM_COUNT_, tr, ti);
+                        buf + b * w + SUM_COUNT_, tr, ti);
     }
-    for (size_t j = 0; j < w; j++) {
-        double v = 0.0;
-        for (size_t b = 0; b < nb; b++)
-            v = j == MAX_DEVIATION || j == MAX_NEIGHBOURS ? fmax(v, part[b * w + j])
-                                                          : v + part[b * w + j];
-        if (j < SUM_COUNT_)
-            q[j] = v;
-        else
-            hs[j - SUM_COUNT_] = v;
-    }
-    free(own);
+    reduce_blocks(buf, nb, w, 0, SUM_COUNT_, MAX_DEVIATION, MAX_NEIGHBOURS + 1, q);
+    if (h)
+        reduce_blocks(buf, nb, w, SUM_COUNT_, w, 0, 0, hs);
+    if (buf != part)
+        free(buf);
     return KHSPH_OK;
 }
 

@@ -95,8 +95,9 @@
  * the four phases of row segments, and each pair they own, then uses every
  * particle's sums, all in one parallel region (SPREAD: KHSPH__CELLS_IN_PHASES).
  * r_i - r_j' is recomputed from the cell-sorted positions by the arithmetic
- * of the walk (so bit for bit the vector whose W and F the list holds; a pass that does not use it
- * does not compute it; for an unimaged pair, code 0, the body is compiled
+ * of the walk (so bit for bit the vector whose W and F the list holds; a
+ * pass that does not use it does not compute it; for an unimaged pair, code
+ * 0, the body is compiled
  * without the image's shift, sign and offset, which leave x and y as they
  * are).  A pass adds i's terms to locals (a register each, where a store to
  * i's sum would wait for the previous one) and j's terms to j's sums, then
