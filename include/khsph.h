@@ -184,7 +184,8 @@ typedef enum khsph_param {
     KHSPH_P_STOP_ROUGHNESS = 38,     /* stop rule: roughness > this dx (0: off)   */
     KHSPH_P_STOP_SATURATED = 39,     /* stop rule: this fraction below the peak   */
     KHSPH_P_SHEAR_THICKNESS = 40,    /* shear layer's thickness / H (0: a sheet)  */
-    KHSPH_P_COUNT_ = 41              /* this header's count (not ABI; see above)  */
+    KHSPH_P_KINEMATIC_VISCOSITY = 41,/* physical viscosity nu of both fluids [m^2/s] */
+    KHSPH_P_COUNT_ = 42              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
 /* The presets (parameter scheme).  All govern the same parameters:

@@ -2,7 +2,7 @@
  *   density     psi_i = sum_j W_ij                          (eq. 3, 7)
  *   colour      grad C_i = sum_j (C_j - C_i)/psibar grad W   (eq. 14), normals (eq. 13)
  *   curvature   kappa_i = sum_j n_ij . grad W / psibar       (eq. 15)
- *   forces      pressure + artificial viscosity + gravity + CSF (eq. 8-12)
+ *   forces      pressure + viscosity + gravity + CSF (eq. 8-12)
  *   xsph        v*_i = v_i + eps sum_j (v_j - v_i) W_ij / psibar (eq. 19)
  *
  * Each pair of particles within the support is taken once: the density pass
@@ -805,18 +805,28 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
  * for g: khsph.h, khsph_hydrostatic_reference)
  * Pi_ij = -8 mu_ij (v_ij . r_ij) / (psi_i psi_j (r_ij^2 + eps h^2)),
  * mu_ij harmonic mean of mu = alpha h c rho / 8, eps = 1e-4 as in the paper.
+ * The physical viscosity (kinematic_viscosity nu, mu = rho nu) is the term of
+ * Morris, Fox & Zhu (1997): (1/m_i) sum_j 2 mu'_ij F (v_i - v_j) / (psi_i psi_j),
+ * mu'_ij the harmonic mean of rho nu, F = (dW/dr)/r.  Its lattice sum
+ * sum_j F r_y^2 / psi_j is the continuum's within 0.1 % at h = dx, where the
+ * artificial viscosity's form, used for a physical nu, gives 0.83 nu (its
+ * moment sum_j F r_x^2 r_y^2 / (r^2 psi_j)).  Its pair force lies along
+ * v_i - v_j: opposite on the two particles of a real pair (momentum is
+ * conserved pair by pair), in y alike for a ghost (vy' = -vy).
  * F_sigma_i = sigma kappa_i grad C_i / psi_i (force per particle from the
  * force per volume of eq. 12).  A pair's scalar (p_i/psi_i^2 + p_j/psi_j^2 +
  * Pi_ij) F is the same seen from either end; its x force is opposite on the
  * two, its y force opposite for a real pair and alike for a ghost, which adds
  * the other particle's hydrostatic increment.  The viscous term is compiled
- * out when alpha = 0, the surface force when sigma = 0 (its two passes are
- * skipped too) and the ghosts' hydrostatic term when g = 0. */
+ * out when alpha = 0, the physical one when nu = 0, the surface force when
+ * sigma = 0 (its two passes are skipped too) and the ghosts' hydrostatic
+ * term when g = 0. */
 KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
-                               const int tension, const int grav)
+                               const int phys, const int tension, const int grav)
 {
     const double h = s->kern.h, eps_h2 = 1e-4 * h * h;
     const double ahc = s->param[KHSPH_P_ALPHA] * h * s->c; /* 8 mu / rho */
+    const double nu4 = 4.0 * s->param[KHSPH_P_KINEMATIC_VISCOSITY];
     const double g = s->g;
     /* the hydrostatic reference: rho_light g, 0 without one (khsph.h) */
     const double rl = khsph__reference_density(s), rs = rl * g;
@@ -848,6 +858,16 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
                        ((rhoi + rho[j]) * psii * psi[j] * (rx * rx + ry * ry + eps_h2));
             }
             const double fr = pij * f;
+            if (phys) { /* i's term; j's: the opposite in x, in y times -ys */
+                const double cv = nu4 * rhoi * rho[j] / ((rhoi + rho[j]) * psii * psi[j]) * f;
+                const double tx = cv * (vxi - vx[j]), ty = cv * (vyi - ys * vy[j]);
+                sx += tx;
+                sy += ty;
+                if (!self) {
+                    ax[j] -= tx;
+                    ay[j] -= ys * ty;
+                }
+            }
             if (mir == 0.0) { /* a real pair */
                 sx -= fr * rx;
                 sy -= fr * ry;
@@ -888,25 +908,34 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
 
 /* One instance per combination of terms switched on, chosen once per pass. */
 KHSPH__INLINE void forces_grav(khsph_system *s, khsph__parts *P, const int visc,
-                               const int tension)
+                               const int phys, const int tension)
 {
     if (s->g > 0.0)
-        forces_impl(s, P, visc, tension, 1);
+        forces_impl(s, P, visc, phys, tension, 1);
     else
-        forces_impl(s, P, visc, tension, 0);
+        forces_impl(s, P, visc, phys, tension, 0);
+}
+
+KHSPH__INLINE void forces_phys(khsph_system *s, khsph__parts *P, const int visc,
+                               const int tension)
+{
+    if (s->param[KHSPH_P_KINEMATIC_VISCOSITY] > 0.0)
+        forces_grav(s, P, visc, 1, tension);
+    else
+        forces_grav(s, P, visc, 0, tension);
 }
 
 void khsph__pass_forces(khsph_system *s, khsph__parts *P)
 {
     int visc = s->param[KHSPH_P_ALPHA] > 0.0, tension = s->sigma > 0.0;
     if (visc && tension)
-        forces_grav(s, P, 1, 1);
+        forces_phys(s, P, 1, 1);
     else if (visc)
-        forces_grav(s, P, 1, 0);
+        forces_phys(s, P, 1, 0);
     else if (tension)
-        forces_grav(s, P, 0, 1);
+        forces_phys(s, P, 0, 1);
     else
-        forces_grav(s, P, 0, 0);
+        forces_phys(s, P, 0, 0);
 }
 
 /* ---- XSPH ----

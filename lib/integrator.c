@@ -11,7 +11,8 @@
  *   7. checks; on success a and b swap, else a stays as it was.
  *
  * Time step: dt = cfl * min( h/(c + |v|max), sqrt(h/|a|max), 0.5 h^2/nu,
- * sqrt(rho_min h^3 / (2 pi sigma)) ) with nu = alpha h c / 8; with the default
+ * sqrt(rho_min h^3 / (2 pi sigma)) ) with nu = alpha h c / 8 + the physical
+ * kinematic_viscosity; with the default
  * cfl = 0.25 these are the usual 0.25 (CFL and force), 0.125 (viscous) and
  * 0.25 (capillary, Brackbill et al.) limits.  A fixed dt overrides them.
  */
@@ -40,7 +41,7 @@ double khsph__compute_dt(const khsph_system *s)
     double lim = h / (s->c + sqrt(v2));
     if (a2 > 0.0)
         lim = fmin(lim, sqrt(h / sqrt(a2)));
-    double nu = s->param[KHSPH_P_ALPHA] * h * s->c / 8.0;
+    double nu = s->param[KHSPH_P_ALPHA] * h * s->c / 8.0 + s->param[KHSPH_P_KINEMATIC_VISCOSITY];
     if (nu > 0.0)
         lim = fmin(lim, 0.5 * h * h / nu);
     if (s->sigma > 0.0)

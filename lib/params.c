@@ -168,6 +168,11 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                  "velocity is U tanh((y - eta)/delta) across the interface eta "
                                  "(0: a vortex sheet, +-U; KHI set-up)",
                                  BY_PRESET, 0, 0.125, S | G, NULL},
+    [KHSPH_P_KINEMATIC_VISCOSITY] = {"kinematic_viscosity", "m^2/s",
+                                     "physical viscosity nu of both fluids (mu = rho nu), "
+                                     "by the term of Morris et al. (1997), beside the "
+                                     "artificial viscosity alpha; 0: inviscid",
+                                     0, 0, 1e3, 0, NULL},
 };
 
 #undef S

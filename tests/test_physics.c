@@ -494,15 +494,16 @@ static void test_flow_seed(void **state)
     khsph_destroy(s);
 }
 
-/* Every pass on (gravity, surface tension, viscosity, XSPH): 1 and 2
- * threads must give bitwise identical particle data. */
-static void test_threads(void **state)
+/* Every pass on (gravity, surface tension, artificial viscosity, XSPH, and
+ * with nu > 0 the physical viscosity): 1 and 2 threads must give bitwise
+ * identical particle data. */
+static void threads_with(double nu)
 {
-    (void)state;
     khsph_system *s[2];
     for (int k = 0; k < 2; k++) {
         s[k] = khi(32, 5.0, "split", 0.4);
         OK(khsph_set(s[k], KHSPH_P_THREADS, k + 1));
+        OK(khsph_set(s[k], KHSPH_P_KINEMATIC_VISCOSITY, nu));
         OK(khsph_setup_khi(s[k]));
         OK(khsph_step(s[k], 60));
     }
@@ -527,6 +528,13 @@ static void test_threads(void **state)
     assert_true(t0 == t1);
     khsph_destroy(s[0]);
     khsph_destroy(s[1]);
+}
+
+static void test_threads(void **state)
+{
+    (void)state;
+    threads_with(0.0);
+    threads_with(1e-4);
 }
 
 /* A run driven past stability fails cleanly: the error names the step, a
@@ -659,6 +667,64 @@ static void test_wall_barrier(void **state)
     khsph_destroy(k[1]);
 }
 
+/* A decaying shear wave (docs/theory.md): in one fluid of kinematic
+ * viscosity nu between free-slip walls, u = U cos(k y) with k = 2 pi / H
+ * (du/dy = 0 at both walls) decays as exp(-nu k^2 t) with no pressure and no
+ * v.  On a 40 x 40 lattice (U = 0.01 m/s, c = 1 m/s, nu = 0.005 m^2/s, no
+ * artificial viscosity, no XSPH, no background pressure) the mode's
+ * amplitude 2 <u cos(k y)> after 1 s (nu k^2 t = 0.197) must be
+ * exp(-nu k^2 t) within 1 % of its change (measured +0.15 %; the artificial
+ * viscosity's form used for nu gives +16 %, its lattice sum at h = dx), and
+ * without nu it must stay within 0.1 % of U: the decay is the physical
+ * viscosity's, not the scheme's. */
+static double shear_wave_amplitude(double nu, double t_end)
+{
+    enum { NL = 40, NP = NL * NL };
+    const double k = 2.0 * 3.14159265358979323846, U = 0.01;
+    static double x[NP], y[NP], vx[NP], vy[NP];
+    static int32_t ph[NP];
+    for (int i = 0; i < NP; i++) {
+        x[i] = (i % NL + 0.5) / NL;
+        y[i] = (i / NL + 0.5) / NL;
+        vx[i] = U * cos(k * y[i]);
+        vy[i] = 0.0;
+        ph[i] = 1;
+    }
+    khsph_system *s = NULL;
+    CREATE_PAPER(&s);
+    OK(khsph_set(s, KHSPH_P_NX, NL));
+    OK(khsph_set(s, KHSPH_P_DENSITY_RATIO, 1.0));
+    OK(khsph_set(s, KHSPH_P_SOUND_SPEED, 1.0));
+    OK(khsph_set(s, KHSPH_P_ALPHA, 0.0));
+    OK(khsph_set(s, KHSPH_P_XSPH_EPSILON, 0.0));
+    OK(khsph_set(s, KHSPH_P_BACKGROUND_PRESSURE, 0.0));
+    OK(khsph_set(s, KHSPH_P_KINEMATIC_VISCOSITY, nu));
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_set_particles(s, NP, x, y, vx, vy, ph, NULL));
+    OK(khsph_advance_to(s, t_end));
+    const double *py, *pvx;
+    OK(khsph_field_f64(s, KHSPH_FIELD_Y, &py));
+    OK(khsph_field_f64(s, KHSPH_FIELD_VX, &pvx));
+    double a = 0.0;
+    for (int i = 0; i < NP; i++)
+        a += 2.0 * pvx[i] * cos(k * py[i]) / NP;
+    khsph_destroy(s);
+    return a / U;
+}
+
+static void test_viscous_decay(void **state)
+{
+    (void)state;
+    const double nu = 0.005, k = 2.0 * 3.14159265358979323846, t = 1.0;
+    const double theory = exp(-nu * k * k * t);
+    const double a = shear_wave_amplitude(nu, t), a0 = shear_wave_amplitude(0.0, t);
+    const double err = (a - theory) / (1.0 - theory);
+    printf("# shear wave, nu = %g m^2/s: amplitude %.5f after %g s, theory exp(-nu k^2 t) = "
+           "%.5f (%+.2f %% of the decay); inviscid %.5f\n", nu, a, t, theory, 100 * err, a0);
+    assert_true(fabs(err) < 0.01);
+    assert_true(fabs(a0 - 1.0) < 1e-3);
+}
+
 /* Shear-free interfacial gravity wave (docs/theory.md): with U = 0 the displaced
  * interface is a standing wave, w^2 = k g (rho2 - rho1) / (rho1 coth(k h1) +
  * rho2 coth(k h2)); for density ratio 2, g = 2 m/s^2, k = 2 pi, h1 = h2 =
@@ -760,8 +826,8 @@ static void test_laplace_drop(void **state)
 
 /* A checkpoint written mid-run and restored into a new system continues bit
  * for bit as the uninterrupted run: every field, the time and the step count
- * after 30 more steps (all terms on: gravity, surface tension, viscosity,
- * XSPH, the positive background pressure rule, the light hydrostatic
+ * after 30 more steps (all terms on: gravity, surface tension, artificial
+ * and physical viscosity, XSPH, the positive background pressure rule, the light hydrostatic
  * reference; the restarted run on another thread count). */
 static void test_restart_bitwise(void **state)
 {
@@ -775,6 +841,7 @@ static void test_restart_bitwise(void **state)
     OK(khsph_set(a, KHSPH_P_THREADS, 2));
     OK(khsph_set(a, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE));
     OK(khsph_set(a, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT));
+    OK(khsph_set(a, KHSPH_P_KINEMATIC_VISCOSITY, 1e-4));
     OK(khsph_setup_khi(a));
     OK(khsph_step(a, 40));
     assert_int_equal(khsph_checkpoint_write(a, path), KHSPH_OK);
@@ -982,6 +1049,7 @@ int main(void)
         cmocka_unit_test_setup(test_threads, trap_fpe),
         cmocka_unit_test(test_failure_keeps_state),
         cmocka_unit_test_setup(test_wall_barrier, trap_fpe),
+        cmocka_unit_test_setup(test_viscous_decay, trap_fpe),
         cmocka_unit_test(test_restart_bitwise),
         cmocka_unit_test_setup(test_laplace_drop, trap_fpe),
         cmocka_unit_test_setup(test_interfacial_wave, trap_fpe),
