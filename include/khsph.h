@@ -191,8 +191,9 @@ typedef enum khsph_param {
 /* The presets (parameter scheme).  All govern the same parameters:
  * shear_thickness, seed, zeta0, alpha, background_pressure,
  * background_pressure_rule, hydrostatic_reference, hydrostatic_compression,
- * fit_lo, fit_hi, fit_roughness, stop_roughness, h_over_dx and
- * sound_speed_factor (h = dx and c = 20 v_ref under each, but for
+ * fit_lo, fit_hi, fit_roughness, stop_roughness, h_over_dx,
+ * sound_speed_factor and kinematic_viscosity (h = dx, c = 20 v_ref and no
+ * physical viscosity under each, but for
  * shear_layer with surface tension).
  *
  * KHSPH_SCHEME_PAPER: Shadloo & Yildiz's scheme and start exactly as
@@ -228,9 +229,10 @@ typedef enum khsph_param {
  *   layer at a lower Ri: docs/theory.md).  docs/validation.md has its
  *   accuracy and convergence.  Where surface tension carries some of Ri
  *   (ri_carrier sigma or split with Ri > 0, or given with sigma > 0) it
- *   widens the kernel and speeds up sound, h_over_dx 2 and
- *   sound_speed_factor 40 (the same time step, about 3.5 times the work of
- *   a step): with h = dx such runs fail at the particle scale before t* = 2
+ *   widens the kernel, speeds up sound and adds a physical viscosity,
+ *   h_over_dx 2, sound_speed_factor 40 and kinematic_viscosity U delta / 250
+ *   (the layer's Reynolds number 250; the same time step, about 3.5 times
+ *   the work of a step): with h = dx such runs fail at the particle scale before t* = 2
  *   (before t* = 1 at 150 x 150); with them every such point of the
  *   stability map reaches t* = 4 at 80 x 80 and fails later or not at all
  *   at 150 x 150, and the rate is higher than the layer's theory where the

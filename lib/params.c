@@ -171,8 +171,10 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_KINEMATIC_VISCOSITY] = {"kinematic_viscosity", "m^2/s",
                                      "physical viscosity nu of both fluids (mu = rho nu), "
                                      "by the term of Morris et al. (1997), beside the "
-                                     "artificial viscosity alpha; 0: inviscid",
-                                     0, 0, 1e3, 0, NULL},
+                                     "artificial viscosity alpha; 0: inviscid (shear_layer: "
+                                     "velocity shear_thickness height / 250 where surface "
+                                     "tension carries Ri)",
+                                     BY_PRESET, 0, 1e3, G, NULL},
 };
 
 #undef S
@@ -196,6 +198,7 @@ static const struct {
     preset_value by[3]; /* indexed by khsph_scheme */
 } presets[] = {
     {KHSPH_P_SHEAR_THICKNESS, {{0.0, -1}, {0.0, -1}, {0.05, -1}}},
+    {KHSPH_P_KINEMATIC_VISCOSITY, {{0.0, -1}, {0.0, -1}, {0.0, -1}}},
     {KHSPH_P_SEED, {{KHSPH_SEED_DISPLACEMENT, -1}, {KHSPH_SEED_FLOW, -1}, {KHSPH_SEED_FLOW, -1}}},
     {KHSPH_P_ZETA0, {{0.03, -1}, {0.01, -1}, {0.002, -1}}},
     {KHSPH_P_ALPHA, {{0.001, -1}, {0.0, -1}, {0.0, -1}}},
@@ -217,8 +220,11 @@ static const struct {
 
 /* shear_layer where surface tension carries some of Ri: a kernel twice as
  * wide and a sound speed twice as fast (the same time step, about 3.5 times
- * the work of a step), which carry its runs to t* = 4 where the particle
+ * the work of a step), and a physical viscosity nu = U delta / 250 (the
+ * layer's Reynolds number 250: a damping of the particle scale that does not
+ * shrink with the grid), which carry its runs to t* = 4 where the particle
  * scale fails first otherwise (docs/STABILITY.md) */
+#define LAYER_TENSION_REYNOLDS 250.0
 static const struct {
     khsph_param p;
     double v;
@@ -278,6 +284,12 @@ static int resolve(const double *user, const unsigned char *set, const double *f
                 eff[p] = fixed[p];
                 src[p] = fixed_src[p];
             }
+    /* from the velocity, thickness and height that the particles were set up with */
+    if (scheme == KHSPH_SCHEME_SHEAR_LAYER && carries_tension(eff) &&
+        !set[KHSPH_P_KINEMATIC_VISCOSITY])
+        eff[KHSPH_P_KINEMATIC_VISCOSITY] = eff[KHSPH_P_VELOCITY] *
+                                           eff[KHSPH_P_SHEAR_THICKNESS] *
+                                           eff[KHSPH_P_HEIGHT] / LAYER_TENSION_REYNOLDS;
     const int given = (int)eff[KHSPH_P_RI_CARRIER] == KHSPH_RI_GIVEN;
     src[KHSPH_P_RICHARDSON] = given ? KHSPH_SOURCE_DERIVED : src[KHSPH_P_RICHARDSON];
     if (!given)

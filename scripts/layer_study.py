@@ -4,7 +4,7 @@ convergence with resolution, how much the rate moves with the fit window, and th
 nonlinear stage's self-convergence.
 
     python3 scripts/layer_study.py [--nx 80,150] [--ratios 2,5,10] [--ri 0,0.2,0.4]
-        [--fine 300 [--fine-ri 0,0.2]] [--sheet] [--thickness 0.05]
+        [--fine 300 [--fine-ri 0,0.2]] [--sheet] [--thickness 0.05] [--reynolds RE]
         [--out out/layer_study] [--docs docs/validation/shear-layer] [cluster options]
 
 Each run is the library's preset shear_layer (docs/reference.md, "Presets"): the velocity
@@ -13,7 +13,10 @@ the layer's own linear mode (seed flow), run without stop rules to t* = 4 (to t*
 Ri >= 0.5, where the layer grows slowly), a sample every 5 steps and a snapshot at every
 whole t*.  --fine adds a finest resolution for density ratio 2 only (at --fine-ri), for the
 observed order; --sheet adds the vortex-sheet presets paper and growth_rate at ratio 2,
-Ri 0.2, at each --nx, run the same way.  The runs go through build/tools/khsph-run and the
+Ri 0.2, at each --nx, run the same way.  --reynolds gives both fluids the physical viscosity
+nu = U delta / RE (kinematic_viscosity; U the velocity, delta the layer's thickness): a
+dissipation scale that does not shrink with the grid, for the nonlinear stage's convergence;
+the linear tables still compare with the inviscid theory.  The runs go through build/tools/khsph-run and the
 study engine (scripts/study.py: a local dask cluster by default, docs/cluster.md).
 
 Measured, per run, from its summary.json and amplitude.csv:
@@ -51,9 +54,10 @@ WINDOWS = ((0.1, 5.0), (0.2, 5.0), (0.1, 10.0), (0.2, 10.0), (0.5, 10.0), (0.25,
 TIMES = (2.0, 3.0, 4.0)
 
 
-def layer_run(ratio, ri, nx, thickness, scheme="shear_layer"):
+def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None):
     """A run to t* = 4 with no stop rule: the shear layer, or (scheme paper or growth_rate)
-    the vortex sheet of a sheet preset on the same footing."""
+    the vortex sheet of a sheet preset on the same footing; with reynolds, the layer with the
+    physical viscosity nu = U delta / reynolds."""
     # the layer grows slowly at Ri >= 0.5 (docs/theory.md): those runs go on to t* = 8
     t_end = 4 if ri < 0.5 else 8
     sets = [f"scheme={scheme}", f"nx={nx}", f"density_ratio={ratio}", "ri_carrier=gravity",
@@ -62,6 +66,12 @@ def layer_run(ratio, ri, nx, thickness, scheme="shear_layer"):
     if scheme == "shear_layer":
         sets.insert(5, f"shear_thickness={thickness}")
         name = f"layer_d{thickness:g}_r{ratio}_ri{ri:g}_nx{nx}"
+        if reynolds:
+            import khsph
+            p = khsph.parameters()
+            nu = p["velocity"]["default"] * thickness * p["height"]["default"] / reynolds
+            sets.append(f"kinematic_viscosity={nu:.6g}")
+            name += f"_re{reynolds:g}"
     else:
         name, thickness = f"sheet_{scheme}_r{ratio}_ri{ri:g}_nx{nx}", 0.0
     return dict(kind="khi", name=name, case="base.ini", sets=sets,
@@ -243,6 +253,8 @@ def main():
     ap.add_argument("--fine", type=int, help="a finest resolution for density ratio 2")
     ap.add_argument("--fine-ri", help="the Ri of the finest runs (default: all of --ri)")
     ap.add_argument("--thickness", type=float, default=0.05)
+    ap.add_argument("--reynolds", type=float,
+                    help="the layer's Reynolds number U delta / nu (a physical viscosity)")
     ap.add_argument("--sheet", action="store_true",
                     help="also the sheet presets (paper, growth_rate) at density ratio 2, "
                          "Ri 0.2, at every --nx, on the same footing")
@@ -258,10 +270,12 @@ def main():
     nxs = [int(x) for x in a.nx.split(",")]
     ratios = [int(x) for x in a.ratios.split(",")]
     ris = [float(x) for x in a.ri.split(",")]
-    runs = [layer_run(r, ri, n, a.thickness) for n in nxs for r in ratios for ri in ris]
+    runs = [layer_run(r, ri, n, a.thickness, reynolds=a.reynolds)
+            for n in nxs for r in ratios for ri in ris]
     if a.fine:  # first: the longest runs
         fine_ri = [float(x) for x in a.fine_ri.split(",")] if a.fine_ri else ris
-        runs = [layer_run(2, ri, a.fine, a.thickness) for ri in fine_ri] + runs
+        runs = [layer_run(2, ri, a.fine, a.thickness, reynolds=a.reynolds)
+                for ri in fine_ri] + runs
         nxs.append(a.fine)
     if a.sheet:
         runs += [layer_run(2, 0.2, n, 0.0, scheme) for scheme in ("growth_rate", "paper")

@@ -633,7 +633,7 @@ static void test_presets(void **state)
         assert_int_equal(source(s, p), want);
         assert_true(get(s, p) == def || p == KHSPH_P_RICHARDSON);
     }
-    assert_int_equal(governed, 14);
+    assert_int_equal(governed, 15);
     assert_true(get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_ALPHA) == 0.0 &&
                 get(s, KHSPH_P_ZETA0) == 0.01 && get(s, KHSPH_P_FIT_HI) == 0.02 &&
                 get(s, KHSPH_P_FIT_LO) == 0.2 * 0.01 &&
@@ -657,15 +657,23 @@ static void test_presets(void **state)
                 get(s, KHSPH_P_FIT_LO) == 0.2 * 0.002 && get(s, KHSPH_P_STOP_ROUGHNESS) == 0 &&
                 get(s, KHSPH_P_ALPHA) == 0.002);
     assert_int_equal(source(s, KHSPH_P_SHEAR_THICKNESS), KHSPH_SOURCE_PRESET);
-    /* shear_layer where surface tension carries some of Ri: h = 2 dx, c = 40 v_ref */
-    assert_true(get(s, KHSPH_P_H_OVER_DX) == 1.0 && get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 20.0);
+    /* shear_layer where surface tension carries some of Ri: h = 2 dx, c = 40 v_ref,
+     * nu = U delta / 250 (U = 0.5 m/s, delta = 0.05 H, H = 1 m) */
+    assert_true(get(s, KHSPH_P_H_OVER_DX) == 1.0 && get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 20.0 &&
+                get(s, KHSPH_P_KINEMATIC_VISCOSITY) == 0.0);
     assert_int_equal(khsph_set_text(s, "ri_carrier", "sigma"), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.5), KHSPH_OK);
     assert_true(get(s, KHSPH_P_H_OVER_DX) == 2.0 && get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 40.0);
+    assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 1e-4 - 1.0) < 1e-12);
     assert_int_equal(source(s, KHSPH_P_H_OVER_DX), KHSPH_SOURCE_PRESET);
     assert_int_equal(source(s, KHSPH_P_SOUND_SPEED_FACTOR), KHSPH_SOURCE_PRESET);
+    assert_int_equal(source(s, KHSPH_P_KINEMATIC_VISCOSITY), KHSPH_SOURCE_PRESET);
+    assert_int_equal(khsph_set(s, KHSPH_P_VELOCITY, 1.0), KHSPH_OK); /* nu follows U */
+    assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 2e-4 - 1.0) < 1e-12);
+    assert_int_equal(khsph_set(s, KHSPH_P_VELOCITY, 0.5), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.0), KHSPH_OK); /* no tension */
-    assert_true(get(s, KHSPH_P_H_OVER_DX) == 1.0 && get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 20.0);
+    assert_true(get(s, KHSPH_P_H_OVER_DX) == 1.0 && get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 20.0 &&
+                get(s, KHSPH_P_KINEMATIC_VISCOSITY) == 0.0);
     assert_int_equal(khsph_set_text(s, "ri_carrier", "split"), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.5), KHSPH_OK);
     assert_true(get(s, KHSPH_P_H_OVER_DX) == 2.0);
