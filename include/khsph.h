@@ -232,13 +232,14 @@ typedef enum khsph_param {
  *   widens the kernel, speeds up sound and adds a physical viscosity,
  *   h_over_dx 2, sound_speed_factor 40 and kinematic_viscosity U delta / 250
  *   (the layer's Reynolds number 250; the same time step, about 3.5 times
- *   the work of a step): with h = dx such runs fail at the particle scale before t* = 2
- *   (before t* = 1 at 150 x 150); with them every such point of the
- *   stability map reaches t* = 4 at 80 x 80 and fails later or not at all
- *   at 150 x 150, and the rate is higher than the layer's theory where the
- *   kernel is as wide as the layer (+3.5 to +31 % at Ri 0.5;
- *   docs/STABILITY.md).  This is the preset for a run into the roll-up;
- *   growth_rate is the one for a rate with surface tension. */
+ *   the work of a step): with h = dx such runs fail at the particle scale
+ *   before t* = 2 (before t* = 1 at 150 x 150), and at 150 x 150 without
+ *   the viscosity by t* = 4 at Ri 0.9; with them every such point of the
+ *   stability map reaches t* = 4 at 80 x 80 (Ri up to 2) and 150 x 150 (Ri
+ *   up to 0.9).  The flow is then a viscous layer, whose rate is below the
+ *   inviscid layer's theory (by up to 25 % at Ri 0.5; docs/STABILITY.md).
+ *   This is the preset for a run into the roll-up; growth_rate is the one
+ *   for a rate with surface tension. */
 typedef enum khsph_scheme {
     KHSPH_SCHEME_PAPER = 0,
     KHSPH_SCHEME_GROWTH_RATE = 1,

@@ -294,10 +294,14 @@ def run_study(client, runs, out, threads=1, more=None, priority=None, log=print)
 
     def submit(r):
         # a task whose command fails (killed, no result) is tried twice more; a worker lost
-        # under it is replaced and the task rerun (allowed-failures)
+        # under it is replaced and the task rerun (allowed-failures).  Every run's key has
+        # the one prefix "khsph-run" (dask groups tasks by it): as one group the runs wait on
+        # the scheduler and each goes to the next free worker; with a prefix per run each
+        # was a group of its own, handed out at once, and a free worker could sit idle while
+        # runs queued on a busy one
         f = client.submit(subprocess.run, task_command(r, out, threads), capture_output=True,
                           text=True, check=True, retries=2,
-                          key=f"{r['name']}-{uuid.uuid4().hex[:8]}", pure=False,
+                          key=f"khsph-run-{uuid.uuid4().hex}", pure=False,
                           priority=priority(r) if priority else 0)
         futures[f] = r
         pending.add(f)
