@@ -236,7 +236,8 @@ typedef enum khsph_param {
  *   before t* = 2 (before t* = 1 at 150 x 150), and at 150 x 150 without
  *   the viscosity by t* = 4 at Ri 0.9; with them every such point of the
  *   stability map reaches t* = 4 at 80 x 80 (Ri up to 2) and 150 x 150 (Ri
- *   up to 0.9).  The flow is then a viscous layer, whose rate is below the
+ *   up to 0.9; Ri 2 fails there at t* 2.1-2.3, a particle-scale burst).
+ *   The flow is then a viscous layer, whose rate is below the
  *   inviscid layer's theory (by up to 25 % at Ri 0.5; docs/STABILITY.md).
  *   This is the preset for a run into the roll-up; growth_rate is the one
  *   for a rate with surface tension. */

@@ -16,8 +16,9 @@ observed order; --sheet adds the vortex-sheet presets paper and growth_rate at r
 Ri 0.2, at each --nx, run the same way.  --reynolds gives both fluids the physical viscosity
 nu = U delta / RE (kinematic_viscosity; U the velocity, delta the layer's thickness): a
 dissipation scale that does not shrink with the grid, for the nonlinear stage's convergence;
-the linear tables still compare with the inviscid theory.  The runs go through build/tools/khsph-run and the
-study engine (scripts/study.py: a local dask cluster by default, docs/cluster.md).
+the linear tables still compare with the inviscid theory.  The runs go through
+build/tools/khsph-run and the study engine (scripts/study.py: a local dask cluster by
+default, docs/cluster.md).
 
 Measured, per run, from its summary.json and amplitude.csv:
   linear     the library's rate (the preset's window, khsph_growth) against the
