@@ -14,7 +14,9 @@ and speed_accuracy.py submit their runs through.
   renamed into OUT/NAME/ in one step: a result is never half-written, never written twice, and
   an attempt that dies (its worker killed) leaves no result behind.  The run's process dies with
   its worker (PR_SET_PDEATHSIG), and dask reruns the task on another worker; a run that fails by
-  its physics (khsph-run exit 1) is a result, not an error, and is not rerun.
+  its physics (khsph-run exit 1) is a result, not an error, and is not rerun.  A study starts
+  by removing the attempts a dead study left, unless another study is running on the same
+  runs folder (OUT/.attempts.lock): two studies may share one.
 - One progress line: done / total, running, the estimated time left.
 """
 import contextlib
@@ -281,9 +283,30 @@ def run_study(client, runs, out, threads=1, more=None, priority=None, log=print)
     that left no result.  more(finished_run or None) may return runs to add as results arrive
     (an adaptive study: the next bisection point); it is asked once at the start too.
     priority(run): dask runs higher numbers first."""
-    from dask.distributed import as_completed
+    with attempts_guard(out):
+        return _run_study(client, runs, out, threads, more, priority, log)
+
+
+@contextlib.contextmanager
+def attempts_guard(out):
+    """Held while a study runs on OUT: a shared lock on OUT/.attempts.lock.  The attempts a
+    study left behind (OUT/.attempts/, from a study that was killed) are removed first, but
+    only when no other study holds the lock: two studies on one runs folder at once keep each
+    other's attempts in flight."""
+    import fcntl
     os.makedirs(out, exist_ok=True)
-    shutil.rmtree(os.path.join(out, ".attempts"), ignore_errors=True)  # an earlier study's
+    with open(os.path.join(out, ".attempts.lock"), "a") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            shutil.rmtree(os.path.join(out, ".attempts"), ignore_errors=True)
+        except BlockingIOError:
+            pass  # another study is running here: its attempts stay
+        fcntl.flock(lock, fcntl.LOCK_SH)
+        yield
+
+
+def _run_study(client, runs, out, threads, more, priority, log):
+    from dask.distributed import as_completed
     todo = [r for r in runs if not is_cached(r, out)]
     for r in runs:
         if r not in todo:

@@ -135,6 +135,22 @@ def test_a_scheduler_gives_the_same_results(local_study, tmp_path):
     assert a == b
 
 
+def test_attempts_of_a_running_study_stay(tmp_path):
+    """A study removes the attempts an earlier, dead study left in its runs folder, but not
+    those of a study running there now (which holds OUT/.attempts.lock)."""
+    import fcntl
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import study
+    left = tmp_path / ".attempts" / "a_run-0123456789ab"
+    left.mkdir(parents=True)
+    with open(tmp_path / ".attempts.lock", "a") as other:  # a study running here
+        fcntl.flock(other, fcntl.LOCK_SH)
+        with study.attempts_guard(str(tmp_path)):
+            assert left.is_dir()
+    with study.attempts_guard(str(tmp_path)):  # the other one has ended
+        assert not left.exists()
+
+
 def test_layer_study_smoke(tmp_path):
     """scripts/layer_study.py end to end at nx 16 and 20 (density ratio 2, Ri 0): every table
     is written, the rate is measured over (part of) the preset's window at both resolutions,
