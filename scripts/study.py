@@ -199,7 +199,9 @@ def execute(run, out, threads, root=ROOT):
     work = os.path.join(attempts, f"{run['name']}-{uuid.uuid4().hex[:12]}")
     os.makedirs(work)
     t0 = time.time()
-    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE", PYTHONPATH=os.path.join(root, "python"))
+    # the OpenMP wait policy is the caller's (libgomp's default spins, then sleeps): PASSIVE
+    # made a 2-thread run no faster than a 1-thread one in a quiet spell (docs/PERFORMANCE.md)
+    env = dict(os.environ, PYTHONPATH=os.path.join(root, "python"))
     if run["kind"] == "khi":
         cmd = [os.path.join(root, "build", "tools", "khsph-run"), case_path(run, root), "--quiet",
                "--out", work]
