@@ -274,7 +274,8 @@ static int resolve(const double *user, const unsigned char *set, const double *f
         eff[p] = pv.of >= 0 ? fmin(pv.v * eff[pv.of], defs[p].max) : pv.v;
         src[p] = KHSPH_SOURCE_PRESET;
     }
-    if (scheme == KHSPH_SCHEME_SHEAR_LAYER && carries_tension(eff))
+    const int layer_tension_on = scheme == KHSPH_SCHEME_SHEAR_LAYER && carries_tension(eff);
+    if (layer_tension_on)
         for (size_t k = 0; k < sizeof layer_tension / sizeof layer_tension[0]; k++)
             if (!set[layer_tension[k].p])
                 eff[layer_tension[k].p] = layer_tension[k].v;
@@ -285,8 +286,7 @@ static int resolve(const double *user, const unsigned char *set, const double *f
                 src[p] = fixed_src[p];
             }
     /* from the velocity, thickness and height that the particles were set up with */
-    if (scheme == KHSPH_SCHEME_SHEAR_LAYER && carries_tension(eff) &&
-        !set[KHSPH_P_KINEMATIC_VISCOSITY])
+    if (layer_tension_on && !set[KHSPH_P_KINEMATIC_VISCOSITY])
         eff[KHSPH_P_KINEMATIC_VISCOSITY] = eff[KHSPH_P_VELOCITY] *
                                            eff[KHSPH_P_SHEAR_THICKNESS] *
                                            eff[KHSPH_P_HEIGHT] / LAYER_TENSION_REYNOLDS;

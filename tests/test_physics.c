@@ -827,8 +827,8 @@ static void test_laplace_drop(void **state)
 /* A checkpoint written mid-run and restored into a new system continues bit
  * for bit as the uninterrupted run: every field, the time and the step count
  * after 30 more steps (all terms on: gravity, surface tension, artificial
- * and physical viscosity, XSPH, the positive background pressure rule, the light hydrostatic
- * reference; the restarted run on another thread count). */
+ * and physical viscosity, XSPH, the positive background pressure rule, the
+ * light hydrostatic reference; the restarted run on another thread count). */
 static void test_restart_bitwise(void **state)
 {
     (void)state;
