@@ -26,7 +26,10 @@ for b in "$old" "$new"; do
 done
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} # libgomp's idle threads sleep; ACTIVE: they spin
+# libgomp's idle threads sleep (PASSIVE, the default here), spin (ACTIVE), or spin a
+# while, then sleep (default: the runtime's own policy, OMP_WAIT_POLICY unset)
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
+if [ "$OMP_WAIT_POLICY" = default ]; then unset OMP_WAIT_POLICY; fi
 for ((r = 0; r < rounds; r++)); do
     if ((r % 2 == 0)); then order="old new"; else order="new old"; fi
     for which in $order; do

@@ -23,7 +23,10 @@ if [ ! -x "$bench" ]; then
     echo "scaling.sh: $bench not found (build it: meson compile -C $b)" >&2
     exit 2
 fi
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} # libgomp's idle threads sleep; ACTIVE: they spin
+# libgomp's idle threads sleep (PASSIVE, the default here), spin (ACTIVE), or spin a
+# while, then sleep (default: the runtime's own policy, OMP_WAIT_POLICY unset)
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
+if [ "$OMP_WAIT_POLICY" = default ]; then unset OMP_WAIT_POLICY; fi
 speed() { "$bench" "$nx" "$1" all "$steps" | cut -d, -f7; }
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT

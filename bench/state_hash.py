@@ -3,9 +3,10 @@
     KHSPH_LIBRARY=BUILD/lib/libkhsph.so PYTHONPATH=python \
         python3 bench/state_hash.py [STEPS] [THREADS,...]
 
-Runs four cases (the paper preset with Ri split between gravity and surface
+Runs five cases (the paper preset with Ri split between gravity and surface
 tension; growth_rate at density ratio 10; shear_layer with Ri carried by
-surface tension; the paper preset with the Wendland kernel and h = 1.6 dx),
+surface tension; the paper preset with the Wendland kernel and h = 1.6 dx;
+the paper preset with reflecting walls and no XSPH),
 each on every thread count given (default 1,2), for STEPS steps (default 100),
 and prints one line per case and thread count: the SHA-256 of x, y, vx, vy,
 density and pressure in particle-id order, and that of the amplitude history
@@ -28,6 +29,8 @@ CASES = {
                               ri_carrier="sigma", richardson=0.5),
     "paper_wendland": dict(scheme="paper", nx=50, density_ratio=5, ri_carrier="gravity",
                            richardson=0.3, kernel="wendland2", h_over_dx=1.6),
+    "paper_reflect": dict(scheme="paper", nx=50, density_ratio=2, ri_carrier="split",
+                          richardson=0.5, walls="reflect", xsph_epsilon=0.0),
 }
 FIELDS = ["x", "y", "vx", "vy", "density", "pressure"]
 

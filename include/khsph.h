@@ -654,14 +654,18 @@ KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const
 /* Seconds spent per pass since set-up, accumulated only while the profile
  * parameter is 1 (off: one branch per pass, no clock reads). */
 typedef enum khsph_timer {
-    KHSPH_TIMER_CELLS = 0,     /* predictor, cell sort and reordering   */
+    KHSPH_TIMER_CELLS = 0,     /* predictor, cell sort, reordering and
+                                  (with surface tension) the interface's marks */
     KHSPH_TIMER_DENSITY = 1,   /* number density (and neighbour search) */
     KHSPH_TIMER_COLOUR = 2,    /* colour gradient and normals           */
     KHSPH_TIMER_CURVATURE = 3, /* curvature                             */
-    KHSPH_TIMER_FORCES = 4,    /* equation of state and momentum        */
-    KHSPH_TIMER_XSPH = 5,      /* XSPH velocity                         */
-    KHSPH_TIMER_INTEGRATE = 6, /* velocity and position updates         */
-    KHSPH_TIMER_CHECKS = 7,    /* failure checks and time step          */
+    KHSPH_TIMER_FORCES = 4,    /* equation of state, momentum and the
+                                  velocity update (and, without XSPH, the
+                                  position update)                      */
+    KHSPH_TIMER_XSPH = 5,      /* XSPH velocity and the position update */
+    KHSPH_TIMER_INTEGRATE = 6, /* kept for the API: 0, as the updates
+                                  run in the force and XSPH passes      */
+    KHSPH_TIMER_CHECKS = 7,    /* failure report and time step          */
     KHSPH_TIMER_COUNT_ = 8
 } khsph_timer;
 

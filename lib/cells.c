@@ -65,13 +65,11 @@ void khsph__cells_free(khsph__cells *c)
 /* A stable counting sort in parallel: each of nth threads bins a contiguous
  * chunk of the particles into its own histogram; a cell's particles from
  * chunk t go after those of the chunks before, so perm is the serial sort's
- * for any nth. */
-int khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n, int nth)
+ * for any nth.  The histograms are allocated first (khsph__cells_reserve), so
+ * the sort itself cannot fail and runs inside its caller's parallel region. */
+int khsph__cells_reserve(khsph__cells *c, int nth)
 {
-    const int ncx = c->ncx, ncy = c->ncy, nc = ncx * ncy, ni = (int)n;
-    const double ix = 1.0 / c->csx, iy = 1.0 / c->csy;
-    nth = nth < 1 ? 1 : nth;
-    const size_t need = (size_t)nth * (size_t)nc;
+    const size_t need = (size_t)(nth < 1 ? 1 : nth) * (size_t)c->ncx * (size_t)c->ncy;
     if (need > c->hist_room) {
         int *h = realloc(c->hist, need * sizeof *h);
         if (!h)
@@ -79,43 +77,59 @@ int khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t 
         c->hist = h;
         c->hist_room = need;
     }
+    return KHSPH_OK;
+}
+
+void khsph__cells_sort_team(khsph__cells *c, const double *x, const double *y, size_t n, int t,
+                            int nt)
+{
+    const int ncx = c->ncx, ncy = c->ncy, nc = ncx * ncy, ni = (int)n;
+    const double ix = 1.0 / c->csx, iy = 1.0 / c->csy;
+    int i0, i1;
+    khsph__thread_items(ni, t, nt, &i0, &i1);
     int *hist = c->hist, *cell_of = c->cell_of, *start = c->start, *perm = c->perm;
+    int *mine = hist + (size_t)t * (size_t)nc;
+    for (int k = 0; k < nc; k++)
+        mine[k] = 0;
+    for (int i = i0; i < i1; i++) {
+        int cx = (int)(x[i] * ix), cy = (int)(y[i] * iy);
+        cx = cx < 0 ? 0 : (cx >= ncx ? ncx - 1 : cx);
+        cy = cy < 0 ? 0 : (cy >= ncy ? ncy - 1 : cy);
+        const int cell = cy * ncx + cx;
+        cell_of[i] = cell;
+        mine[cell]++;
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+        /* cell starts, and each chunk's first slot in each cell */
+        int at = 0;
+        for (int k = 0; k < nc; k++) {
+            start[k] = at;
+            for (int q = 0; q < nt; q++) {
+                const int m = hist[(size_t)q * (size_t)nc + k];
+                hist[(size_t)q * (size_t)nc + k] = at;
+                at += m;
+            }
+        }
+        start[nc] = at;
+    }
+    for (int i = i0; i < i1; i++)
+        perm[mine[cell_of[i]]++] = i;
+}
+
+int khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n, int nth)
+{
+    nth = nth < 1 ? 1 : nth;
+    if (khsph__cells_reserve(c, nth) != KHSPH_OK)
+        return KHSPH_ERR_NOMEM;
 #pragma omp parallel num_threads(nth)
     {
 #ifdef _OPENMP
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+        khsph__cells_sort_team(c, x, y, n, omp_get_thread_num(), omp_get_num_threads());
 #else
-        const int t = 0, nt = 1;
+        khsph__cells_sort_team(c, x, y, n, 0, 1);
 #endif
-        const int i0 = (int)((int64_t)ni * t / nt), i1 = (int)((int64_t)ni * (t + 1) / nt);
-        int *mine = hist + (size_t)t * (size_t)nc;
-        for (int k = 0; k < nc; k++)
-            mine[k] = 0;
-        for (int i = i0; i < i1; i++) {
-            int cx = (int)(x[i] * ix), cy = (int)(y[i] * iy);
-            cx = cx < 0 ? 0 : (cx >= ncx ? ncx - 1 : cx);
-            cy = cy < 0 ? 0 : (cy >= ncy ? ncy - 1 : cy);
-            const int cell = cy * ncx + cx;
-            cell_of[i] = cell;
-            mine[cell]++;
-        }
-#pragma omp barrier
-#pragma omp single
-        {
-            /* cell starts, and each chunk's first slot in each cell */
-            int at = 0;
-            for (int k = 0; k < nc; k++) {
-                start[k] = at;
-                for (int q = 0; q < nt; q++) {
-                    const int m = hist[(size_t)q * (size_t)nc + k];
-                    hist[(size_t)q * (size_t)nc + k] = at;
-                    at += m;
-                }
-            }
-            start[nc] = at;
-        }
-        for (int i = i0; i < i1; i++)
-            perm[mine[cell_of[i]]++] = i;
     }
     return KHSPH_OK;
 }

@@ -72,11 +72,13 @@
                 khsph__phase_item(C_, p_, q_, &c0_, &c1_);                          \
                 for (int cell = c0_; cell < c1_; cell++) {
 
-#define KHSPH__CELLS_IN_PHASES_END(...)                                            \
+#define KHSPH__PRAGMA(x) _Pragma(#x)
+/* CLAUSE: clauses of the finishing loop (reductions; may be empty) */
+#define KHSPH__CELLS_IN_PHASES_END(CLAUSE, ...)                                    \
                 }                                                                   \
             }                                                                       \
         }                                                                           \
-        _Pragma("omp for schedule(static) nowait") /* the region's end waits */    \
+        KHSPH__PRAGMA(omp for schedule(static) nowait CLAUSE) /* the region's end waits */ \
         for (int i = 0; i < n_; i++) {                                              \
             __VA_ARGS__;                                                            \
         }                                                                           \
@@ -143,7 +145,12 @@
 
 #define KHSPH__OWNERS_END(...)                                                     \
     }                                                                               \
-    KHSPH__CELLS_IN_PHASES_END(__VA_ARGS__)
+    KHSPH__CELLS_IN_PHASES_END(, __VA_ARGS__)
+
+/* the same, with clauses (e.g. reductions) for the loop over every i */
+#define KHSPH__OWNERS_END_WITH(CLAUSE, ...)                                        \
+    }                                                                               \
+    KHSPH__CELLS_IN_PHASES_END(CLAUSE, __VA_ARGS__)
 
 #if defined(__GNUC__)
 #define KHSPH__INLINE static inline __attribute__((always_inline))
@@ -678,40 +685,38 @@ int khsph__simd_walk_available(void)
 /* Mark the particles whose 3 x 3 cell block holds more than one phase: only
  * they can have a neighbour of another colour.  Elsewhere every term
  * (C_j - C_i) of the colour gradient is exactly 0, so skipping them changes
- * no result, and the interface passes cost in proportion to the interface. */
-static void mark_interface(khsph_system *s, const khsph__parts *P)
+ * no result, and the interface passes cost in proportion to the interface.
+ * Called by every thread of the cell sort's parallel region (integrator.c),
+ * once P is in cell order; the marks are complete at the region's end. */
+void khsph__mark_interface(khsph_system *s, const khsph__parts *P)
 {
     const khsph__cells *C = &s->cells;
-    const int ncell = C->ncx * C->ncy, nth = (int)s->param[KHSPH_P_THREADS];
+    const int ncell = C->ncx * C->ncy;
     const int32_t *ph = P->phase;
     int32_t *lo = C->lo, *hi = C->hi;
     uint8_t *mixed = s->mixed;
-    (void)nth;
-#pragma omp parallel num_threads(nth)
-    {
 #pragma omp for schedule(static)
-        for (int cell = 0; cell < ncell; cell++) {
-            int32_t a = INT32_MAX, b = INT32_MIN;
-            for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
-                a = ph[i] < a ? ph[i] : a;
-                b = ph[i] > b ? ph[i] : b;
-            }
-            lo[cell] = a;
-            hi[cell] = b;
+    for (int cell = 0; cell < ncell; cell++) {
+        int32_t a = INT32_MAX, b = INT32_MIN;
+        for (int i = C->start[cell]; i < C->start[cell + 1]; i++) {
+            a = ph[i] < a ? ph[i] : a;
+            b = ph[i] > b ? ph[i] : b;
         }
-#pragma omp for schedule(static)
-        for (int cell = 0; cell < ncell; cell++) {
-            khsph__nref nb[9];
-            khsph__neighbour_cells(C, s->L, s->H, cell, nb);
-            int32_t a = INT32_MAX, b = INT32_MIN;
-            for (int k = 0; k < 9; k++) {
-                a = lo[nb[k].cell] < a ? lo[nb[k].cell] : a;
-                b = hi[nb[k].cell] > b ? hi[nb[k].cell] : b;
-            }
-            const uint8_t m = a < b;
-            for (int i = C->start[cell]; i < C->start[cell + 1]; i++)
-                mixed[i] = m;
+        lo[cell] = a;
+        hi[cell] = b;
+    }
+#pragma omp for schedule(static) nowait
+    for (int cell = 0; cell < ncell; cell++) {
+        khsph__nref nb[9];
+        khsph__neighbour_cells(C, s->L, s->H, cell, nb);
+        int32_t a = INT32_MAX, b = INT32_MIN;
+        for (int k = 0; k < 9; k++) {
+            a = lo[nb[k].cell] < a ? lo[nb[k].cell] : a;
+            b = hi[nb[k].cell] > b ? hi[nb[k].cell] : b;
         }
+        const uint8_t m = a < b;
+        for (int i = C->start[cell]; i < C->start[cell + 1]; i++)
+            mixed[i] = m;
     }
 }
 
@@ -719,7 +724,8 @@ static void mark_interface(khsph_system *s, const khsph__parts *P)
  * Only pairs of two colours have a term: (C_j - C_i) c F r for i and, with
  * r_ji = (-rx, -ry) for a real pair or (-rx, ry) for a ghost, the same x term
  * and a y term of the mirror's sign for j.  Both ends of such a pair are
- * marked (mark_interface), so only marked owners are visited. */
+ * marked (khsph__mark_interface, at the cell sort), so only marked owners are
+ * visited. */
 void khsph__pass_colour(khsph_system *s, khsph__parts *P)
 {
     const double thr = s->param[KHSPH_P_NORMAL_THRESHOLD] * s->kern.inv_h;
@@ -728,7 +734,6 @@ void khsph__pass_colour(khsph_system *s, khsph__parts *P)
     const uint8_t *mixed = s->mixed;
     double *gx = s->gx, *gy = s->gy, *nxn = s->nxn, *nyn = s->nyn;
     uint8_t *nrel = s->nrel;
-    mark_interface(s, P);
     KHSPH__OWNERS(s, P, mixed[i], 1, gx[i] = gy[i] = 0.0) {
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({
@@ -799,6 +804,18 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
     });
 }
 
+/* The walls' barrier (walls = barrier, khsph.h): a particle at a gap
+ * d < d0 = dx/4 from a wall gets c^2/d0 (d0/d - 1)^2 off the wall (the force
+ * pass adds it to a).  The gap is kept above d0/100 (a particle at or beyond
+ * the wall, which the step's checks then report, gets the barrier's value
+ * there and no division by zero). */
+static double barrier(double d, double d0, double k)
+{
+    double q = fmax(d / d0, 0.01);
+    double e = 1.0 / q - 1.0;
+    return k * e * e;
+}
+
 /* ---- momentum (eq. 9) ----
  * a_i = g + F_sigma_i/m_i - (1/m_i) sum_j [(p_i/psi_i^2 + p_j/psi_j^2) + Pi_ij] grad_i W_ij
  * (with the light hydrostatic reference p - p_ref(y) for p, and g (1 - rho_light/rho_i)
@@ -821,8 +838,8 @@ void khsph__pass_curvature(khsph_system *s, khsph__parts *P)
  * out when alpha = 0, the physical one when nu = 0, the surface force when
  * sigma = 0 (its two passes are skipped too) and the ghosts' hydrostatic
  * term when g = 0. */
-KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
-                               const int phys, const int tension, const int grav)
+KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end *e,
+                               const int visc, const int phys, const int tension, const int grav)
 {
     const double h = s->kern.h, eps_h2 = 1e-4 * h * h;
     const double ahc = s->param[KHSPH_P_ALPHA] * h * s->c; /* 8 mu / rho */
@@ -839,6 +856,16 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
     const double c2 = s->c * s->c, p0 = s->p0, r1 = s->rho1, dr = s->rho2 - s->rho1;
     const double H = s->H;
     double *rhow = P->rho, *pw = P->p, *ptw = s->pterm;
+    /* the walls' barrier (0: none), then the step's end (khsph__step_end) */
+    const double d0 = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_BARRIER ? 0.25 * s->dx : 0.0;
+    const double kb = d0 > 0.0 ? s->c * s->c / d0 : 0.0;
+    const int kick = e && e->kick, drift = e && e->drift;
+    const int reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
+    const double dt = e ? e->dt : 0.0, bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION];
+    double *vxw = P->vx, *vyw = P->vy;
+    long flips = 0;
+    int first = (int)s->n;
+    double v2 = 0.0, a2 = 0.0;
     KHSPH__OWNERS(s, P, 1, 0, {
         const double rh = m[i] * psi[i];
         const double p = p0 + c2 * (rh - (r1 + dr * khsph__colour(P->phase[i])));
@@ -891,7 +918,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
         });
         ax[i] += sx;
         ay[i] += sy;
-    } KHSPH__OWNERS_END({
+    } KHSPH__OWNERS_END_WITH(reduction(+ : flips) reduction(min : first) reduction(max : v2)
+                             reduction(max : a2), {
         const double im = 1.0 / m[i];
         double axi = ax[i] * im;
         double ayi = ay[i] * im - g;
@@ -901,51 +929,70 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, const int visc,
             axi += gx[i];
             ayi += gy[i];
         }
+        if (d0 > 0.0) { /* at most one wall is nearer than d0 */
+            if (y[i] < d0)
+                ayi += barrier(y[i], d0, kb);
+            if (H - y[i] < d0)
+                ayi -= barrier(H - y[i], d0, kb);
+        }
         ax[i] = axi;
         ay[i] = ayi;
+        if (kick) {
+            vxw[i] += dt * axi;
+            vyw[i] += dt * ayi;
+        }
+        if (drift)
+            khsph__drift(s, P, i, vxw[i], vyw[i], dt, reflect, bound, &flips, &first, &v2, &a2);
     });
+    if (drift)
+        e->flips = flips, e->first = first, e->v2 = v2, e->a2 = a2;
 }
 
 /* One instance per combination of terms switched on, chosen once per pass. */
-KHSPH__INLINE void forces_grav(khsph_system *s, khsph__parts *P, const int visc,
-                               const int phys, const int tension)
+KHSPH__INLINE void forces_grav(khsph_system *s, khsph__parts *P, khsph__step_end *e,
+                               const int visc, const int phys, const int tension)
 {
     if (s->g > 0.0)
-        forces_impl(s, P, visc, phys, tension, 1);
+        forces_impl(s, P, e, visc, phys, tension, 1);
     else
-        forces_impl(s, P, visc, phys, tension, 0);
+        forces_impl(s, P, e, visc, phys, tension, 0);
 }
 
-KHSPH__INLINE void forces_phys(khsph_system *s, khsph__parts *P, const int visc,
-                               const int tension)
+KHSPH__INLINE void forces_phys(khsph_system *s, khsph__parts *P, khsph__step_end *e,
+                               const int visc, const int tension)
 {
     if (s->param[KHSPH_P_KINEMATIC_VISCOSITY] > 0.0)
-        forces_grav(s, P, visc, 1, tension);
+        forces_grav(s, P, e, visc, 1, tension);
     else
-        forces_grav(s, P, visc, 0, tension);
+        forces_grav(s, P, e, visc, 0, tension);
 }
 
-void khsph__pass_forces(khsph_system *s, khsph__parts *P)
+void khsph__pass_forces(khsph_system *s, khsph__parts *P, khsph__step_end *e)
 {
     int visc = s->param[KHSPH_P_ALPHA] > 0.0, tension = s->sigma > 0.0;
     if (visc && tension)
-        forces_phys(s, P, 1, 1);
+        forces_phys(s, P, e, 1, 1);
     else if (visc)
-        forces_phys(s, P, 1, 0);
+        forces_phys(s, P, e, 1, 0);
     else if (tension)
-        forces_phys(s, P, 0, 1);
+        forces_phys(s, P, e, 0, 1);
     else
-        forces_phys(s, P, 0, 0);
+        forces_phys(s, P, e, 0, 0);
 }
 
 /* ---- XSPH ----
  * A pair's term c (v_j' - v_i) for i; for j its opposite in x, and in y the
  * opposite for a real pair, the same for a ghost (vy' = -vy on both sides). */
-void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
+void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
 {
     const double eps = s->param[KHSPH_P_XSPH_EPSILON];
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
+    const int drift = e && e->drift, reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
+    const double dt = e ? e->dt : 0.0, bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION];
+    long flips = 0;
+    int first = (int)s->n;
+    double v2 = 0.0, a2 = 0.0;
     KHSPH__OWNERS(s, P, 1, 0, vxs[i] = vys[i] = 0.0) {
         const double psii = psi[i], vxi = vx[i], vyi = vy[i];
         double sx = 0.0, sy = 0.0;
@@ -961,35 +1008,13 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P)
         });
         vxs[i] += sx;
         vys[i] += sy;
-    } KHSPH__OWNERS_END({
+    } KHSPH__OWNERS_END_WITH(reduction(+ : flips) reduction(min : first) reduction(max : v2)
+                             reduction(max : a2), {
         vxs[i] = vx[i] + eps * vxs[i];
         vys[i] = vy[i] + eps * vys[i];
+        if (drift)
+            khsph__drift(s, P, i, vxs[i], vys[i], dt, reflect, bound, &flips, &first, &v2, &a2);
     });
-}
-
-/* The walls' barrier (walls = barrier, khsph.h): a particle at a gap
- * d < d0 = dx/4 from a wall gets c^2/d0 (d0/d - 1)^2 off the wall.  Only the
- * bottom and top rows of cells can hold such a particle.  The gap is kept
- * above d0/100 (a particle at or beyond the wall, which the step's checks then
- * report, gets the barrier's value there and no division by zero). */
-static double barrier(double d, double d0, double k)
-{
-    double q = fmax(d / d0, 0.01);
-    double e = 1.0 / q - 1.0;
-    return k * e * e;
-}
-
-void khsph__wall_barrier(khsph_system *s, khsph__parts *P)
-{
-    const khsph__cells *c = &s->cells;
-    const double d0 = 0.25 * s->dx, k = s->c * s->c / d0, H = s->H;
-    const int ncx = c->ncx, top = (c->ncy - 1) * ncx;
-    const int b0 = c->start[0], b1 = c->start[ncx];
-    const int t0 = c->start[top], t1 = c->start[top + ncx];
-    for (int i = b0; i < b1; i++)
-        if (P->y[i] < d0)
-            P->ay[i] += barrier(P->y[i], d0, k);
-    for (int i = t0; i < t1; i++)
-        if (H - P->y[i] < d0)
-            P->ay[i] -= barrier(H - P->y[i], d0, k);
+    if (drift)
+        e->flips = flips, e->first = first, e->v2 = v2, e->a2 = a2;
 }

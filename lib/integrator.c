@@ -19,6 +19,9 @@
 #include "internal.h"
 
 #include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <string.h>
 
 double khsph__compute_dt(const khsph_system *s)
@@ -27,15 +30,19 @@ double khsph__compute_dt(const khsph_system *s)
         return s->param[KHSPH_P_DT];
     const khsph__parts *A = &s->a;
     const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    double v2 = 0.0, a2 = 0.0;
+    double v2 = s->max_v2, a2 = s->max_a2;
     (void)nth;
-    /* max is exact, so the result does not depend on the thread count */
+    /* the maxima of the state a step left (its drift found them), else a scan:
+     * max is exact, so the result does not depend on the thread count */
+    if (s->maxima_generation != s->generation) {
+        v2 = a2 = 0.0;
 #pragma omp parallel for schedule(static) num_threads(nth) reduction(max : v2, a2)
-    for (int i = 0; i < n; i++) {
-        double v = A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i];
-        double a = A->ax[i] * A->ax[i] + A->ay[i] * A->ay[i];
-        v2 = v > v2 ? v : v2;
-        a2 = a > a2 ? a : a2;
+        for (int i = 0; i < n; i++) {
+            double v = A->vx[i] * A->vx[i] + A->vy[i] * A->vy[i];
+            double a = A->ax[i] * A->ax[i] + A->ay[i] * A->ay[i];
+            v2 = v > v2 ? v : v2;
+            a2 = a > a2 ? a : a2;
+        }
     }
     const double h = s->kern.h;
     double lim = h / (s->c + sqrt(v2));
@@ -56,8 +63,11 @@ static void swap_parts(khsph_system *s)
     s->b = t;
 }
 
-/* Steps 1-2: predictor by `half` (dt/2) and reorder a into b by cell.  The
- * mid-step positions in a's order go to b's ax, ay, free until the force pass. */
+/* Steps 1-2: predictor by `half` (dt/2) and reorder a into b by cell, then
+ * (with surface tension) the interface's marks, in one parallel region.  The
+ * mid-step positions in a's order go to b's ax, ay, free until the force
+ * pass; each thread predicts the share of particles that it then bins, so
+ * the sort needs no barrier before it. */
 static int predict_and_sort(khsph_system *s, double half)
 {
     const khsph__parts *A = &s->a;
@@ -66,45 +76,57 @@ static int predict_and_sort(khsph_system *s, double half)
     const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
     const double L = s->L, H = s->H;
     const int reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
-    (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth)
-    for (int i = 0; i < n; i++) {
-        double x = A->x[i] + half * A->vx[i];
-        x = x < 0.0 ? x + L : (x >= L ? x - L : x);
-        double y = A->y[i] + half * A->vy[i];
-        if (reflect) /* the mid-step position stays inside; the velocity is flipped at step 6 */
-            y = y < 0.0 ? -y : (y > H ? 2.0 * H - y : y);
-        xh[i] = x;
-        yh[i] = y;
-    }
-    if (khsph__cells_sort(&s->cells, xh, yh, s->n, nth) != KHSPH_OK)
+    khsph__cells *C = &s->cells;
+    if (khsph__cells_reserve(C, nth) != KHSPH_OK)
         return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the cell sort's histograms");
-    const int *perm = s->cells.perm;
-#pragma omp parallel for schedule(static) num_threads(nth)
-    for (int k = 0; k < n; k++) {
-        int o = perm[k];
-        B->x[k] = xh[o];
-        B->y[k] = yh[o];
-        B->vx[k] = A->vx[o];
-        B->vy[k] = A->vy[o];
-        B->m[k] = A->m[o];
-        B->phase[k] = A->phase[o];
-        B->id[k] = A->id[o];
-        B->rho[k] = A->rho[o]; /* target density at set-up (see khsph__evaluate) */
+    const int mark = s->sigma > 0.0;
+#pragma omp parallel num_threads(nth)
+    {
+#ifdef _OPENMP
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+        const int t = 0, nt = 1;
+#endif
+        int i0, i1;
+        khsph__thread_items(n, t, nt, &i0, &i1);
+        for (int i = i0; i < i1; i++) {
+            double x = A->x[i] + half * A->vx[i];
+            x = x < 0.0 ? x + L : (x >= L ? x - L : x);
+            double y = A->y[i] + half * A->vy[i];
+            if (reflect) /* the mid-step position stays inside; the velocity is flipped at step 6 */
+                y = y < 0.0 ? -y : (y > H ? 2.0 * H - y : y);
+            xh[i] = x;
+            yh[i] = y;
+        }
+        khsph__cells_sort_team(C, xh, yh, s->n, t, nt);
+#pragma omp barrier
+        const int *perm = C->perm;
+#pragma omp for schedule(static)
+        for (int k = 0; k < n; k++) {
+            int o = perm[k];
+            B->x[k] = xh[o];
+            B->y[k] = yh[o];
+            B->vx[k] = A->vx[o];
+            B->vy[k] = A->vy[o];
+            B->m[k] = A->m[o];
+            B->phase[k] = A->phase[o];
+            B->id[k] = A->id[o];
+            B->rho[k] = A->rho[o]; /* target density at set-up (see khsph__evaluate) */
+        }
+        if (mark) /* the interface passes' particles, from b's phases */
+            khsph__mark_interface(s, B);
     }
     return KHSPH_OK;
 }
 
-/* Step 3-4 on b. */
-static void compute_accelerations(khsph_system *s, khsph__parts *B)
+/* Step 3-4 on b, and the step's end that e asks the force pass for (NULL: none). */
+static void compute_accelerations(khsph_system *s, khsph__parts *B, khsph__step_end *e)
 {
     if (s->sigma > 0.0) {
         KHSPH__TIMED(s, KHSPH_TIMER_COLOUR, khsph__pass_colour(s, B));
         KHSPH__TIMED(s, KHSPH_TIMER_CURVATURE, khsph__pass_curvature(s, B));
     }
-    KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__pass_forces(s, B));
-    if (s->param[KHSPH_P_WALLS] == KHSPH_WALLS_BARRIER)
-        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__wall_barrier(s, B));
+    KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__pass_forces(s, B, e));
 }
 
 int khsph__evaluate(khsph_system *s, int set_mass)
@@ -119,7 +141,7 @@ int khsph__evaluate(khsph_system *s, int set_mass)
     if (set_mass)
         for (size_t i = 0; i < s->n; i++)
             B->m[i] = B->rho[i] / B->psi[i];
-    compute_accelerations(s, B);
+    compute_accelerations(s, B, NULL);
     swap_parts(s);
     return KHSPH_OK;
 }
@@ -127,20 +149,9 @@ int khsph__evaluate(khsph_system *s, int set_mass)
 static const char *const qty_names[] = {"x", "y", "vx", "vy", "density", "pressure", "ax", "ay"};
 
 /* Step 7: the new state in b must be finite, inside the box, and within the
- * density bound.  The first offending particle in cell order is reported. */
-/* Does particle i break a check?  (Reported by check_state.) */
-static int is_bad(const khsph_system *s, const khsph__parts *B, int i, double bound)
-{
-    const double v[8] = {B->x[i], B->y[i], B->vx[i], B->vy[i], B->rho[i], B->p[i], B->ax[i], B->ay[i]};
-    for (int k = 0; k < 8; k++)
-        if (!isfinite(v[k]))
-            return 1;
-    double rho0 = khsph__rest_density(s, B->phase[i]);
-    return fabs(B->rho[i] / rho0 - 1.0) > bound || !(B->y[i] > 0.0 && B->y[i] < s->H);
-}
-
-/* Report the first offending particle at or after `first` (the index that the
- * position update's scan found, n when none), as a serial scan would. */
+ * density bound.  Report the first offending particle in cell order: the one
+ * at or after `first` (the index that the drift's scan found, n when none),
+ * as a serial scan would. */
 static int check_state(khsph_system *s, int64_t step, int first)
 {
     const khsph__parts *B = &s->b;
@@ -173,57 +184,8 @@ static int check_state(khsph_system *s, int64_t step, int first)
     return KHSPH_OK;
 }
 
-static void update_velocities(khsph__parts *B, int n, int nth, double dt)
-{
-    (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth)
-    for (int i = 0; i < n; i++) {
-        B->vx[i] += dt * B->ax[i];
-        B->vy[i] += dt * B->ay[i];
-    }
-}
-
-/* Step 6, and the first check of step 7.  With walls = reflect, a particle
- * beyond a wall (at the mid-step position or now) is mirrored back with vy
- * reversed; returns how many.  *first: the first particle that breaks a check
- * (is_bad) in its new state, n when none (min of indices: exact for any
- * thread count). */
-static long update_positions(const khsph_system *s, khsph__parts *B, const double *ux,
-                             const double *uy, double dt, int *first)
-{
-    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    const double L = s->L, H = s->H, bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION];
-    const int reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
-    long count = 0;
-    int bad = n;
-    (void)nth;
-#pragma omp parallel for schedule(static) num_threads(nth) reduction(+ : count) reduction(min : bad)
-    for (int i = 0; i < n; i++) {
-        double x = B->x[i] + 0.5 * dt * ux[i];
-        B->x[i] = x < 0.0 ? x + L : (x >= L ? x - L : x);
-        double y = B->y[i] + 0.5 * dt * uy[i];
-        if (reflect) {
-            /* moving outwards at a wall-hugging position, or beyond the wall */
-            int below = y < 0.0 || (y == 0.0 && B->vy[i] < 0.0);
-            int above = y > H || (y == H && B->vy[i] > 0.0);
-            if (below | above) {
-                y = below ? -y : 2.0 * H - y;
-                B->vy[i] = -B->vy[i];
-                count++;
-            }
-        }
-        B->y[i] = y;
-        if (i < bad && is_bad(s, B, i, bound))
-            bad = i;
-    }
-    *first = bad;
-    return count;
-}
-
 static int one_step(khsph_system *s, double dt)
 {
-    const int n = (int)s->n, nth = (int)s->param[KHSPH_P_THREADS];
-    (void)nth;
     int rc;
     KHSPH__TIMED(s, KHSPH_TIMER_CELLS, rc = predict_and_sort(s, 0.5 * dt));
     if (rc != KHSPH_OK)
@@ -232,19 +194,19 @@ static int one_step(khsph_system *s, double dt)
     KHSPH__TIMED(s, KHSPH_TIMER_DENSITY, rc = khsph__pass_density(s, B));
     if (rc != KHSPH_OK)
         return rc;
-    compute_accelerations(s, B);
-    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, update_velocities(B, n, nth, dt));
-    const double *ux = B->vx, *uy = B->vy;
-    if (s->param[KHSPH_P_XSPH_EPSILON] > 0.0) {
-        KHSPH__TIMED(s, KHSPH_TIMER_XSPH, khsph__pass_xsph(s, B));
-        ux = s->vxs;
-        uy = s->vys;
+    /* steps 5 and 6 in the last passes: the kick in the force pass, the drift
+     * in the XSPH pass, or in the force pass without XSPH */
+    const int xsph = s->param[KHSPH_P_XSPH_EPSILON] > 0.0;
+    khsph__step_end e = {.dt = dt, .kick = 1, .drift = !xsph};
+    compute_accelerations(s, B, &e);
+    if (xsph) {
+        e.kick = 0, e.drift = 1;
+        KHSPH__TIMED(s, KHSPH_TIMER_XSPH, khsph__pass_xsph(s, B, &e));
     }
-    long flips = 0;
-    int first = n;
-    KHSPH__TIMED(s, KHSPH_TIMER_INTEGRATE, flips = update_positions(s, B, ux, uy, dt, &first));
-    s->flips = flips;
-    KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1, first));
+    s->flips = e.flips;
+    KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1, e.first));
+    if (rc == KHSPH_OK) /* the next time step's maxima (khsph__advance marks them a's) */
+        s->max_v2 = e.v2, s->max_a2 = e.a2;
     return rc;
 }
 
@@ -294,6 +256,7 @@ int khsph__advance(khsph_system *s, int64_t nsteps, double t_end)
         s->t += dt;
         s->steps++;
         s->generation++;
+        s->maxima_generation = s->generation; /* the drift's maxima are a's */
         if (every > 0 && ++s->since_sample >= every && (rc = khsph__sample(s)) != KHSPH_OK)
             return rc;
     }

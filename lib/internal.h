@@ -5,6 +5,7 @@
 
 #include "khsph.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 
@@ -92,8 +93,9 @@ static inline void khsph__phase_item(const khsph__cells *c, int p, int q, int *c
     *c1 = row * c->ncx + (seg + 1) * c->ncx / c->nseg;
 }
 
-/* The items [*q0, *q1) of a phase of `items` that thread t of nt takes in
- * the density pass (forces.c). */
+/* The items [*q0, *q1) of `items` that thread t of nt takes: a contiguous
+ * share (a phase's items in the density pass, forces.c; particles in the
+ * predictor and the cell sort, integrator.c). */
 static inline void khsph__thread_items(int items, int t, int nt, int *q0, int *q1)
 {
     *q0 = (int)((int64_t)items * t / nt);
@@ -106,6 +108,14 @@ void khsph__cells_free(khsph__cells *c);
  * start (stable counting sort on nth threads: the same for any nth);
  * KHSPH_ERR_NOMEM when its histograms cannot be allocated. */
 int khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t n, int nth);
+/* The same in two parts: room for the histograms of nth threads
+ * (KHSPH_ERR_NOMEM), then the sort, called by every thread t of a team of
+ * nt <= nth inside a parallel region (it binds thread t's share of the
+ * particles, khsph__thread_items, then has a barrier; perm is complete after
+ * the caller's next barrier). */
+int khsph__cells_reserve(khsph__cells *c, int nth);
+void khsph__cells_sort_team(khsph__cells *c, const double *x, const double *y, size_t n, int t,
+                            int nt);
 
 /* ---- the system ---- */
 struct khsph_system {
@@ -165,6 +175,10 @@ struct khsph_system {
     int64_t steps;
     double dt_last;
     uint64_t generation;
+    /* the largest |v|^2 and |a|^2 of the state a, found by the step that left
+     * it; valid while generation == maxima_generation (khsph__compute_dt) */
+    double max_v2, max_a2;
+    uint64_t maxima_generation;
 
     /* the amplitude history (growth.c): hist_n rows of KHSPH_HIST_COUNT_ */
     double *hist;
@@ -209,13 +223,19 @@ int khsph__grow_neighbours(khsph_system *s, size_t room);
 /* (system.c) make room for nth threads' density pass buffers of `room`
  * entries each, and for the list's layout for nth threads */
 int khsph__grow_pair_buffers(khsph_system *s, size_t room, int nth);
+/* With surface tension: mark the particles near the interface (s->mixed),
+ * by every thread of a parallel region, P in cell order (forces.c) */
+void khsph__mark_interface(khsph_system *s, const khsph__parts *P);
+/* the colour gradient and normals of the marked particles */
 void khsph__pass_colour(khsph_system *s, khsph__parts *P);
 void khsph__pass_curvature(khsph_system *s, khsph__parts *P);
-/* rho, p (eq. 17) and the pair term of every particle, then a */
-void khsph__pass_forces(khsph_system *s, khsph__parts *P);
-void khsph__pass_xsph(khsph_system *s, khsph__parts *P);
-/* walls = barrier: add the walls' repulsion to a (after khsph__pass_forces) */
-void khsph__wall_barrier(khsph_system *s, khsph__parts *P);
+typedef struct khsph__step_end khsph__step_end; /* (below) */
+/* rho, p (eq. 17) and the pair term of every particle, then a (with the
+ * walls' repulsion where walls = barrier); then, per particle, the step's
+ * end where e asks for it (e->kick, e->drift; NULL: none) */
+void khsph__pass_forces(khsph_system *s, khsph__parts *P, khsph__step_end *e);
+/* the XSPH velocity into vxs, vys; then the drift where e->drift (e may be NULL) */
+void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e);
 
 /* profiling (system.c): run STMT, adding its wall time to timer K when the
  * profile parameter is on. */
@@ -267,6 +287,67 @@ static inline double khsph__colour(int32_t phase) { return phase == 2 ? 1.0 : 0.
 static inline double khsph__rest_density(const khsph_system *s, int32_t phase)
 {
     return s->rho1 + (s->rho2 - s->rho1) * khsph__colour(phase);
+}
+
+/* The end of a step (integrator.c, steps 5-7), taken for each particle by the
+ * step's last pass as soon as that particle's terms are complete, in the
+ * pass's parallel region: the force pass kicks, and drifts where there is no
+ * XSPH; with XSPH the XSPH pass drifts.  A pass given NULL only computes its
+ * terms (at set-up). */
+typedef struct khsph__step_end {
+    double dt;
+    int kick;      /* forces: v^{n+1} = v^n + dt a^{n+1/2} (eq. 18) */
+    int drift;     /* r^{n+1} = r^{n+1/2} + dt/2 u (eq. 19), then the checks' scan */
+    /* results of the drift: */
+    long flips;    /* particles mirrored back at a wall (walls = reflect) */
+    int first;     /* the first particle, in cell order, that breaks a check; n if none */
+    double v2, a2; /* the largest |v|^2 and |a|^2 of the new state (the next time step) */
+} khsph__step_end;
+
+/* Does particle i of B break a check of the step (non-finite, beyond the
+ * density bound, out of the box)?  integrator.c's check_state says which. */
+static inline int khsph__breaks_check(const khsph_system *s, const khsph__parts *B, int i,
+                                      double bound)
+{
+    const double v[8] = {B->x[i], B->y[i], B->vx[i], B->vy[i], B->rho[i], B->p[i], B->ax[i], B->ay[i]};
+    for (int k = 0; k < 8; k++)
+        if (!isfinite(v[k]))
+            return 1;
+    double rho0 = khsph__rest_density(s, B->phase[i]);
+    return fabs(B->rho[i] / rho0 - 1.0) > bound || !(B->y[i] > 0.0 && B->y[i] < s->H);
+}
+
+/* Step 6 for particle i of B with transport velocity (ux, uy): x wraps; with
+ * walls = reflect (reflect 1) a particle beyond a wall, or at it and moving
+ * out, is mirrored back with vy reversed and counted in *flips.  Then the
+ * checks' scan (*first: the least index that breaks one) and the maxima of
+ * |v|^2 and |a|^2.  min, max and the count are exact, so the results do not
+ * depend on which thread takes which particle. */
+static inline void khsph__drift(const khsph_system *s, khsph__parts *B, int i, double ux,
+                                double uy, double dt, int reflect, double bound, long *flips,
+                                int *first, double *v2, double *a2)
+{
+    const double L = s->L, H = s->H;
+    double x = B->x[i] + 0.5 * dt * ux;
+    B->x[i] = x < 0.0 ? x + L : (x >= L ? x - L : x);
+    double y = B->y[i] + 0.5 * dt * uy;
+    if (reflect) {
+        /* moving outwards at a wall-hugging position, or beyond the wall */
+        int below = y < 0.0 || (y == 0.0 && B->vy[i] < 0.0);
+        int above = y > H || (y == H && B->vy[i] > 0.0);
+        if (below | above) {
+            y = below ? -y : 2.0 * H - y;
+            B->vy[i] = -B->vy[i];
+            ++*flips;
+        }
+    }
+    B->y[i] = y;
+    if (i < *first && khsph__breaks_check(s, B, i, bound))
+        *first = i;
+    const double v = B->vx[i] * B->vx[i] + B->vy[i] * B->vy[i];
+    const double a = B->ax[i] * B->ax[i] + B->ay[i] * B->ay[i];
+    *v2 = v > *v2 ? v : *v2;
+    *a2 = a > *a2 ? a : *a2;
 }
 
 /* The seed's perturbation for a shear layer (shear_layer.c): the layer's
