@@ -11,10 +11,11 @@
 # the peak memory per particle and of each pass's seconds, and the median of
 # the per-round ratios new/old (the figure to quote: both runs of a round saw
 # the same machine), and the best round of each (the least disturbed run).
-# Speed is never a test: this prints.
+# The OpenMP wait policy is the caller's (OMP_WAIT_POLICY; unset: the
+# runtime's default).  Speed is never a test: this prints.
 set -euo pipefail
 if [ $# -lt 2 ]; then
-    sed -n '3,13p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '3,15p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
 fi
 old=$1 new=$2 rounds=${3:-7} nx=${4:-150} steps=${5:-60} threads=${6:-1}
@@ -26,10 +27,8 @@ for b in "$old" "$new"; do
 done
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-# libgomp's idle threads sleep (PASSIVE, the default here), spin (ACTIVE), or spin a
-# while, then sleep (default: the runtime's own policy, OMP_WAIT_POLICY unset)
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
-if [ "$OMP_WAIT_POLICY" = default ]; then unset OMP_WAIT_POLICY; fi
+# OMP_WAIT_POLICY as the caller sets it; unset (the runtime's default: idle
+# threads spin a while, then sleep) is what runs use
 for ((r = 0; r < rounds; r++)); do
     if ((r % 2 == 0)); then order="old new"; else order="new old"; fi
     for which in $order; do

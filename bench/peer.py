@@ -34,7 +34,7 @@ PEER_TOTAL = 7360
 
 
 def ours(threads):
-    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
+    env = dict(os.environ)  # the caller's OpenMP wait policy (unset: the runtime's)
     out = subprocess.run([BENCH, "80", str(threads), "all", str(STEPS), "sound_speed=10",
                           "dt=2.8125e-4", "kernel=quintic", "h_over_dx=1"],
                          env=env, capture_output=True, text=True, check=True).stdout

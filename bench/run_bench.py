@@ -34,7 +34,7 @@ STEPS = {40: 400, 80: 200, 150: 60, 300: 15}
 
 
 def run(nx, threads, physics, steps):
-    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
+    env = dict(os.environ)  # the caller's OpenMP wait policy (unset: the runtime's)
     out = subprocess.run([BENCH, str(nx), str(threads), physics, str(steps)], env=env,
                          capture_output=True, text=True, check=True).stdout.strip()
     vals = out.split(",")
@@ -47,7 +47,7 @@ def run(nx, threads, physics, steps):
 
 def corun(nx, steps):
     """Two 1-thread copies started together; returns their speeds [particle-steps/s]."""
-    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
+    env = dict(os.environ)  # the caller's OpenMP wait policy (unset: the runtime's)
     cmd = [BENCH, str(nx), "1", "all", str(steps)]
     procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True) for _ in range(2)]
     speeds = []
