@@ -185,16 +185,17 @@ typedef enum khsph_param {
     KHSPH_P_STOP_SATURATED = 39,     /* stop rule: this fraction below the peak   */
     KHSPH_P_SHEAR_THICKNESS = 40,    /* shear layer's thickness / H (0: a sheet)  */
     KHSPH_P_KINEMATIC_VISCOSITY = 41,/* physical viscosity nu of both fluids [m^2/s] */
-    KHSPH_P_COUNT_ = 42              /* this header's count (not ABI; see above)  */
+    KHSPH_P_LAYER_REYNOLDS = 42,     /* the layer's U delta / nu (0: nu as set)   */
+    KHSPH_P_COUNT_ = 43              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
 /* The presets (parameter scheme).  All govern the same parameters:
  * shear_thickness, seed, zeta0, alpha, background_pressure,
  * background_pressure_rule, hydrostatic_reference, hydrostatic_compression,
  * fit_lo, fit_hi, fit_roughness, stop_roughness, h_over_dx,
- * sound_speed_factor and kinematic_viscosity (h = dx, c = 20 v_ref and no
- * physical viscosity under each, but for
- * shear_layer with surface tension).
+ * sound_speed_factor, kinematic_viscosity and layer_reynolds (h = dx,
+ * c = 20 v_ref and no physical viscosity under each, but for shear_layer
+ * with surface tension).
  *
  * KHSPH_SCHEME_PAPER: Shadloo & Yildiz's scheme and start exactly as
  *   published: the interface displaced by zeta0 = 0.03 H (seed
@@ -230,9 +231,9 @@ typedef enum khsph_param {
  *   accuracy and convergence.  Where surface tension carries some of Ri
  *   (ri_carrier sigma or split with Ri > 0, or given with sigma > 0) it
  *   widens the kernel, speeds up sound and adds a physical viscosity,
- *   h_over_dx 2, sound_speed_factor 40 and kinematic_viscosity U delta / 250
- *   (the layer's Reynolds number 250; the same time step, about 3.5 times
- *   the work of a step): with h = dx such runs fail at the particle scale
+ *   h_over_dx 2, sound_speed_factor 40 and layer_reynolds 250 (the layer's
+ *   Reynolds number: kinematic_viscosity U delta / 250; the same time step,
+ *   about 3.5 times the work of a step): with h = dx such runs fail at the particle scale
  *   before t* = 2 (before t* = 1 at 150 x 150), and at 150 x 150 without
  *   the viscosity by t* = 4 at Ri 0.9; with them every such point of the
  *   stability map reaches t* = 4 at 80 x 80 (Ri up to 2) and 150 x 150 (Ri

@@ -171,10 +171,15 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_KINEMATIC_VISCOSITY] = {"kinematic_viscosity", "m^2/s",
                                      "physical viscosity nu of both fluids (mu = rho nu), "
                                      "by the term of Morris et al. (1997), beside the "
-                                     "artificial viscosity alpha; 0: inviscid (shear_layer: "
-                                     "velocity shear_thickness height / 250 where surface "
-                                     "tension carries Ri)",
+                                     "artificial viscosity alpha; 0: inviscid (derived from "
+                                     "layer_reynolds where that is > 0 and this is not set)",
                                      BY_PRESET, 0, 1e3, G, NULL},
+    [KHSPH_P_LAYER_REYNOLDS] = {"layer_reynolds", "1",
+                                "the shear layer's Reynolds number U delta / nu: where > 0, "
+                                "kinematic_viscosity = velocity shear_thickness height / this "
+                                "(0: kinematic_viscosity as set; shear_layer: 250 where "
+                                "surface tension carries Ri)",
+                                BY_PRESET, 0, 1e9, G, NULL},
 };
 
 #undef S
@@ -199,6 +204,7 @@ static const struct {
 } presets[] = {
     {KHSPH_P_SHEAR_THICKNESS, {{0.0, -1}, {0.0, -1}, {0.05, -1}}},
     {KHSPH_P_KINEMATIC_VISCOSITY, {{0.0, -1}, {0.0, -1}, {0.0, -1}}},
+    {KHSPH_P_LAYER_REYNOLDS, {{0.0, -1}, {0.0, -1}, {0.0, -1}}},
     {KHSPH_P_SEED, {{KHSPH_SEED_DISPLACEMENT, -1}, {KHSPH_SEED_FLOW, -1}, {KHSPH_SEED_FLOW, -1}}},
     {KHSPH_P_ZETA0, {{0.03, -1}, {0.01, -1}, {0.002, -1}}},
     {KHSPH_P_ALPHA, {{0.001, -1}, {0.0, -1}, {0.0, -1}}},
@@ -224,11 +230,12 @@ static const struct {
  * layer's Reynolds number 250: a damping of the particle scale that does not
  * shrink with the grid), which carry its runs to t* = 4 where the particle
  * scale fails first otherwise (docs/STABILITY.md) */
-#define LAYER_TENSION_REYNOLDS 250.0
 static const struct {
     khsph_param p;
     double v;
-} layer_tension[] = {{KHSPH_P_H_OVER_DX, 2.0}, {KHSPH_P_SOUND_SPEED_FACTOR, 40.0}};
+} layer_tension[] = {{KHSPH_P_H_OVER_DX, 2.0},
+                     {KHSPH_P_SOUND_SPEED_FACTOR, 40.0},
+                     {KHSPH_P_LAYER_REYNOLDS, 250.0}};
 
 /* Does surface tension carry some of Ri (or, with ri_carrier given, is
  * sigma set)?  From the effective values before derive(). */
@@ -285,11 +292,20 @@ static int resolve(const double *user, const unsigned char *set, const double *f
                 eff[p] = fixed[p];
                 src[p] = fixed_src[p];
             }
-    /* from the velocity, thickness and height that the particles were set up with */
-    if (layer_tension_on && !set[KHSPH_P_KINEMATIC_VISCOSITY])
-        eff[KHSPH_P_KINEMATIC_VISCOSITY] = eff[KHSPH_P_VELOCITY] *
-                                           eff[KHSPH_P_SHEAR_THICKNESS] *
-                                           eff[KHSPH_P_HEIGHT] / LAYER_TENSION_REYNOLDS;
+    /* nu from the layer's Reynolds number, with the velocity, thickness and
+     * height that the particles were set up with; the caller's nu wins over a
+     * preset's Reynolds number */
+    const double re = eff[KHSPH_P_LAYER_REYNOLDS], delta = eff[KHSPH_P_SHEAR_THICKNESS];
+    if (re > 0.0 && set[KHSPH_P_LAYER_REYNOLDS] && set[KHSPH_P_KINEMATIC_VISCOSITY]) {
+        snprintf(why, whylen, "layer_reynolds = %g and kinematic_viscosity = %g are both set; "
+                 "set one (layer_reynolds gives nu = velocity shear_thickness height / "
+                 "layer_reynolds), the other to 0", re, eff[KHSPH_P_KINEMATIC_VISCOSITY]);
+        return KHSPH_ERR_PARAM;
+    }
+    if (re > 0.0 && !set[KHSPH_P_KINEMATIC_VISCOSITY]) {
+        eff[KHSPH_P_KINEMATIC_VISCOSITY] = eff[KHSPH_P_VELOCITY] * delta * eff[KHSPH_P_HEIGHT] / re;
+        src[KHSPH_P_KINEMATIC_VISCOSITY] = KHSPH_SOURCE_DERIVED;
+    }
     const int given = (int)eff[KHSPH_P_RI_CARRIER] == KHSPH_RI_GIVEN;
     src[KHSPH_P_RICHARDSON] = given ? KHSPH_SOURCE_DERIVED : src[KHSPH_P_RICHARDSON];
     if (!given)

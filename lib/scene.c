@@ -195,11 +195,22 @@ static int finish(khsph_system *s, int set_mass)
     return rc;
 }
 
+/* Can particles be made now?  Not twice, and not with a caller's Reynolds
+ * number that has no layer thickness to scale nu by (checked here, once
+ * every parameter is set, so that the order of the settings does not
+ * matter; a preset's gives nu = 0 on a sheet). */
 static int fresh(khsph_system *s)
 {
     if (s->have_particles)
         return khsph__fail(s, KHSPH_ERR_STAGE,
                            "the system already has particles; create a new system for a new case");
+    const double re = s->param[KHSPH_P_LAYER_REYNOLDS];
+    if (re > 0.0 && s->user_set[KHSPH_P_LAYER_REYNOLDS] &&
+        !(s->param[KHSPH_P_SHEAR_THICKNESS] > 0.0))
+        return khsph__fail(s, KHSPH_ERR_PARAM,
+                           "layer_reynolds = %g needs a shear layer (shear_thickness > 0): a "
+                           "vortex sheet has no thickness to scale the viscosity by; set "
+                           "kinematic_viscosity instead", re);
     return KHSPH_OK;
 }
 

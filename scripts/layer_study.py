@@ -14,7 +14,8 @@ Ri >= 0.5, where the layer grows slowly), a sample every 5 steps and a snapshot 
 whole t*.  --fine adds a finest resolution for density ratio 2 only (at --fine-ri), for the
 observed order; --sheet adds the vortex-sheet presets paper and growth_rate at ratio 2,
 Ri 0.2, at each --nx, run the same way.  --reynolds gives both fluids the physical viscosity
-nu = U delta / RE (kinematic_viscosity; U the velocity, delta the layer's thickness): a
+of the layer's Reynolds number RE (layer_reynolds: nu = U delta / RE, U the velocity, delta
+the layer's thickness): a
 dissipation scale that does not shrink with the grid, for the nonlinear stage's convergence;
 the linear tables still compare with the inviscid theory.  The runs go through
 build/tools/khsph-run and the study engine (scripts/study.py: a local dask cluster by
@@ -67,11 +68,8 @@ def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None):
     if scheme == "shear_layer":
         sets.insert(5, f"shear_thickness={thickness}")
         name = f"layer_d{thickness:g}_r{ratio}_ri{ri:g}_nx{nx}"
-        if reynolds:
-            import khsph
-            p = khsph.parameters()
-            nu = p["velocity"]["default"] * thickness * p["height"]["default"] / reynolds
-            sets.append(f"kinematic_viscosity={nu:.6g}")
+        if reynolds:  # the library derives nu = U delta / reynolds (layer_reynolds)
+            sets.append(f"layer_reynolds={reynolds:g}")
             name += f"_re{reynolds:g}"
     else:
         name, thickness = f"sheet_{scheme}_r{ratio}_ri{ri:g}_nx{nx}", 0.0

@@ -613,6 +613,51 @@ static void test_mixing_thickness(void **state)
     khsph_destroy(s);
 }
 
+/* layer_reynolds: nu = U delta H / Re, the caller's nu wins over a preset's
+ * Re, both from the caller is an error, and a caller's Re needs a layer */
+static void test_layer_reynolds(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_true(get(s, KHSPH_P_LAYER_REYNOLDS) == 0.0 &&
+                get(s, KHSPH_P_KINEMATIC_VISCOSITY) == 0.0);
+    assert_int_equal(khsph_set_text(s, "scheme", "shear_layer"), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_LAYER_REYNOLDS, 100.0), KHSPH_OK);
+    /* U = 0.5 m/s, delta = 0.05 H, H = 1 m: nu = 2.5e-4 m^2/s */
+    assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 2.5e-4 - 1.0) < 1e-12);
+    assert_int_equal(source(s, KHSPH_P_KINEMATIC_VISCOSITY), KHSPH_SOURCE_DERIVED);
+    assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 2.0), KHSPH_OK); /* nu follows H */
+    assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 5e-4 - 1.0) < 1e-12);
+    assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.0), KHSPH_OK);
+    /* both from the caller: rejected, and nothing changes */
+    assert_int_equal(khsph_set(s, KHSPH_P_KINEMATIC_VISCOSITY, 1e-3), KHSPH_ERR_PARAM);
+    assert_non_null(strstr(khsph_errmsg(s), "both set"));
+    assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 2.5e-4 - 1.0) < 1e-12);
+    assert_int_equal(khsph_set(s, KHSPH_P_LAYER_REYNOLDS, 0.0), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_KINEMATIC_VISCOSITY) == 0.0);
+    assert_int_equal(khsph_set(s, KHSPH_P_KINEMATIC_VISCOSITY, 1e-3), KHSPH_OK);
+    khsph_destroy(s);
+    /* the preset's Re (surface tension carries Ri) gives way to the caller's nu */
+    s = new_sys();
+    assert_int_equal(khsph_set_text(s, "scheme", "shear_layer"), KHSPH_OK);
+    assert_int_equal(khsph_set_text(s, "ri_carrier", "sigma"), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.5), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_KINEMATIC_VISCOSITY, 0.0), KHSPH_OK);
+    assert_true(get(s, KHSPH_P_KINEMATIC_VISCOSITY) == 0.0 &&
+                get(s, KHSPH_P_LAYER_REYNOLDS) == 250.0);
+    khsph_destroy(s);
+    /* a caller's Re on a vortex sheet: the set-up says why it cannot run */
+    s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_LAYER_REYNOLDS, 250.0), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_PARAM);
+    assert_non_null(strstr(khsph_errmsg(s), "shear_thickness > 0"));
+    assert_int_equal(khsph_set(s, KHSPH_P_SHEAR_THICKNESS, 0.05), KHSPH_OK); /* order free */
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 1e-4 - 1.0) < 1e-12);
+    khsph_destroy(s);
+}
+
 static void test_presets(void **state)
 {
     (void)state;
@@ -633,7 +678,7 @@ static void test_presets(void **state)
         assert_int_equal(source(s, p), want);
         assert_true(get(s, p) == def || p == KHSPH_P_RICHARDSON);
     }
-    assert_int_equal(governed, 15);
+    assert_int_equal(governed, 16);
     assert_true(get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_ALPHA) == 0.0 &&
                 get(s, KHSPH_P_ZETA0) == 0.01 && get(s, KHSPH_P_FIT_HI) == 0.02 &&
                 get(s, KHSPH_P_FIT_LO) == 0.2 * 0.01 &&
@@ -665,9 +710,11 @@ static void test_presets(void **state)
     assert_int_equal(khsph_set(s, KHSPH_P_RICHARDSON, 0.5), KHSPH_OK);
     assert_true(get(s, KHSPH_P_H_OVER_DX) == 2.0 && get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 40.0);
     assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 1e-4 - 1.0) < 1e-12);
+    assert_true(get(s, KHSPH_P_LAYER_REYNOLDS) == 250.0);
     assert_int_equal(source(s, KHSPH_P_H_OVER_DX), KHSPH_SOURCE_PRESET);
     assert_int_equal(source(s, KHSPH_P_SOUND_SPEED_FACTOR), KHSPH_SOURCE_PRESET);
-    assert_int_equal(source(s, KHSPH_P_KINEMATIC_VISCOSITY), KHSPH_SOURCE_PRESET);
+    assert_int_equal(source(s, KHSPH_P_LAYER_REYNOLDS), KHSPH_SOURCE_PRESET);
+    assert_int_equal(source(s, KHSPH_P_KINEMATIC_VISCOSITY), KHSPH_SOURCE_DERIVED);
     assert_int_equal(khsph_set(s, KHSPH_P_VELOCITY, 1.0), KHSPH_OK); /* nu follows U */
     assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 2e-4 - 1.0) < 1e-12);
     assert_int_equal(khsph_set(s, KHSPH_P_VELOCITY, 0.5), KHSPH_OK);
@@ -1097,6 +1144,7 @@ int main(void)
         cmocka_unit_test(test_theory),
         cmocka_unit_test(test_fits),
         cmocka_unit_test(test_presets),
+        cmocka_unit_test(test_layer_reynolds),
         cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),
         cmocka_unit_test(test_history_is_diagnostics),
