@@ -288,6 +288,9 @@ def main():
             row, mv = analyse(r)
             rows.append(row)
             moves += mv
+    if not rows:
+        why = "" if a.analyse_only else " (the lines above say why each left none)"
+        sys.exit(f"layer_study: no run has a result in {OUT}{why}; no tables written")
     os.makedirs(a.docs, exist_ok=True)
     write(os.path.join(a.docs, "linear.csv"), rows,
           ["run", "scheme", "ratio", "ri", "nx", "thickness", "status", "tstar_end", "G",
