@@ -18,9 +18,6 @@
 #include "internal.h"
 
 #include <math.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 #include <stdlib.h>
 
 int khsph__cells_init(khsph__cells *c, double L, double H, double support, size_t n)
@@ -125,11 +122,9 @@ int khsph__cells_sort(khsph__cells *c, const double *x, const double *y, size_t 
         return KHSPH_ERR_NOMEM;
 #pragma omp parallel num_threads(nth)
     {
-#ifdef _OPENMP
-        khsph__cells_sort_team(c, x, y, n, omp_get_thread_num(), omp_get_num_threads());
-#else
-        khsph__cells_sort_team(c, x, y, n, 0, 1);
-#endif
+        int t, nt;
+        khsph__team(&t, &nt);
+        khsph__cells_sort_team(c, x, y, n, t, nt);
     }
     return KHSPH_OK;
 }

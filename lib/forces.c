@@ -38,9 +38,6 @@
 
 #include <math.h>
 #include <string.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 /* The cells in four phases (cells.c): in each, the segments of rows that
  * touch disjoint particles run in parallel, each segment's cells in order by
@@ -523,11 +520,8 @@ KHSPH__INLINE int fill_impl(khsph_system *s, khsph__parts *P, const int type, co
     (void)avx2, (void)nth;
 #pragma omp parallel num_threads(nth)
     {
-#ifdef _OPENMP
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-        const int t = 0, nt = 1;
-#endif
+        int t, nt;
+        khsph__team(&t, &nt);
         int32_t *tj = s->pairjbuf + (size_t)t * 2 * half;
         double *tr = s->pairbuf + (size_t)t * 2 * half;
         /* the first pass, or another team: every thread reads it before the

@@ -19,9 +19,6 @@
 #include "internal.h"
 
 #include <math.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 #include <string.h>
 
 double khsph__compute_dt(const khsph_system *s)
@@ -82,11 +79,8 @@ static int predict_and_sort(khsph_system *s, double half)
     const int mark = s->sigma > 0.0;
 #pragma omp parallel num_threads(nth)
     {
-#ifdef _OPENMP
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-        const int t = 0, nt = 1;
-#endif
+        int t, nt;
+        khsph__team(&t, &nt);
         int i0, i1;
         khsph__thread_items(n, t, nt, &i0, &i1);
         for (int i = i0; i < i1; i++) {

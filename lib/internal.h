@@ -6,6 +6,9 @@
 #include "khsph.h"
 
 #include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <stdarg.h>
 #include <stdint.h>
 
@@ -91,6 +94,19 @@ static inline void khsph__phase_item(const khsph__cells *c, int p, int q, int *c
     const int row = (p >> 1) + 2 * (q / ns), seg = (p & 1) + 2 * (q % ns);
     *c0 = row * c->ncx + seg * c->ncx / c->nseg;
     *c1 = row * c->ncx + (seg + 1) * c->ncx / c->nseg;
+}
+
+/* This thread's number and its team's size inside a parallel region (0 and
+ * 1 without OpenMP). */
+static inline void khsph__team(int *t, int *nt)
+{
+#ifdef _OPENMP
+    *t = omp_get_thread_num();
+    *nt = omp_get_num_threads();
+#else
+    *t = 0;
+    *nt = 1;
+#endif
 }
 
 /* The items [*q0, *q1) of `items` that thread t of nt takes: a contiguous
