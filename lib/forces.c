@@ -149,6 +149,11 @@
     }                                                                               \
     KHSPH__CELLS_IN_PHASES_END(CLAUSE, __VA_ARGS__)
 
+/* The drift's results (khsph__step_end) as reductions of the finishing loop:
+ * in the pass, long flips = 0, int first = n, double v2 = a2 = 0. */
+#define KHSPH__DRIFT_REDUCTIONS                                                    \
+    reduction(+ : flips) reduction(min : first) reduction(max : v2) reduction(max : a2)
+
 #if defined(__GNUC__)
 #define KHSPH__INLINE static inline __attribute__((always_inline))
 #else
@@ -853,9 +858,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
     /* the walls' barrier (0: none), then the step's end (khsph__step_end) */
     const double d0 = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_BARRIER ? 0.25 * s->dx : 0.0;
     const double kb = d0 > 0.0 ? s->c * s->c / d0 : 0.0;
-    const int kick = e && e->kick, drift = e && e->drift;
-    const int reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
-    const double dt = e ? e->dt : 0.0, bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION];
+    const khsph__step_end end = e ? *e : (khsph__step_end){.kick = 0, .drift = 0};
+    const double dt = end.dt;
     double *vxw = P->vx, *vyw = P->vy;
     long flips = 0;
     int first = (int)s->n;
@@ -912,8 +916,7 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
         });
         ax[i] += sx;
         ay[i] += sy;
-    } KHSPH__OWNERS_END_WITH(reduction(+ : flips) reduction(min : first) reduction(max : v2)
-                             reduction(max : a2), {
+    } KHSPH__OWNERS_END_WITH(KHSPH__DRIFT_REDUCTIONS, {
         const double im = 1.0 / m[i];
         double axi = ax[i] * im;
         double ayi = ay[i] * im - g;
@@ -931,14 +934,14 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
         }
         ax[i] = axi;
         ay[i] = ayi;
-        if (kick) {
+        if (end.kick) {
             vxw[i] += dt * axi;
             vyw[i] += dt * ayi;
         }
-        if (drift)
-            khsph__drift(s, P, i, vxw[i], vyw[i], dt, reflect, bound, &flips, &first, &v2, &a2);
+        if (end.drift)
+            khsph__drift(s, P, i, vxw[i], vyw[i], &end, &flips, &first, &v2, &a2);
     });
-    if (drift)
+    if (end.drift)
         e->flips = flips, e->first = first, e->v2 = v2, e->a2 = a2;
 }
 
@@ -982,8 +985,7 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
     const double eps = s->param[KHSPH_P_XSPH_EPSILON];
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
-    const int drift = e && e->drift, reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT;
-    const double dt = e ? e->dt : 0.0, bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION];
+    const khsph__step_end end = e ? *e : (khsph__step_end){.kick = 0, .drift = 0};
     long flips = 0;
     int first = (int)s->n;
     double v2 = 0.0, a2 = 0.0;
@@ -1002,13 +1004,12 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
         });
         vxs[i] += sx;
         vys[i] += sy;
-    } KHSPH__OWNERS_END_WITH(reduction(+ : flips) reduction(min : first) reduction(max : v2)
-                             reduction(max : a2), {
+    } KHSPH__OWNERS_END_WITH(KHSPH__DRIFT_REDUCTIONS, {
         vxs[i] = vx[i] + eps * vxs[i];
         vys[i] = vy[i] + eps * vys[i];
-        if (drift)
-            khsph__drift(s, P, i, vxs[i], vys[i], dt, reflect, bound, &flips, &first, &v2, &a2);
+        if (end.drift)
+            khsph__drift(s, P, i, vxs[i], vys[i], &end, &flips, &first, &v2, &a2);
     });
-    if (drift)
+    if (end.drift)
         e->flips = flips, e->first = first, e->v2 = v2, e->a2 = a2;
 }

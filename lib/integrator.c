@@ -191,7 +191,11 @@ static int one_step(khsph_system *s, double dt)
     /* steps 5 and 6 in the last passes: the kick in the force pass, the drift
      * in the XSPH pass, or in the force pass without XSPH */
     const int xsph = s->param[KHSPH_P_XSPH_EPSILON] > 0.0;
-    khsph__step_end e = {.dt = dt, .kick = 1, .drift = !xsph};
+    khsph__step_end e = {.dt = dt,
+                         .kick = 1,
+                         .drift = !xsph,
+                         .reflect = s->param[KHSPH_P_WALLS] == KHSPH_WALLS_REFLECT,
+                         .bound = s->param[KHSPH_P_MAX_DENSITY_DEVIATION]};
     compute_accelerations(s, B, &e);
     if (xsph) {
         e.kick = 0, e.drift = 1;

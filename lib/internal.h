@@ -314,6 +314,8 @@ typedef struct khsph__step_end {
     double dt;
     int kick;      /* forces: v^{n+1} = v^n + dt a^{n+1/2} (eq. 18) */
     int drift;     /* r^{n+1} = r^{n+1/2} + dt/2 u (eq. 19), then the checks' scan */
+    int reflect;   /* walls = reflect: mirror a particle back at a wall */
+    double bound;  /* the checks' density bound, max_density_deviation */
     /* results of the drift: */
     long flips;    /* particles mirrored back at a wall (walls = reflect) */
     int first;     /* the first particle, in cell order, that breaks a check; n if none */
@@ -333,21 +335,21 @@ static inline int khsph__breaks_check(const khsph_system *s, const khsph__parts 
     return fabs(B->rho[i] / rho0 - 1.0) > bound || !(B->y[i] > 0.0 && B->y[i] < s->H);
 }
 
-/* Step 6 for particle i of B with transport velocity (ux, uy): x wraps; with
- * walls = reflect (reflect 1) a particle beyond a wall, or at it and moving
- * out, is mirrored back with vy reversed and counted in *flips.  Then the
- * checks' scan (*first: the least index that breaks one) and the maxima of
- * |v|^2 and |a|^2.  min, max and the count are exact, so the results do not
- * depend on which thread takes which particle. */
+/* Step 6 for particle i of B with transport velocity (ux, uy), as e says: x
+ * wraps; with e->reflect a particle beyond a wall, or at it and moving out,
+ * is mirrored back with vy reversed and counted in *flips.  Then the checks'
+ * scan (*first: the least index that breaks one) and the maxima of |v|^2 and
+ * |a|^2.  min, max and the count are exact, so the results do not depend on
+ * which thread takes which particle. */
 static inline void khsph__drift(const khsph_system *s, khsph__parts *B, int i, double ux,
-                                double uy, double dt, int reflect, double bound, long *flips,
-                                int *first, double *v2, double *a2)
+                                double uy, const khsph__step_end *e, long *flips, int *first,
+                                double *v2, double *a2)
 {
-    const double L = s->L, H = s->H;
+    const double L = s->L, H = s->H, dt = e->dt;
     double x = B->x[i] + 0.5 * dt * ux;
     B->x[i] = x < 0.0 ? x + L : (x >= L ? x - L : x);
     double y = B->y[i] + 0.5 * dt * uy;
-    if (reflect) {
+    if (e->reflect) {
         /* moving outwards at a wall-hugging position, or beyond the wall */
         int below = y < 0.0 || (y == 0.0 && B->vy[i] < 0.0);
         int above = y > H || (y == H && B->vy[i] > 0.0);
@@ -358,7 +360,7 @@ static inline void khsph__drift(const khsph_system *s, khsph__parts *B, int i, d
         }
     }
     B->y[i] = y;
-    if (i < *first && khsph__breaks_check(s, B, i, bound))
+    if (i < *first && khsph__breaks_check(s, B, i, e->bound))
         *first = i;
     const double v = B->vx[i] * B->vx[i] + B->vy[i] * B->vy[i];
     const double a = B->ax[i] * B->ax[i] + B->ay[i] * B->ay[i];
