@@ -5,6 +5,7 @@ nonlinear stage's self-convergence.
 
     python3 scripts/layer_study.py [--nx 80,150] [--ratios 2,5,10] [--ri 0,0.2,0.4]
         [--fine 300 [--fine-ri 0,0.2]] [--sheet] [--thickness 0.05] [--reynolds RE]
+        [--smoothing-length S] [--set KEY=VALUE ...]
         [--out out/layer_study] [--docs docs/validation/shear-layer] [cluster options]
 
 Each run is the library's preset shear_layer (docs/reference.md, "Presets"): the velocity
@@ -17,7 +18,13 @@ Ri 0.2, at each --nx, run the same way.  --reynolds gives both fluids the physic
 of the layer's Reynolds number RE (layer_reynolds: nu = U delta / RE, U the velocity, delta
 the layer's thickness): a
 dissipation scale that does not shrink with the grid, for the nonlinear stage's convergence;
-the linear tables still compare with the inviscid theory.  The runs go through
+the linear tables still compare with the inviscid theory.  --smoothing-length S holds the
+kernel's smoothing length at h = S H at every resolution (h_over_dx = S nx, so finer runs
+have more neighbours): the differences between resolutions then measure the particle
+discretisation's error at a fixed h, apart from the kernel's smoothing.  --set KEY=VALUE
+(repeatable) gives every layer run a library parameter of its own (e.g. zeta0=0.0002
+fit_hi=0.02: a smaller seed and the same top, a window of more e-folds); the runs' names
+carry it.  The runs go through
 build/tools/khsph-run and the study engine (scripts/study.py: a local dask cluster by
 default, docs/cluster.md).
 
@@ -29,8 +36,11 @@ Measured, per run, from its summary.json and amplitude.csv:
              G (t_to - t_from), and follow_max, the largest |zeta / zeta_lin - 1| against the
              seed's linear response with no fit, zeta_lin = zeta0 (G0/G) sinh(G t*) for the
              flow seed (G0: the rate at Ri = 0) and zeta0 cosh(G t*) for the paper's start;
+             critical_dx, the thickness of the mode's critical layer in particle spacings
+             (critical_layer_dx);
   window     the same library measurement (khsph_growth_of) over other windows of at least
-             3 e-folds (WINDOWS, multiples of zeta0): the largest change of the rate;
+             3 e-folds (WINDOWS: bottoms 0.1-0.5 zeta0, tops 0.5-1.5 times the run's
+             own top fit_hi): the largest change of the rate;
   nonlinear  the first-mode amplitude and the mixing-layer thickness (khsph_mixing_thickness:
              the heavy fraction's 4 f (1 - f) integrated over the height) at t* = 2, 3, 4, and
              the differences between resolutions, with their observed order.
@@ -50,16 +60,20 @@ import study  # noqa: E402
 
 RUNS = os.path.join(ROOT, "out", "layer_study")
 OUT = RUNS  # the runs' folder (--out)
-# other fit windows (lo, hi) as multiples of zeta0: each at least 3 e-folds (hi / lo >= 20)
-WINDOWS = ((0.1, 5.0), (0.2, 5.0), (0.1, 10.0), (0.2, 10.0), (0.5, 10.0), (0.25, 8.0),
-           (0.2, 15.0), (0.5, 15.0))
+# other fit windows (lo, hi): lo a multiple of zeta0, hi of the run's own top fit_hi (with the
+# preset's fit_hi = 10 zeta0: tops 5-15 zeta0), each at least 3 e-folds (hi / lo >= 20 there)
+WINDOWS = ((0.1, 0.5), (0.2, 0.5), (0.1, 1.0), (0.2, 1.0), (0.5, 1.0), (0.25, 0.8),
+           (0.2, 1.5), (0.5, 1.5))
 TIMES = (2.0, 3.0, 4.0)
 
 
-def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None):
+def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None,
+              smoothing_length=None, extra=()):
     """A run to t* = 4 with no stop rule: the shear layer, or (scheme paper or growth_rate)
     the vortex sheet of a sheet preset on the same footing; with reynolds, the layer with the
-    physical viscosity nu = U delta / reynolds."""
+    physical viscosity nu = U delta / reynolds; with smoothing_length S, the kernel's
+    h = S H (h_over_dx = S nx) instead of the preset's h = dx; extra: more KEY=VALUE
+    settings of the layer run."""
     # the layer grows slowly at Ri >= 0.5 (docs/theory.md): those runs go on to t* = 8
     t_end = 4 if ri < 0.5 else 8
     sets = [f"scheme={scheme}", f"nx={nx}", f"density_ratio={ratio}", "ri_carrier=gravity",
@@ -71,6 +85,13 @@ def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None):
         if reynolds:  # the library derives nu = U delta / reynolds (layer_reynolds)
             sets.append(f"layer_reynolds={reynolds:g}")
             name += f"_re{reynolds:g}"
+        if smoothing_length:
+            h_over_dx = round(smoothing_length * nx, 6)
+            sets.append(f"h_over_dx={h_over_dx:g}")
+            name += f"_h{h_over_dx:g}"
+        for kv in extra:
+            sets.append(kv)
+            name += "_" + kv.replace("=", "")
     else:
         name, thickness = f"sheet_{scheme}_r{ratio}_ri{ri:g}_nx{nx}", 0.0
     return dict(kind="khi", name=name, case="base.ini", sets=sets,
@@ -90,6 +111,27 @@ def settings_of(summary, **override):
     kw = {k: v for k, v in p.items() if src.get(k) == "caller" and k != "threads"}
     kw.update(override)
     return khsph.System(**kw)
+
+
+def critical_layer_dx(s):
+    """The thickness of the linear mode's critical layer in particle spacings: c_i / U'(y_c),
+    where the layer's velocity U tanh(y/delta) equals the mode's phase speed c_r (from
+    khsph_theory_omega_layer, c = omega / k).  It shrinks to 0 as Ri approaches the layer's
+    stability border, where the mode's vorticity gathers into that layer."""
+    import khsph
+    p = s["parameters"]
+    U, H, L = p["velocity"], p["height"], p["length"]
+    delta, k = p["shear_thickness"] * H, 2 * math.pi / L
+    if delta <= 0:
+        return float("nan")
+    rho1 = p["rho1"]
+    w = khsph.omega(rho1, rho1 * p["density_ratio"], U, -U, g=p["gravity"], sigma=p["sigma"],
+                    k=k, h1=H / 2, h2=H / 2, thickness=delta)
+    c = w / k
+    if not c.imag > 0 or abs(c.real) >= U:
+        return float("nan")
+    shear = U / delta * (1 - (c.real / U) ** 2)  # U'(y_c)
+    return c.imag / shear / (L / p["nx"])
 
 
 def analyse(run):
@@ -122,6 +164,7 @@ def analyse(run):
     amp_efolds = float(np.log(a[win][-1] / a[win][0])) if win.sum() else float("nan")
     row = dict(run["meta"], run=run["name"], status=s["status"], tstar_end=s["tstar"],
                G=G if fitted else float("nan"), G_theory=ge,
+               critical_dx=critical_layer_dx(s),
                error=(G / ge - 1) if fitted and ge > 0 else float("nan"),
                tstar_from=rate["tstar_from"], tstar_to=rate["tstar_to"],
                efolds=amp_efolds,
@@ -132,9 +175,9 @@ def analyse(run):
                wall_reflections=rate["wall_reflections"],
                message=s["message"].split(";")[0] if s["status"] != "ok" else "")
     # the same measurement over other windows
-    moves = []
+    moves, top = [], s["parameters"]["fit_hi"]
     for lo, hi in WINDOWS:
-        with settings_of(s, fit_lo=lo * zeta0, fit_hi=hi * zeta0) as sys_:
+        with settings_of(s, fit_lo=lo * zeta0, fit_hi=hi * top) as sys_:
             g = sys_.growth_of(t, a, rough)  # both in m, as recorded
         ok = g["message"] == "" and "top_reached" in g["flags"]
         moves.append(dict(run=run["name"], **run["meta"], lo=lo, hi=hi,
@@ -254,6 +297,11 @@ def main():
     ap.add_argument("--thickness", type=float, default=0.05)
     ap.add_argument("--reynolds", type=float,
                     help="the layer's Reynolds number U delta / nu (a physical viscosity)")
+    ap.add_argument("--smoothing-length", type=float,
+                    help="the kernel's smoothing length h / H at every resolution "
+                         "(h_over_dx = this times nx; default: the preset's h = dx)")
+    ap.add_argument("--set", dest="extra", action="append", default=[], metavar="KEY=VALUE",
+                    help="a library parameter for every layer run (repeatable)")
     ap.add_argument("--sheet", action="store_true",
                     help="also the sheet presets (paper, growth_rate) at density ratio 2, "
                          "Ri 0.2, at every --nx, on the same footing")
@@ -269,12 +317,14 @@ def main():
     nxs = [int(x) for x in a.nx.split(",")]
     ratios = [int(x) for x in a.ratios.split(",")]
     ris = [float(x) for x in a.ri.split(",")]
-    runs = [layer_run(r, ri, n, a.thickness, reynolds=a.reynolds)
-            for n in nxs for r in ratios for ri in ris]
+    for kv in a.extra:
+        if "=" not in kv or kv.split("=")[0] in ("nx", "density_ratio", "richardson", "scheme"):
+            ap.error(f"--set {kv}: want KEY=VALUE, a parameter other than those the study varies")
+    layer = dict(reynolds=a.reynolds, smoothing_length=a.smoothing_length, extra=a.extra)
+    runs = [layer_run(r, ri, n, a.thickness, **layer) for n in nxs for r in ratios for ri in ris]
     if a.fine:  # first: the longest runs
         fine_ri = [float(x) for x in a.fine_ri.split(",")] if a.fine_ri else ris
-        runs = [layer_run(2, ri, a.fine, a.thickness, reynolds=a.reynolds)
-                for ri in fine_ri] + runs
+        runs = [layer_run(2, ri, a.fine, a.thickness, **layer) for ri in fine_ri] + runs
         nxs.append(a.fine)
     if a.sheet:
         runs += [layer_run(2, 0.2, n, 0.0, scheme) for scheme in ("growth_rate", "paper")
@@ -294,7 +344,7 @@ def main():
     os.makedirs(a.docs, exist_ok=True)
     write(os.path.join(a.docs, "linear.csv"), rows,
           ["run", "scheme", "ratio", "ri", "nx", "thickness", "status", "tstar_end", "G",
-           "G_theory",
+           "G_theory", "critical_dx",
            "error", "tstar_from", "tstar_to", "efolds", "mode_efolds", "follow_max",
            "window_change_max", "windows_fitted",
            "wall_reflections", "wall_seconds", "flags", "message"])
