@@ -223,8 +223,9 @@ typedef enum khsph_param {
  *   (shear_thickness) across the sharp density interface, started with the
  *   layer's own linear mode (seed flow, zeta0 = 0.002 H; the
  *   Taylor-Goldstein mode of khsph_theory_omega_layer); the other settings
- *   as growth_rate; the signed sinh fit from 0.2 zeta0 to 10 zeta0 (3.9
- *   e-folds), ended where the roughness passes 0.001 dx; no stop rule, since
+ *   as growth_rate; the signed sinh fit from 0.2 zeta0 to 0.02 H (3.9
+ *   e-folds with this zeta0; a smaller zeta0 gives more), ended where the
+ *   roughness passes 0.001 dx; no stop rule, since
  *   the layer's roll-up is well posed too.  Its rate is measured against the
  *   layer's theory, which is lower than the sheet's (gravity stabilises a
  *   layer at a lower Ri: docs/theory.md).  docs/validation.md has its

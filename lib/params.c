@@ -216,7 +216,7 @@ static const struct {
     {KHSPH_P_HYDROSTATIC_COMPRESSION,
      {{0.0, -1}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}}},
     {KHSPH_P_FIT_LO, {{0.0, -1}, {0.2, KHSPH_P_ZETA0}, {0.2, KHSPH_P_ZETA0}}},
-    {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}, {10.0, KHSPH_P_ZETA0}}},
+    {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}, {0.02, -1}}},
     {KHSPH_P_FIT_ROUGHNESS, {{0.0, -1}, {0.001, -1}, {0.001, -1}}},
     {KHSPH_P_STOP_ROUGHNESS, {{0.0, -1}, {0.5, -1}, {0.0, -1}}},
     {KHSPH_P_H_OVER_DX, {{1.0, -1}, {1.0, -1}, {1.0, -1}}},

@@ -31,7 +31,7 @@ default, docs/cluster.md).
 Measured, per run, from its summary.json and amplitude.csv:
   linear     the library's rate (the preset's window, khsph_growth) against the
              Taylor-Goldstein rate of the layer with the walls (khsph_theory_omega_layer);
-             over the window as run (from 0.2 zeta0 to 10 zeta0 or the roughness limit): the
+             over the window as run (from 0.2 zeta0 to 0.02 H or the roughness limit): the
              amplitude's e-folds ln(zeta(t_to) / zeta(t_from)), the mode's own e-folds
              G (t_to - t_from), and follow_max, the largest |zeta / zeta_lin - 1| against the
              seed's linear response with no fit, zeta_lin = zeta0 (G0/G) sinh(G t*) for the
@@ -61,7 +61,7 @@ import study  # noqa: E402
 RUNS = os.path.join(ROOT, "out", "layer_study")
 OUT = RUNS  # the runs' folder (--out)
 # other fit windows (lo, hi): lo a multiple of zeta0, hi of the run's own top fit_hi (with the
-# preset's fit_hi = 10 zeta0: tops 5-15 zeta0), each at least 3 e-folds (hi / lo >= 20 there)
+# preset's fit_hi = 0.02 = 10 zeta0: tops 5-15 zeta0), each at least 3 e-folds (hi / lo >= 20 there)
 WINDOWS = ((0.1, 0.5), (0.2, 0.5), (0.1, 1.0), (0.2, 1.0), (0.5, 1.0), (0.25, 0.8),
            (0.2, 1.5), (0.5, 1.5))
 TIMES = (2.0, 3.0, 4.0)

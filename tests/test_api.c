@@ -698,10 +698,21 @@ static void test_presets(void **state)
     /* shear_layer: the layer, its mode's start and the long window; no stop rule */
     assert_int_equal(khsph_set_text(s, "scheme", "shear_layer"), KHSPH_OK);
     assert_true(get(s, KHSPH_P_SHEAR_THICKNESS) == 0.05 && get(s, KHSPH_P_ZETA0) == 0.002 &&
-                get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_FIT_HI) == 10 * 0.002 &&
+                get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_FIT_HI) == 0.02 &&
                 get(s, KHSPH_P_FIT_LO) == 0.2 * 0.002 && get(s, KHSPH_P_STOP_ROUGHNESS) == 0 &&
                 get(s, KHSPH_P_ALPHA) == 0.002);
     assert_int_equal(source(s, KHSPH_P_SHEAR_THICKNESS), KHSPH_SOURCE_PRESET);
+    /* its window's top is a fraction of H, not of the seed: a smaller zeta0
+     * lengthens the window (the bottom follows zeta0) */
+    {
+        khsph_system *t = NULL;
+        assert_int_equal(khsph_create(&t), KHSPH_OK);
+        assert_int_equal(khsph_set_text(t, "scheme", "shear_layer"), KHSPH_OK);
+        assert_int_equal(khsph_set(t, KHSPH_P_ZETA0, 0.0002), KHSPH_OK);
+        assert_true(get(t, KHSPH_P_FIT_HI) == 0.02 && get(t, KHSPH_P_FIT_LO) == 0.2 * 0.0002);
+        assert_int_equal(source(t, KHSPH_P_FIT_HI), KHSPH_SOURCE_PRESET);
+        khsph_destroy(t);
+    }
     /* shear_layer where surface tension carries some of Ri: h = 2 dx, c = 40 v_ref,
      * nu = U delta / 250 (U = 0.5 m/s, delta = 0.05 H, H = 1 m) */
     assert_true(get(s, KHSPH_P_H_OVER_DX) == 1.0 && get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 20.0 &&

@@ -1004,7 +1004,7 @@ static void test_shear_layer_flow_seed(void **state)
 
 /* The shear_layer preset: a tanh layer 0.05 H thick at 40 x 40 (2 dx), started
  * with its own mode, grows at the layer's Taylor-Goldstein rate (walls at
- * H/2) over the preset's window, 0.2 zeta0 .. 10 zeta0 = 3.9 e-folds of
+ * H/2) over the preset's window, 0.2 zeta0 .. 0.02 H = 3.9 e-folds of
  * amplitude: the library's sinh fit within 3 % of theory for density ratios 2
  * and 10 (measured +1.6 % and +0.9 %; at 80 x 80 -0.3 %, docs/validation.md). */
 static void test_shear_layer_preset(void **state)

@@ -357,7 +357,7 @@ def test_presets_and_sources():
         assert "shear_thickness" in governed and s.get("shear_thickness") == 0
     with khsph.System(scheme="shear_layer") as s:
         assert s.get("shear_thickness") == 0.05 and s.get("seed") == "flow"
-        assert s.get("fit_hi") == 10 * s.get("zeta0") and s.get("stop_roughness") == 0
+        assert s.get("fit_hi") == 0.02 and s.get("stop_roughness") == 0
 
 
 def test_history_stop_rules_and_growth(tmp_path):

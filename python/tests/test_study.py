@@ -165,7 +165,7 @@ def test_layer_study_smoke(tmp_path):
     assert [row["nx"] for row in linear] == ["16", "20"]
     for row in linear:
         assert row["status"] == "ok" and float(row["tstar_end"]) == 4
-        # the window as run: at most the preset's 0.2 .. 10 zeta0, ln 50 e-folds
+        # the window as run: at most the preset's 0.2 zeta0 .. 0.02 H = 10 zeta0, ln 50 e-folds
         assert 1.0 < float(row["efolds"]) <= math.log(50) + 1e-9
         assert 0 < float(row["mode_efolds"]) < float(row["efolds"])
         assert 0 <= float(row["follow_max"]) < 1
