@@ -170,6 +170,9 @@ def test_layer_study_smoke(tmp_path):
         assert 0 < float(row["mode_efolds"]) < float(row["efolds"])
         assert 0 <= float(row["follow_max"]) < 1
         assert float(row["G_theory"]) > 1.7 and float(row["G"]) > 0
+    # the critical layer's thickness is one length, so in particle spacings it scales with nx
+    crit = [float(row["critical_dx"]) for row in linear]
+    assert crit[0] > 0 and abs(crit[1] / crit[0] - 20 / 16) < 1e-5  # the CSV keeps 6 digits
     windows = list(csv.DictReader(open(docs / "window.csv")))
     assert len(windows) == 2 * 8
     nonlinear = list(csv.DictReader(open(docs / "nonlinear.csv")))
