@@ -631,7 +631,7 @@ static void test_layer_reynolds(void **state)
     assert_int_equal(khsph_set(s, KHSPH_P_HEIGHT, 1.0), KHSPH_OK);
     /* both from the caller: rejected, and nothing changes */
     assert_int_equal(khsph_set(s, KHSPH_P_KINEMATIC_VISCOSITY, 1e-3), KHSPH_ERR_PARAM);
-    assert_non_null(strstr(khsph_errmsg(s), "both set"));
+    assert_msg_has(s, "both set");
     assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 2.5e-4 - 1.0) < 1e-12);
     assert_int_equal(khsph_set(s, KHSPH_P_LAYER_REYNOLDS, 0.0), KHSPH_OK);
     assert_true(get(s, KHSPH_P_KINEMATIC_VISCOSITY) == 0.0);
@@ -651,7 +651,7 @@ static void test_layer_reynolds(void **state)
     assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
     assert_int_equal(khsph_set(s, KHSPH_P_LAYER_REYNOLDS, 250.0), KHSPH_OK);
     assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_PARAM);
-    assert_non_null(strstr(khsph_errmsg(s), "shear_thickness > 0"));
+    assert_msg_has(s, "shear_thickness > 0");
     assert_int_equal(khsph_set(s, KHSPH_P_SHEAR_THICKNESS, 0.05), KHSPH_OK); /* order free */
     assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
     assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 1e-4 - 1.0) < 1e-12);
@@ -705,8 +705,7 @@ static void test_presets(void **state)
     /* its window's top is a fraction of H, not of the seed: a smaller zeta0
      * lengthens the window (the bottom follows zeta0) */
     {
-        khsph_system *t = NULL;
-        assert_int_equal(khsph_create(&t), KHSPH_OK);
+        khsph_system *t = new_sys();
         assert_int_equal(khsph_set_text(t, "scheme", "shear_layer"), KHSPH_OK);
         assert_int_equal(khsph_set(t, KHSPH_P_ZETA0, 0.0002), KHSPH_OK);
         assert_true(get(t, KHSPH_P_FIT_HI) == 0.02 && get(t, KHSPH_P_FIT_LO) == 0.2 * 0.0002);
