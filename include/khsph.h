@@ -524,7 +524,12 @@ typedef enum khsph_diag {
                                           * integral over y of 4 f (1 - f), f
                                           * the heavy volume fraction of bands
                                           * dx high (khsph_mixing_thickness_of) */
-    KHSPH_DIAG_COUNT_ = 13
+    KHSPH_DIAG_VERTICAL_KINETIC_ENERGY = 13, /* sum m vy^2 / 2 [J/m]: the energy of
+                                          * the motion across the layer, which
+                                          * the instability feeds from the
+                                          * shear's (0 for the undisturbed
+                                          * parallel flow)                      */
+    KHSPH_DIAG_COUNT_ = 14
 } khsph_diag;
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d);
@@ -575,7 +580,9 @@ typedef enum khsph_history_column {
     KHSPH_HIST_ROUGHNESS = 9,            /* KHSPH_DIAG_ROUGHNESS [m]            */
     KHSPH_HIST_MAX_NEIGHBOURS = 10,      /* KHSPH_DIAG_MAX_NEIGHBOURS           */
     KHSPH_HIST_WALL_REFLECTIONS = 11,    /* KHSPH_DIAG_WALL_REFLECTIONS         */
-    KHSPH_HIST_COUNT_ = 12               /* this header's count (not ABI)       */
+    KHSPH_HIST_VERTICAL_KINETIC_ENERGY = 12, /* KHSPH_DIAG_VERTICAL_KINETIC_ENERGY
+                                          * [J/m]                               */
+    KHSPH_HIST_COUNT_ = 13               /* this header's count (not ABI)       */
 } khsph_history_column;
 
 /** Name of a history column ("step", "t", "tstar", then the diagnostics'

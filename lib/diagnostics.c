@@ -10,7 +10,7 @@
 static const char *const diag_names[KHSPH_DIAG_COUNT_] = {
     "amplitude", "amplitude_halfheight", "kinetic_energy", "potential_energy",
     "momentum_x", "momentum_y", "density_deviation", "mass", "pairs", "max_neighbours", "wall_reflections",
-    "roughness", "mixing_thickness"};
+    "roughness", "mixing_thickness", "vertical_kinetic_energy"};
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d)
 {
@@ -299,7 +299,7 @@ static int roughness(const khsph_system *s, double *value)
 
 /* The particle sums and maxima of a handle's state (particle_block). */
 enum { SUM_KINETIC, SUM_POTENTIAL, SUM_MOMENTUM_X, SUM_MOMENTUM_Y, SUM_MASS, SUM_PAIRS,
-       MAX_DEVIATION, MAX_NEIGHBOURS, SUM_COUNT_ };
+       SUM_VERTICAL_KINETIC, MAX_DEVIATION, MAX_NEIGHBOURS, SUM_COUNT_ };
 
 static void particle_block(const khsph_system *s, size_t i0, size_t i1, unsigned want,
                            double *q)
@@ -318,6 +318,8 @@ static void particle_block(const khsph_system *s, size_t i0, size_t i1, unsigned
             q[SUM_MASS] += A->m[i];
         if (want & 1u << SUM_PAIRS)
             q[SUM_PAIRS] += s->nnb[i];
+        if (want & 1u << SUM_VERTICAL_KINETIC)
+            q[SUM_VERTICAL_KINETIC] += 0.5 * A->m[i] * A->vy[i] * A->vy[i];
         if (want & 1u << MAX_DEVIATION) {
             const double rho0 = khsph__rest_density(s, A->phase[i]);
             q[MAX_DEVIATION] = fmax(q[MAX_DEVIATION], fabs(A->rho[i] / rho0 - 1.0));
@@ -366,7 +368,8 @@ int khsph__sample_diags(khsph_system *s, double *v)
     roughness_modes((int)lround(s->L / s->dx), &h);
     interface_columns(s->L, s->L * s->H / (double)s->n, 2.0 * s->dx, &h);
     const unsigned want = 1u << SUM_KINETIC | 1u << SUM_POTENTIAL | 1u << SUM_MOMENTUM_X |
-                          1u << MAX_DEVIATION | 1u << MAX_NEIGHBOURS;
+                          1u << SUM_VERTICAL_KINETIC | 1u << MAX_DEVIATION |
+                          1u << MAX_NEIGHBOURS;
     double q[SUM_COUNT_], *hs = malloc(heavy_width(&h) * sizeof *hs);
     /* between steps the step's scratch arrays are free: the first-mode terms
      * in pterm and gx, the blocks' partials in gy */
@@ -385,6 +388,7 @@ int khsph__sample_diags(khsph_system *s, double *v)
         v[KHSPH_DIAG_ROUGHNESS] = modes_roughness(hs, h.nm, s->L);
         v[KHSPH_DIAG_AMPLITUDE_HALFHEIGHT] = columns_halfheight(hs + 2 * h.nm, h.ncol, h.colw);
         v[KHSPH_DIAG_KINETIC_ENERGY] = q[SUM_KINETIC];
+        v[KHSPH_DIAG_VERTICAL_KINETIC_ENERGY] = q[SUM_VERTICAL_KINETIC];
         v[KHSPH_DIAG_POTENTIAL_ENERGY] = q[SUM_POTENTIAL];
         v[KHSPH_DIAG_MOMENTUM_X] = q[SUM_MOMENTUM_X];
         v[KHSPH_DIAG_DENSITY_DEVIATION] = q[MAX_DEVIATION];
@@ -416,6 +420,7 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
         return khsph__fail(s, KHSPH_ERR_STAGE, "no particles yet: diagnostics need a set-up");
     static const int sum_of[KHSPH_DIAG_COUNT_] = {
         [KHSPH_DIAG_KINETIC_ENERGY] = 1 + SUM_KINETIC,
+        [KHSPH_DIAG_VERTICAL_KINETIC_ENERGY] = 1 + SUM_VERTICAL_KINETIC,
         [KHSPH_DIAG_POTENTIAL_ENERGY] = 1 + SUM_POTENTIAL,
         [KHSPH_DIAG_MOMENTUM_X] = 1 + SUM_MOMENTUM_X,
         [KHSPH_DIAG_MOMENTUM_Y] = 1 + SUM_MOMENTUM_Y,

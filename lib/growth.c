@@ -21,7 +21,7 @@
 static const char *const column_names[KHSPH_HIST_COUNT_] = {
     "step", "t", "tstar", "amplitude", "amplitude_halfheight", "kinetic_energy",
     "potential_energy", "momentum_x", "density_deviation", "roughness", "max_neighbours",
-    "wall_reflections"};
+    "wall_reflections", "vertical_kinetic_energy"};
 
 /* The diagnostic sampled into each column from KHSPH_HIST_AMPLITUDE on. */
 static const khsph_diag column_diag[KHSPH_HIST_COUNT_] = {
@@ -34,6 +34,7 @@ static const khsph_diag column_diag[KHSPH_HIST_COUNT_] = {
     [KHSPH_HIST_ROUGHNESS] = KHSPH_DIAG_ROUGHNESS,
     [KHSPH_HIST_MAX_NEIGHBOURS] = KHSPH_DIAG_MAX_NEIGHBOURS,
     [KHSPH_HIST_WALL_REFLECTIONS] = KHSPH_DIAG_WALL_REFLECTIONS,
+    [KHSPH_HIST_VERTICAL_KINETIC_ENERGY] = KHSPH_DIAG_VERTICAL_KINETIC_ENERGY,
 };
 
 static const char *const stop_names[] = {"none", "amplitude", "roughness", "saturated"};

@@ -831,7 +831,6 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
                    read_attr_double(file, "wall_reflections", &reflections) == 0 && c > 0.0 &&
                    reflections >= 0.0 &&
                    read_attr_double(file, "history_columns", &hcols) == 0 &&
-                   hcols == KHSPH_HIST_COUNT_ &&
                    read_attr_double(file, "history_samples", &hn) == 0 && hn >= 0 &&
                    hn == floor(hn) && hn < 1e12 &&
                    read_attr_double(file, "history_since_sample", &since) == 0 && since >= 0 &&
@@ -844,6 +843,14 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
         khsph_snapshot_free(s);
         return say(err, errlen, KHSPH_ERR_FORMAT,
                    "'%s' is a snapshot, not a checkpoint (no checkpoint state)", path);
+    }
+    if (hcols != KHSPH_HIST_COUNT_) { /* 12: libkhsph 0.2, before vertical_kinetic_energy */
+        khsph_snapshot_free(s);
+        return say(err, errlen, KHSPH_ERR_FORMAT,
+                   "'%s': its history has %g columns, this libkhsph keeps %d (%s is new); a "
+                   "checkpoint restarts with the libkhsph version that wrote it",
+                   path, hcols, KHSPH_HIST_COUNT_,
+                   khsph_history_column_name(KHSPH_HIST_COUNT_ - 1));
     }
     /* parameters and sources exactly as they were (valid when written) */
     double srcd[KHSPH_P_COUNT_];

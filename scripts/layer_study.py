@@ -41,9 +41,12 @@ Measured, per run, from its summary.json and amplitude.csv:
   window     the same library measurement (khsph_growth_of) over other windows of at least
              3 e-folds (WINDOWS: bottoms 0.1-0.5 zeta0, tops 0.5-1.5 times the run's
              own top fit_hi): the largest change of the rate;
-  nonlinear  the first-mode amplitude and the mixing-layer thickness (khsph_mixing_thickness:
-             the heavy fraction's 4 f (1 - f) integrated over the height) at t* = 2, 3, 4, and
-             the differences between resolutions, with their observed order.
+  nonlinear  at t* = 2, 3, 4, the interface's measures: the first-mode amplitude (amp, / H)
+             and the mixing-layer thickness (mix, / H; khsph_mixing_thickness: the heavy
+             fraction's 4 f (1 - f) integrated over the height); and the flow's: the vertical
+             kinetic energy (vke, sum m vy^2 / 2, history column vertical_kinetic_energy) and
+             the energy dissipated (diss, 1 - KE / KE(0)), both over the start's kinetic
+             energy KE(0); and the differences between resolutions, with their observed order.
 Tables go to --docs: linear.csv, window.csv, nonlinear.csv, convergence.csv and layer.png.
 """
 import argparse
@@ -65,6 +68,9 @@ OUT = RUNS  # the runs' folder (--out)
 WINDOWS = ((0.1, 0.5), (0.2, 0.5), (0.1, 1.0), (0.2, 1.0), (0.5, 1.0), (0.25, 0.8),
            (0.2, 1.5), (0.5, 1.5))
 TIMES = (2.0, 3.0, 4.0)
+# the nonlinear table's quantities at each of TIMES: amplitude / H, mixing thickness / H,
+# vertical kinetic energy / KE(0), energy dissipated 1 - KE / KE(0)
+NONLINEAR = [f"{q}_{T:g}" for q in ("amp", "mix", "vke", "diss") for T in TIMES]
 
 
 def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None,
@@ -187,13 +193,21 @@ def analyse(run):
     ch = [abs(m["change"]) for m in moves if m["change"] == m["change"]]
     row["window_change_max"] = max(ch) if ch else float("nan")
     row["windows_fitted"] = len(ch)
-    # the nonlinear stage: the amplitude and the mixing thickness at t* = 2, 3, 4
+    # the nonlinear stage at t* = 2, 3, 4: the interface's measures (the amplitude and the
+    # mixing thickness) and the flow's (the vertical kinetic energy and the energy dissipated,
+    # both as fractions of the start's kinetic energy)
     snaps = snapshots_by_time(final)
+    nan = float("nan")
+    ke = np.array([float(r["kinetic_energy"]) for r in amp])
+    kev = np.array([float(r.get("vertical_kinetic_energy") or nan) for r in amp])
     for T in TIMES:
         k = int(np.searchsorted(t, T))
-        row[f"amp_{T:g}"] = a[k] / H if k < len(t) and abs(t[k] - T) < 0.01 else float("nan")
+        at = k < len(t) and abs(t[k] - T) < 0.01
+        row[f"amp_{T:g}"] = a[k] / H if at else nan
         row[f"mix_{T:g}"] = (snaps[T].mixing_thickness() / H  # the library's measurement
-                             if T in snaps else float("nan"))
+                             if T in snaps else nan)
+        row[f"vke_{T:g}"] = kev[k] / ke[0] if at else nan
+        row[f"diss_{T:g}"] = 1 - ke[k] / ke[0] if at else nan
     return row, moves
 
 
@@ -234,7 +248,7 @@ def convergence(rows, nxs):
         for n in ns:
             c[f"error_{n}"] = by[n]["error"]
         c["order_rate"] = order(by[ns[-2]]["error"], by[ns[-1]]["error"], ns[-2], ns[-1])
-        for q in [f"amp_{T:g}" for T in TIMES] + [f"mix_{T:g}" for T in TIMES]:
+        for q in NONLINEAR:
             d = [by[ns[j + 1]][q] - by[ns[j]][q] for j in range(len(ns) - 1)]
             for j, v in enumerate(d):
                 c[f"d{q}_{ns[j]}_{ns[j + 1]}"] = v
@@ -350,8 +364,7 @@ def main():
            "wall_reflections", "wall_seconds", "flags", "message"])
     write(os.path.join(a.docs, "window.csv"), moves)
     write(os.path.join(a.docs, "nonlinear.csv"), rows,
-          ["run", "scheme", "ratio", "ri", "nx", "status", "tstar_end"] +
-          [f"amp_{T:g}" for T in TIMES] + [f"mix_{T:g}" for T in TIMES])
+          ["run", "scheme", "ratio", "ri", "nx", "status", "tstar_end"] + NONLINEAR)
     conv = convergence(rows, sorted(set(nxs)))
     if conv:
         keys = []

@@ -906,13 +906,17 @@ static void test_history_is_diagnostics(void **state)
                               KHSPH_HIST_KINETIC_ENERGY,   KHSPH_HIST_POTENTIAL_ENERGY,
                               KHSPH_HIST_MOMENTUM_X,       KHSPH_HIST_DENSITY_DEVIATION,
                               KHSPH_HIST_ROUGHNESS,        KHSPH_HIST_MAX_NEIGHBOURS,
-                              KHSPH_HIST_WALL_REFLECTIONS};
+                              KHSPH_HIST_WALL_REFLECTIONS, KHSPH_HIST_VERTICAL_KINETIC_ENERGY};
     static const khsph_diag diag[] = {KHSPH_DIAG_AMPLITUDE,        KHSPH_DIAG_AMPLITUDE_HALFHEIGHT,
                                       KHSPH_DIAG_KINETIC_ENERGY,   KHSPH_DIAG_POTENTIAL_ENERGY,
                                       KHSPH_DIAG_MOMENTUM_X,       KHSPH_DIAG_DENSITY_DEVIATION,
                                       KHSPH_DIAG_ROUGHNESS,        KHSPH_DIAG_MAX_NEIGHBOURS,
-                                      KHSPH_DIAG_WALL_REFLECTIONS};
-    double first[9];
+                                      KHSPH_DIAG_WALL_REFLECTIONS,
+                                      KHSPH_DIAG_VERTICAL_KINETIC_ENERGY};
+    enum { NCOL = sizeof col / sizeof col[0] };
+    _Static_assert(sizeof diag / sizeof diag[0] == NCOL, "one diagnostic per column");
+    _Static_assert(NCOL == KHSPH_HIST_COUNT_ - KHSPH_HIST_AMPLITUDE, "every sampled column");
+    double first[NCOL];
     for (int threads = 1; threads <= 3; threads++) {
         khsph_system *s = new_sys();
         assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
@@ -923,7 +927,7 @@ static void test_history_is_diagnostics(void **state)
         assert_int_equal(khsph_step(s, 20), KHSPH_OK);
         const size_t last = history_count(s) - 1;
         assert_true(history_at(s, KHSPH_HIST_STEP, last) == 20.0);
-        for (int k = 0; k < 9; k++) {
+        for (int k = 0; k < NCOL; k++) {
             double v = NAN;
             assert_int_equal(khsph_get_diag(s, diag[k], &v), KHSPH_OK);
             const double h = history_at(s, col[k], last);
@@ -942,6 +946,49 @@ static void test_history_is_diagnostics(void **state)
         assert_true(zeta > 0.005 && rough >= 0.0 && rough < zeta); /* a bent interface */
         khsph_destroy(s);
     }
+}
+
+/* The kinetic energies against the particle fields: the vertical one is
+ * sum m vy^2 / 2, and with sum m vx^2 / 2 it makes up the whole (to
+ * round-off of the block sums).  The shear layer's start seeds vy with its
+ * mode, so the vertical energy is small but not 0; the paper's start displaces
+ * the interface with the flow still parallel, so it is 0 there. */
+static void test_vertical_kinetic_energy(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_SHEAR_LAYER), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 32), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(khsph_step(s, 5), KHSPH_OK);
+    size_t n = 0;
+    assert_int_equal(khsph_particle_count(s, &n), KHSPH_OK);
+    const double *vx, *vy, *m;
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_VX, &vx), KHSPH_OK);
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_VY, &vy), KHSPH_OK);
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_MASS, &m), KHSPH_OK);
+    double ex = 0.0, ey = 0.0, kin = NAN, vert = NAN;
+    for (size_t i = 0; i < n; i++) {
+        ex += 0.5 * m[i] * vx[i] * vx[i];
+        ey += 0.5 * m[i] * vy[i] * vy[i];
+    }
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_KINETIC_ENERGY, &kin), KHSPH_OK);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_VERTICAL_KINETIC_ENERGY, &vert), KHSPH_OK);
+    assert_true(ey > 0.0 && ey < 0.01 * ex);
+    if (!(fabs(vert - ey) <= 1e-12 * ey && fabs(kin - (ex + ey)) <= 1e-12 * kin))
+        fail_msg("vertical %.17g against %.17g, total %.17g against %.17g", vert, ey, kin,
+                 ex + ey);
+    assert_string_equal(khsph_diag_name(KHSPH_DIAG_VERTICAL_KINETIC_ENERGY),
+                        "vertical_kinetic_energy");
+    khsph_destroy(s);
+    s = new_sys(); /* the paper's start: a displaced interface, the flow parallel */
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, KHSPH_SCHEME_PAPER), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 40), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_VERTICAL_KINETIC_ENERGY, &vert), KHSPH_OK);
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_KINETIC_ENERGY, &kin), KHSPH_OK);
+    assert_true(vert == 0.0 && kin > 0.0);
+    khsph_destroy(s);
 }
 
 /* The measured growth rate by the library's rules (khsph.h) on synthetic
@@ -1158,6 +1205,7 @@ int main(void)
         cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),
         cmocka_unit_test(test_history_is_diagnostics),
+        cmocka_unit_test(test_vertical_kinetic_energy),
         cmocka_unit_test(test_growth_measure),
         cmocka_unit_test(test_snapshots),
     };

@@ -163,7 +163,7 @@ if "$RUN" case.ini --out fl0 --quiet --set scheme=growth_rate --set t_star_end=1
        --set stop_roughness=1e-9; then
     [ "$(js fl0/summary.json 'j["growth"]["rate"]["model"]')" = sinh ] &&
         ok "scheme = growth_rate reports the signed sinh rate" || bad "growth_rate model"
-    head -1 fl0/amplitude.csv | grep -q ',density_deviation,roughness,max_neighbours,wall_reflections$' &&
+    head -1 fl0/amplitude.csv | grep -q ',density_deviation,roughness,max_neighbours,wall_reflections,vertical_kinetic_energy$' &&
         awk -F, 'NR == 2 { exit !($4 < 1e-12 && $10 < 1e-12) }' fl0/amplitude.csv &&
         ok "flow seed: amplitude and roughness 0 at t = 0, every history column logged" ||
         bad "flow seed first row: $(sed -n 2p fl0/amplitude.csv)"

@@ -401,7 +401,8 @@ class System:
     def diag(self, name):
         """A diagnostic by name (khsph.DIAGNOSTICS): amplitude, amplitude_halfheight,
         kinetic_energy, potential_energy, momentum_x, momentum_y, density_deviation, mass,
-        pairs, max_neighbours, wall_reflections, roughness."""
+        pairs, max_neighbours, wall_reflections, roughness, mixing_thickness,
+        vertical_kinetic_energy."""
         if name not in DIAGNOSTICS:
             raise _error("KHSPH_ERR_PARAM",
                          f"unknown diagnostic '{name}' (diagnostics: {', '.join(DIAGNOSTICS)})")
