@@ -186,7 +186,8 @@ typedef enum khsph_param {
     KHSPH_P_SHEAR_THICKNESS = 40,    /* shear layer's thickness / H (0: a sheet)  */
     KHSPH_P_KINEMATIC_VISCOSITY = 41,/* physical viscosity nu of both fluids [m^2/s] */
     KHSPH_P_LAYER_REYNOLDS = 42,     /* the layer's U delta / nu (0: nu as set)   */
-    KHSPH_P_COUNT_ = 43              /* this header's count (not ABI; see above)  */
+    KHSPH_P_SOUND_SPEED_RULE = 43,   /* khsph_sound_speed_rule                    */
+    KHSPH_P_COUNT_ = 44              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
 /* The presets (parameter scheme).  All govern the same parameters:
@@ -328,6 +329,23 @@ typedef enum khsph_pressure_rule {
     KHSPH_PRESSURE_POSITIVE = 1, /* least force pressure lifted to rho_light v^2 */
     KHSPH_PRESSURE_DYNAMIC = 2   /* least force pressure lifted to rho_heavy v^2 */
 } khsph_pressure_rule;
+
+/* The sound speed of each fluid in the equation of state, p = p0 +
+ * c_k^2 (rho - rho0_k).  KHSPH_SOUND_COMMON: c_k = c for both (the paper's).
+ * KHSPH_SOUND_EQUAL_STIFFNESS: the denser fluid's c_k is lowered to
+ * c sqrt(rho_min / rho0_k), so that both fluids have the stiffness rho0 c^2
+ * of the lighter one, rho_min c^2: the same pressure for the same relative
+ * compression on both sides of the interface.  The lighter fluid keeps c,
+ * and so does the time step.  With hydrostatic_compression > 0 and gravity
+ * (and no explicit sound_speed) c_k is kept at or above sqrt(g H /
+ * hydrostatic_compression), as c is.  The denser fluid is then the more
+ * compressible: its density varies by about (v_ref / c_k)^2, ratio times
+ * that of the lighter one.  At density ratios of 5 and more it delays the
+ * particle-scale roughening of a sheared interface (docs/validation.md). */
+typedef enum khsph_sound_speed_rule {
+    KHSPH_SOUND_COMMON = 0,          /* one c for both fluids                     */
+    KHSPH_SOUND_EQUAL_STIFFNESS = 1  /* rho0_k c_k^2 = rho_min c^2 for each fluid  */
+} khsph_sound_speed_rule;
 
 /* Which hydrostatic pressure the pair force leaves out (the same continuum
  * equations either way).  KHSPH_REFERENCE_NONE (the paper's): the force

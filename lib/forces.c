@@ -852,7 +852,7 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
     /* first every particle's rho, p and pair term: p from eq. 17, the pair term
      * (p - p_ref(y)) / psi^2 with p_ref the hydrostatic reference (0 without
      * one: p - 0 is p, bit for bit) */
-    const double c2 = s->c * s->c, p0 = s->p0, r1 = s->rho1, dr = s->rho2 - s->rho1;
+    const double p0 = s->p0, r1 = s->rho1, dr = s->rho2 - s->rho1;
     const double H = s->H;
     double *rhow = P->rho, *pw = P->p, *ptw = s->pterm;
     /* the walls' barrier (0: none), then the step's end (khsph__step_end) */
@@ -866,7 +866,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
     double v2 = 0.0, a2 = 0.0;
     KHSPH__OWNERS(s, P, 1, 0, {
         const double rh = m[i] * psi[i];
-        const double p = p0 + c2 * (rh - (r1 + dr * khsph__colour(P->phase[i])));
+        const int32_t ph = P->phase[i];
+        const double p = p0 + khsph__c2(s, ph) * (rh - (r1 + dr * khsph__colour(ph)));
         rhow[i] = rh;
         pw[i] = p;
         ptw[i] = (p - rs * (H - y[i])) / (psi[i] * psi[i]);

@@ -21,6 +21,7 @@ static const char *const walls_choices[] = {"ghost", "reflect", "barrier", NULL}
 static const char *const seed_choices[] = {"displacement", "eigenmode", "flow", NULL};
 static const char *const pressure_rule_choices[] = {"scaled", "positive", "dynamic", NULL};
 static const char *const reference_choices[] = {"none", "light", NULL};
+static const char *const sound_rule_choices[] = {"common", "equal_stiffness", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
 static const char *const scheme_choices[] = {"paper", "growth_rate", "shear_layer", NULL};
 
@@ -180,6 +181,11 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                 "(0: kinematic_viscosity as set; shear_layer: 250 where "
                                 "surface tension carries Ri)",
                                 BY_PRESET, 0, 1e9, G, NULL},
+    [KHSPH_P_SOUND_SPEED_RULE] = {"sound_speed_rule", "1",
+                                  "common: one sound speed c for both fluids; equal_stiffness: "
+                                  "the denser fluid's is c sqrt(rho_min / rho0), so that both "
+                                  "have the stiffness rho_min c^2 (the lighter keeps c)",
+                                  KHSPH_SOUND_COMMON, 0, 1, S | I | C, sound_rule_choices},
 };
 
 #undef S

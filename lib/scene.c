@@ -45,6 +45,7 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
     const double hc = P[KHSPH_P_HYDROSTATIC_COMPRESSION];
     if (hc > 0.0 && s->g > 0.0 && !(P[KHSPH_P_SOUND_SPEED] > 0.0))
         s->c = fmax(s->c, sqrt(s->g * s->H / hc));
+    khsph__set_phase_sound(s);
     khsph__images_init(&s->img, s->L, s->H);
     s->vref = vref;
     s->p0_lift = 0.0; /* set by finish() once the initial state is known */
@@ -59,6 +60,23 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
     if (rc)
         khsph__cells_free(&s->cells);
     return rc;
+}
+
+void khsph__set_phase_sound(khsph_system *s)
+{
+    const double *P = s->param, c2 = s->c * s->c, rmin = fmin(s->rho1, s->rho2);
+    const double hc = P[KHSPH_P_HYDROSTATIC_COMPRESSION];
+    const int floor = hc > 0.0 && s->g > 0.0 && !(P[KHSPH_P_SOUND_SPEED] > 0.0);
+    for (int32_t k = 1; k <= 2; k++) {
+        double v = c2;
+        if ((int)P[KHSPH_P_SOUND_SPEED_RULE] == KHSPH_SOUND_EQUAL_STIFFNESS) {
+            v = c2 * rmin / khsph__rest_density(s, k);
+            if (floor)
+                v = fmax(v, s->g * s->H / hc);
+        }
+        s->c2_phase[k] = v;
+    }
+    s->c2_phase[0] = s->c2_phase[1];
 }
 
 void khsph__set_p0(khsph_system *s)
@@ -140,7 +158,7 @@ static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat
         m2r = -wi, m2i = wr + k * U; /* i (w - k U2) */
     }
     khsph__parts *A = &s->a;
-    const double sh = sinh(k * h), c2 = s->c * s->c;
+    const double sh = sinh(k * h);
     for (size_t q = 0; q < s->n; q++) {
         const double x = A->x[q], y = A->y[q], c = cos(k * x), sn = sin(k * x);
         const int up = A->phase[q] == 1;
@@ -152,7 +170,7 @@ static int seed_mode(khsph_system *s, double dx, double U, double zeta, int flat
         A->vy[q] += fp * er;     /* Re[A f' e^{ikx}] */
         const double br = up ? m1r : m2r, bi = up ? m1i : m2i;
         const double rho = up ? s->rho1 : s->rho2;
-        A->rho[q] += rho * f * (br * er - bi * ei) / c2;
+        A->rho[q] += rho * f * (br * er - bi * ei) / khsph__c2(s, A->phase[q]);
     }
     return KHSPH_OK;
 }
@@ -166,10 +184,11 @@ static void lift_pressure(khsph_system *s)
     const int rule = (int)s->param[KHSPH_P_BACKGROUND_PRESSURE_RULE];
     if (rule != KHSPH_PRESSURE_SCALED) {
         const khsph__parts *A = &s->a;
-        const double c2 = s->c * s->c, rs = khsph__reference_density(s) * s->g, H = s->H;
+        const double rs = khsph__reference_density(s) * s->g, H = s->H;
         double low = HUGE_VAL;
         for (size_t i = 0; i < s->n; i++)
-            low = fmin(low, c2 * (A->rho[i] - khsph__rest_density(s, A->phase[i])) -
+            low = fmin(low, khsph__c2(s, A->phase[i]) *
+                                    (A->rho[i] - khsph__rest_density(s, A->phase[i])) -
                                 rs * (H - A->y[i]));
         const double rho = rule == KHSPH_PRESSURE_DYNAMIC ? fmax(s->rho1, s->rho2)
                                                           : fmin(s->rho1, s->rho2);
@@ -259,7 +278,7 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
     rc = khsph__prepare(s, (size_t)nx * (size_t)ny, fabs(U));
     if (rc)
         return rc;
-    const double g = s->g, c2 = s->c * s->c, delta = P[KHSPH_P_SHEAR_THICKNESS] * H;
+    const double g = s->g, delta = P[KHSPH_P_SHEAR_THICKNESS] * H;
     khsph__parts *A = &s->a;
     for (int j = 0; j < ny; j++)
         for (int i = 0; i < nx; i++) {
@@ -279,7 +298,7 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
             A->vy[q] = 0.0;
             A->phase[q] = heavy ? 2 : 1;
             A->id[q] = (int32_t)q;
-            A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / c2; /* target density */
+            A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / khsph__c2(s, A->phase[q]);
         }
     if (seed != KHSPH_SEED_DISPLACEMENT && zeta_seed > 0.0 && U != 0.0) {
         rc = seed_mode(s, dx, U, zeta_seed, seed == KHSPH_SEED_FLOW);

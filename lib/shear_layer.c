@@ -273,7 +273,6 @@ int khsph__seed_layer(khsph_system *s, double U, double zr, double zi, double ze
     /* the mode's amplitude A: the interface moves by -A chi(0) e^{ikx} = -A e^{ikx} */
     const double complex A = flat ? I * lam0 * zeta / (2.0 * k * cimag(c)) : -(zr + I * zi);
     khsph__parts *P = &s->a;
-    const double c2 = s->c * s->c;
     for (size_t q = 0; q < s->n; q++) {
         const int upper = P->phase[q] == 1;
         const double sq = P->y[q] - 0.5 * H;
@@ -290,7 +289,7 @@ int khsph__seed_layer(khsph_system *s, double U, double zr, double zi, double ze
         const double rho = upper ? s->rho1 : s->rho2;
         P->vx[q] += creal(A * dphi * e);
         P->vy[q] += creal(-I * k * A * phi * e);
-        P->rho[q] += creal(-rho * A * Pq * e) / c2;
+        P->rho[q] += creal(-rho * A * Pq * e) / khsph__c2(s, P->phase[q]);
     }
     free(up.s), free(up.chi), free(up.P), free(down.s), free(down.chi), free(down.P);
     return 0;

@@ -901,6 +901,7 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
                                                  "invalid", path);
     }
     sys->c = c;
+    khsph__set_phase_sound(sys);
     sys->p0_lift = p0_lift;
     khsph__set_p0(sys);
     for (size_t i = 0; i < n; i++) {

@@ -991,6 +991,72 @@ static void test_vertical_kinetic_energy(void **state)
     khsph_destroy(s);
 }
 
+/* sound_speed_rule = equal_stiffness: each fluid's equation of state is
+ * p = p0 + c_k^2 (rho - rho0_k) with c_k^2 = c^2 rho_min / rho0_k, so the
+ * heavy fluid's slope dp/drho is c^2 / density_ratio and the light one's c^2
+ * (an explicit c: no hydrostatic floor).  The set-up's target densities
+ * follow the rule, so its pressure field (hydrostatic, plus the seeded
+ * mode's) is the common rule's to round-off, while the heavy fluid's density
+ * departs ratio times as far from its rest density. */
+static void test_sound_speed_rule(void **state)
+{
+    (void)state;
+    const double c = 10.0, ratio = 10.0;
+    const double *p[2], *rho[2];
+    const int32_t *ph[2], *id[2];
+    khsph_system *s[2];
+    size_t n = 0;
+    for (int r = 0; r < 2; r++) {
+        s[r] = new_sys();
+        assert_int_equal(khsph_set(s[r], KHSPH_P_SCHEME, KHSPH_SCHEME_SHEAR_LAYER), KHSPH_OK);
+        assert_int_equal(khsph_set(s[r], KHSPH_P_NX, 32), KHSPH_OK);
+        assert_int_equal(khsph_set(s[r], KHSPH_P_DENSITY_RATIO, ratio), KHSPH_OK);
+        assert_int_equal(khsph_set(s[r], KHSPH_P_RI_CARRIER, KHSPH_RI_GRAVITY), KHSPH_OK);
+        assert_int_equal(khsph_set(s[r], KHSPH_P_RICHARDSON, 0.2), KHSPH_OK);
+        assert_int_equal(khsph_set(s[r], KHSPH_P_SOUND_SPEED, c), KHSPH_OK);
+        assert_int_equal(khsph_set(s[r], KHSPH_P_SOUND_SPEED_RULE,
+                                   r ? KHSPH_SOUND_EQUAL_STIFFNESS : KHSPH_SOUND_COMMON),
+                         KHSPH_OK);
+        assert_int_equal(khsph_setup_khi(s[r]), KHSPH_OK);
+        assert_int_equal(khsph_particle_count(s[r], &n), KHSPH_OK);
+        assert_int_equal(khsph_field_f64(s[r], KHSPH_FIELD_PRESSURE, &p[r]), KHSPH_OK);
+        assert_int_equal(khsph_field_f64(s[r], KHSPH_FIELD_DENSITY, &rho[r]), KHSPH_OK);
+        assert_int_equal(khsph_field_i32(s[r], KHSPH_FIELD_PHASE, &ph[r]), KHSPH_OK);
+        assert_int_equal(khsph_field_i32(s[r], KHSPH_FIELD_ID, &id[r]), KHSPH_OK);
+    }
+    double rho1 = NAN;
+    assert_int_equal(khsph_get(s[1], KHSPH_P_RHO1, &rho1), KHSPH_OK);
+    double pmax = 0.0, dp = 0.0, dev_ratio_max = 0.0;
+    size_t lo[3] = {0}, hi[3] = {0};
+    int seen[3] = {0};
+    for (size_t i = 0; i < n; i++) {
+        assert_int_equal(id[0][i], id[1][i]);
+        const int k = ph[1][i];
+        pmax = fmax(pmax, fabs(p[0][i]));
+        dp = fmax(dp, fabs(p[1][i] - p[0][i]));
+        const double r0 = k == 2 ? ratio * rho1 : rho1;
+        if (k == 2 && fabs(rho[0][i] - r0) > 1e-9 * r0)
+            dev_ratio_max = fmax(dev_ratio_max, (rho[1][i] - r0) / (rho[0][i] - r0));
+        if (!seen[k] || rho[1][i] < rho[1][lo[k]])
+            lo[k] = i;
+        if (!seen[k] || rho[1][i] > rho[1][hi[k]])
+            hi[k] = i;
+        seen[k] = 1;
+    }
+    if (!(dp <= 1e-12 * pmax))
+        fail_msg("set-up pressure differs by %.3g Pa between the rules (|p| up to %.3g)", dp, pmax);
+    if (!(fabs(dev_ratio_max - ratio) < 1e-6 * ratio))
+        fail_msg("heavy density departs %.9g times as far, want %g", dev_ratio_max, ratio);
+    for (int k = 1; k <= 2; k++) {
+        const double slope = (p[1][hi[k]] - p[1][lo[k]]) / (rho[1][hi[k]] - rho[1][lo[k]]);
+        const double want = k == 2 ? c * c / ratio : c * c;
+        if (!(fabs(slope / want - 1.0) < 1e-9))
+            fail_msg("phase %d: dp/drho %.12g, want %.12g", k, slope, want);
+    }
+    khsph_destroy(s[0]);
+    khsph_destroy(s[1]);
+}
+
 /* The measured growth rate by the library's rules (khsph.h) on synthetic
  * histories, where the answer is known exactly. */
 static void test_growth_measure(void **state)
@@ -1206,6 +1272,7 @@ int main(void)
         cmocka_unit_test(test_history_and_stops),
         cmocka_unit_test(test_history_is_diagnostics),
         cmocka_unit_test(test_vertical_kinetic_energy),
+        cmocka_unit_test(test_sound_speed_rule),
         cmocka_unit_test(test_growth_measure),
         cmocka_unit_test(test_snapshots),
     };
