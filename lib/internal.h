@@ -160,7 +160,8 @@ struct khsph_system {
     /* constants fixed at set-up */
     double L, H, dx, rho1, rho2, c, p0, g, sigma;
     double vref;          /* the speed that scales c (set-up only: a restart does not keep it) */
-    double c2_phase[3];   /* c_k^2 of phase k = 1, 2 in the equation of state (sound_speed_rule) */
+    double c2_phase[2];   /* c_k^2 of the light (phase 1) and heavy (phase 2) fluid in the
+                           * equation of state (sound_speed_rule) */
     double p0_lift;       /* p0's part set by background_pressure_rule [Pa] */
     double dt_first;      /* first time step (for collapse detection) */
     double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
@@ -294,7 +295,7 @@ void khsph__set_phase_sound(khsph_system *s);
 /* c_k^2 of a particle's phase in the equation of state */
 static inline double khsph__c2(const khsph_system *s, int32_t phase)
 {
-    return s->c2_phase[phase == 2 ? 2 : 1];
+    return s->c2_phase[phase == 2];
 }
 /* KHSPH_REFERENCE_LIGHT (khsph.h): the pair force leaves out the light
  * fluid's head p_ref(y) = rho_ref g (H - y); rho_ref = rho_light, 0 without */

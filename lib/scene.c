@@ -74,9 +74,8 @@ void khsph__set_phase_sound(khsph_system *s)
             if (floor)
                 v = fmax(v, s->g * s->H / hc);
         }
-        s->c2_phase[k] = v;
+        s->c2_phase[k == 2] = v;
     }
-    s->c2_phase[0] = s->c2_phase[1];
 }
 
 void khsph__set_p0(khsph_system *s)
