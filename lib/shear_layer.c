@@ -21,8 +21,8 @@
  * of theory.c).  The solver integrates chi and P from
  * each wall to the interface (RK4 on steps that resolve the layer), and finds
  * c by the secant method in the complex plane, following the unstable mode
- * from the vortex sheet (delta small) to the asked thickness by halving
- * steps of delta.  Only growing modes are computed: a neutral mode of a
+ * from the vortex sheet (delta small) to the asked thickness in steps of
+ * delta that shrink where the mode changes fast (follow_mode).  Only growing modes are computed: a neutral mode of a
  * smooth layer has a critical layer (U = c) that this shooting does not
  * handle, so the stable side is reported as no growth. */
 #include "internal.h"
@@ -164,22 +164,42 @@ static int solve(const layer *L, double complex *c)
 }
 
 /* From k delta = 1e-4 (the vortex sheet's mode within about 1e-4) up to
- * the thickness, doubling delta and starting each solve from the last mode,
- * *c the sheet's growing root on entry.  0 with the layer's growing mode in
- * *c, 1 when it stabilised (or was lost) on the way. */
+ * the thickness, *c the sheet's growing root on entry: each step multiplies
+ * delta by a ratio (at most 2) and starts the solve from the last two modes'
+ * extrapolation in log delta.  A step whose solve fails, jumps (by more than
+ * a tenth of the velocity difference from its start) or stops growing is
+ * taken again with half the ratio's excess over 1, down to 1 + 1e-3, so a
+ * mode that slows steeply near its stability limit is followed, not lost.
+ * 0 with the layer's growing mode in *c, 1 when it stabilised on the way. */
 static int follow_mode(layer *L, double thickness, double complex *c)
 {
-    int steps = 0;
+    const double floor_ci = 1e-9 * fabs(L->du), jump = 0.1 * fabs(L->du);
     double d = thickness;
-    while (L->k * d > 1e-4 && steps < 60)
-        d *= 0.5, steps++;
-    const double floor_ci = 1e-9 * fabs(L->du);
-    for (int j = steps; j >= 0; j--) {
-        L->delta = ldexp(thickness, -j);
-        if (solve(L, c) || cimag(*c) <= floor_ci)
+    for (int steps = 0; L->k * d > 1e-4 && steps < 60; steps++)
+        d *= 0.5;
+    L->delta = d;
+    if (solve(L, c) || cimag(*c) <= floor_ci)
+        return 1;
+    double complex c_last = *c;
+    double d_last = d, ratio = 2.0;
+    int have_last = 0;
+    for (int it = 0; d < thickness && it < 2000; it++) {
+        const double dn = fmin(thickness, d * ratio);
+        const double complex guess =
+            have_last ? *c + (*c - c_last) * (log(dn / d) / log(d / d_last)) : *c;
+        double complex cn = guess;
+        L->delta = dn;
+        if (solve(L, &cn) == 0 && cimag(cn) > floor_ci && cabs(cn - guess) < jump) {
+            c_last = *c, d_last = d, have_last = 1;
+            *c = cn, d = dn;
+            ratio = fmin(2.0, 1.0 + 2.0 * (ratio - 1.0));
+        } else if ((ratio = 1.0 + 0.5 * (ratio - 1.0)) < 1.0 + 1e-3) {
+            L->delta = d;
             return 1;
+        }
     }
-    return 0;
+    L->delta = thickness;
+    return d < thickness;
 }
 
 KHSPH_API int khsph_theory_omega_layer(double rho1, double rho2, double u1, double u2, double g,

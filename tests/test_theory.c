@@ -91,6 +91,37 @@ static void test_walls_and_galilean(void **state)
     assert_true(fabs(rv - (re + 2.0 * 0.3)) < 1e-8 && fabs(iv - im) < 1e-8);
 }
 
+/* Near its stability limit the layer's mode slows steeply with the thickness
+ * and with Ri; it is followed there, not lost.  Density ratio 2, walls at
+ * H/2, k = 2 pi, delta = 0.05 H, Ri carried by gravity (4.189 m/s^2 per unit
+ * Ri): the sheet grows up to Ri = 1, and the layer's rate falls smoothly with
+ * Ri, staying positive, from 0.70 to 0.96 (it is 0.093 at Ri 0.74 and 0.048
+ * at Ri 0.8, in units of (U1 - U2)/H).  At Ri 0.8 it falls smoothly with the
+ * thickness from 0.02 to 0.05 H: no jump to zero on the way. */
+static void test_near_stability_limit(void **state)
+{
+    (void)state;
+    double re, im, last = INFINITY;
+    for (int j = 0; j <= 13; j++) {
+        const double ri = 0.70 + 0.02 * j;
+        assert_int_equal(khsph_theory_omega_layer(1000, 2000, 0.5, -0.5, ri * 4.189, 0, TWO_PI,
+                                                  0.5, 0.5, 0.05, &re, &im), KHSPH_OK);
+        assert_true(im > 0.0 && im < last && isfinite(re));
+        /* smooth: no step in Ri changes the rate by more than a third */
+        if (isfinite(last))
+            assert_true(im > 0.66 * last);
+        last = im;
+    }
+    last = INFINITY;
+    for (int j = 0; j <= 30; j++) {
+        const double delta = 0.02 + 0.001 * j;
+        assert_int_equal(khsph_theory_omega_layer(1000, 2000, 0.5, -0.5, 0.8 * 4.189, 0, TWO_PI,
+                                                  0.5, 0.5, delta, &re, &im), KHSPH_OK);
+        assert_true(im > 0.0 && im < last && (!isfinite(last) || im > 0.85 * last));
+        last = im;
+    }
+}
+
 static void test_layer_arguments(void **state)
 {
     (void)state;
@@ -124,6 +155,7 @@ int main(void)
         cmocka_unit_test(test_sheet_limit),
         cmocka_unit_test(test_michalke),
         cmocka_unit_test(test_walls_and_galilean),
+        cmocka_unit_test(test_near_stability_limit),
         cmocka_unit_test(test_layer_arguments),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
