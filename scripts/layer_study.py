@@ -40,14 +40,20 @@ Measured, per run, from its summary.json and amplitude.csv:
              (critical_layer_dx);
   window     the same library measurement (khsph_growth_of) over other windows of at least
              3 e-folds (WINDOWS: bottoms 0.1-0.5 zeta0, tops 0.5-1.5 times the run's
-             own top fit_hi): the largest change of the rate;
+             own top: fit_hi, or the amplitude where the roughness limit or the run's end
+             cut the window short of it): the largest change of the rate;
   nonlinear  at t* = 2, 3, 4, the interface's measures: the first-mode amplitude (amp, / H)
              and the mixing-layer thickness (mix, / H; khsph_mixing_thickness: the heavy
              fraction's 4 f (1 - f) integrated over the height); and the flow's: the vertical
              kinetic energy (vke, sum m vy^2 / 2, history column vertical_kinetic_energy) and
              the energy dissipated (diss, 1 - KE / KE(0)), both over the start's kinetic
              energy KE(0); and the differences between resolutions, with their observed order.
-Tables go to --docs: linear.csv, window.csv, nonlinear.csv, convergence.csv and layer.png.
+  roughness  the t* at which the interface's grid-scale roughness (KHSPH_DIAG_ROUGHNESS) first
+             passes 0.001, 0.01 and 0.1 dx (ROUGH_LEVELS), and zeta / zeta_lin - 1 there: how
+             far the first mode's amplitude has moved from the linear response as the
+             particle-scale roughness grows.
+Tables go to --docs: linear.csv, window.csv, roughness.csv, nonlinear.csv, convergence.csv and
+layer.png.
 """
 import argparse
 import csv
@@ -63,10 +69,13 @@ import study  # noqa: E402
 
 RUNS = os.path.join(ROOT, "out", "layer_study")
 OUT = RUNS  # the runs' folder (--out)
-# other fit windows (lo, hi): lo a multiple of zeta0, hi of the run's own top fit_hi (with the
-# preset's fit_hi = 0.02 = 10 zeta0: tops 5-15 zeta0), each at least 3 e-folds (hi / lo >= 20 there)
+# other fit windows (lo, hi): lo a multiple of zeta0, hi of the run's own top (fit_hi, or where
+# the window was cut short of it; with the preset's fit_hi = 0.02 = 10 zeta0: tops 5-15 zeta0),
+# each at least 3 e-folds (hi / lo >= 20; a shorter one is not fitted)
 WINDOWS = ((0.1, 0.5), (0.2, 0.5), (0.1, 1.0), (0.2, 1.0), (0.5, 1.0), (0.25, 0.8),
            (0.2, 1.5), (0.5, 1.5))
+# roughness levels (in dx) at which roughness.csv compares the amplitude with the linear response
+ROUGH_LEVELS = (0.001, 0.01, 0.1)
 TIMES = (2.0, 3.0, 4.0)
 # the nonlinear table's quantities at each of TIMES: amplitude / H, mixing thickness / H,
 # vertical kinetic energy / KE(0), energy dissipated 1 - KE / KE(0)
@@ -167,6 +176,20 @@ def analyse(run):
     else:
         lin = np.full(win.sum(), np.nan)
     follow = float(np.max(np.abs(a[win] / H / lin - 1))) if win.sum() else float("nan")
+    # the same comparison where the roughness first passes each of ROUGH_LEVELS dx: what the
+    # grid-scale roughness does to the first mode's amplitude (roughness.csv)
+    past = {}
+    if ge > 0 and rate["model"] in ("sinh", "cosh"):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lin_all = (zeta0 * (g0 / ge) * np.sinh(ge * t) if rate["model"] == "sinh"
+                       else zeta0 * np.cosh(ge * t))
+        dx = s["parameters"]["length"] / s["parameters"]["nx"]
+        for level in ROUGH_LEVELS:
+            over = np.nonzero(rough > level * dx)[0]
+            i = over[0] if len(over) else None
+            past[f"tstar_rough{level:g}"] = float(t[i]) if i is not None else float("nan")
+            past[f"follow_rough{level:g}"] = (float(a[i] / H / lin_all[i] - 1) if i is not None
+                                              else float("nan"))
     amp_efolds = float(np.log(a[win][-1] / a[win][0])) if win.sum() else float("nan")
     row = dict(run["meta"], run=run["name"], status=s["status"], tstar_end=s["tstar"],
                G=G if fitted else float("nan"), G_theory=ge,
@@ -177,12 +200,21 @@ def analyse(run):
                mode_efolds=(ge * (rate["tstar_to"] - rate["tstar_from"]) if fitted
                             else float("nan")),
                follow_max=follow,
+               **past,
                flags=" ".join(rate["flags"]), wall_seconds=s["wall_seconds"],
                wall_reflections=rate["wall_reflections"],
                message=s["message"].split(";")[0] if s["status"] != "ok" else "")
     # the same measurement over other windows
+    # the run's own top: fit_hi, or where its window ended short of it (a slow mode's window
+    # is cut by the roughness limit or the run's end before the amplitude reaches fit_hi)
     moves, top = [], s["parameters"]["fit_hi"]
+    if fitted and "top_reached" not in rate["flags"] and win.sum():
+        top = min(top, float(a[win][-1] / H))
     for lo, hi in WINDOWS:
+        if hi * top < 20 * lo * zeta0:  # under 3 e-folds: not a window to judge the rate by
+            moves.append(dict(run=run["name"], **run["meta"], lo=lo, hi=hi, G=float("nan"),
+                              change=float("nan"), flags="under_3_efolds"))
+            continue
         with settings_of(s, fit_lo=lo * zeta0, fit_hi=hi * top) as sys_:
             g = sys_.growth_of(t, a, rough)  # both in m, as recorded
         ok = g["message"] == "" and "top_reached" in g["flags"]
@@ -363,6 +395,9 @@ def main():
            "window_change_max", "windows_fitted",
            "wall_reflections", "wall_seconds", "flags", "message"])
     write(os.path.join(a.docs, "window.csv"), moves)
+    write(os.path.join(a.docs, "roughness.csv"), rows,
+          ["run", "scheme", "ratio", "ri", "nx", "tstar_to"]
+          + [f"{q}_rough{level:g}" for level in ROUGH_LEVELS for q in ("tstar", "follow")])
     write(os.path.join(a.docs, "nonlinear.csv"), rows,
           ["run", "scheme", "ratio", "ri", "nx", "status", "tstar_end"] + NONLINEAR)
     conv = convergence(rows, sorted(set(nxs)))

@@ -175,6 +175,18 @@ def test_layer_study_smoke(tmp_path):
     assert crit[0] > 0 and abs(crit[1] / crit[0] - 20 / 16) < 1e-5  # the CSV keeps 6 digits
     windows = list(csv.DictReader(open(docs / "window.csv")))
     assert len(windows) == 2 * 8
+    # the preset's windows all span 3 e-folds (hi / lo >= 20): none is left out as shorter
+    assert not [w for w in windows if w["flags"] == "under_3_efolds"]
+    # where the roughness passes 0.001, 0.01, 0.1 dx (at this coarse grid all three before
+    # t* = 2): in that order in time, after the start
+    rough = list(csv.DictReader(open(docs / "roughness.csv")))
+    assert [row["nx"] for row in rough] == ["16", "20"]
+    for row in rough:
+        ts = [float(row[f"tstar_rough{lv}"]) for lv in ("0.001", "0.01", "0.1")]
+        seen = [x for x in ts if x == x]
+        assert len(seen) == 3 and seen == sorted(seen) and all(x > 0 for x in seen)
+        assert all((float(row[f"follow_rough{lv}"]) == float(row[f"follow_rough{lv}"])) == (x == x)
+                   for lv, x in zip(("0.001", "0.01", "0.1"), ts))
     nonlinear = list(csv.DictReader(open(docs / "nonlinear.csv")))
     assert all(float(row["mix_4"]) > float(row["mix_2"]) > 0 for row in nonlinear)
     conv = list(csv.DictReader(open(docs / "convergence.csv")))
