@@ -41,7 +41,8 @@ Measured, per run, from its summary.json and amplitude.csv:
   window     the same library measurement (khsph_growth_of) over other windows of at least
              3 e-folds (WINDOWS: bottoms 0.1-0.5 zeta0, tops 0.5-1.5 times the run's
              own top: fit_hi, or the amplitude where the roughness limit or the run's end
-             cut the window short of it): the largest change of the rate;
+             cut the window short of it, and then only those of 3 e-folds, top / bottom >= 20):
+             the largest change of the rate;
   nonlinear  at t* = 2, 3, 4, the interface's measures: the first-mode amplitude (amp, / H)
              and the mixing-layer thickness (mix, / H; khsph_mixing_thickness: the heavy
              fraction's 4 f (1 - f) integrated over the height); and the flow's: the vertical
@@ -71,7 +72,8 @@ RUNS = os.path.join(ROOT, "out", "layer_study")
 OUT = RUNS  # the runs' folder (--out)
 # other fit windows (lo, hi): lo a multiple of zeta0, hi of the run's own top (fit_hi, or where
 # the window was cut short of it; with the preset's fit_hi = 0.02 = 10 zeta0: tops 5-15 zeta0),
-# each at least 3 e-folds (hi / lo >= 20; a shorter one is not fitted)
+# each at least 3 e-folds with the preset's (hi / lo >= 20; of a cut window, a shorter one is
+# not fitted)
 WINDOWS = ((0.1, 0.5), (0.2, 0.5), (0.1, 1.0), (0.2, 1.0), (0.5, 1.0), (0.25, 0.8),
            (0.2, 1.5), (0.5, 1.5))
 # roughness levels (in dx) at which roughness.csv compares the amplitude with the linear response
@@ -208,10 +210,11 @@ def analyse(run):
     # the run's own top: fit_hi, or where its window ended short of it (a slow mode's window
     # is cut by the roughness limit or the run's end before the amplitude reaches fit_hi)
     moves, top = [], s["parameters"]["fit_hi"]
-    if fitted and "top_reached" not in rate["flags"] and win.sum():
+    cut = fitted and "top_reached" not in rate["flags"] and win.sum() > 0
+    if cut:
         top = min(top, float(a[win][-1] / H))
     for lo, hi in WINDOWS:
-        if hi * top < 20 * lo * zeta0:  # under 3 e-folds: not a window to judge the rate by
+        if cut and hi * top < 20 * lo * zeta0:  # a cut window's part under 3 e-folds
             moves.append(dict(run=run["name"], **run["meta"], lo=lo, hi=hi, G=float("nan"),
                               change=float("nan"), flags="under_3_efolds"))
             continue
