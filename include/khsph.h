@@ -194,9 +194,9 @@ typedef enum khsph_param {
  * shear_thickness, seed, zeta0, alpha, background_pressure,
  * background_pressure_rule, hydrostatic_reference, hydrostatic_compression,
  * fit_lo, fit_hi, fit_roughness, stop_roughness, h_over_dx,
- * sound_speed_factor, kinematic_viscosity and layer_reynolds (h = dx,
- * c = 20 v_ref and no physical viscosity under each, but for shear_layer
- * with surface tension).
+ * sound_speed_factor, sound_speed_rule, kinematic_viscosity and
+ * layer_reynolds (h = dx, c = 20 v_ref and no physical viscosity under each,
+ * but for the two shear-layer presets with surface tension).
  *
  * KHSPH_SCHEME_PAPER: Shadloo & Yildiz's scheme and start exactly as
  *   published: the interface displaced by zeta0 = 0.03 H (seed
@@ -243,11 +243,23 @@ typedef enum khsph_param {
  *   The flow is then a viscous layer, whose rate is below the
  *   inviscid layer's theory (by up to 25 % at Ri 0.5; docs/STABILITY.md).
  *   This is the preset for a run into the roll-up; growth_rate is the one
- *   for a rate with surface tension. */
+ *   for a rate with surface tension.
+ * KHSPH_SCHEME_SHEAR_LAYER_RATE: the same layer set up for its rate over
+ *   more e-folds of the mode: a seed ten times smaller (zeta0 = 0.0002 H,
+ *   the fit still up to 0.02 H), both fluids at the lighter one's stiffness
+ *   (sound_speed_rule equal_stiffness: the heavy fluid's roughening at the
+ *   particle scale, driven by its stiffness, comes later), and the window
+ *   ended where the roughness passes 0.01 dx; everything else, surface
+ *   tension's settings included, as shear_layer.  At 150 x 150 the amplitude
+ *   follows the layer's eigenmode within 1.7 % over at least 3 e-folds, the
+ *   rate within 0.7 % of theory, for density ratios 2, 5 and 10 at Ri <= 0.2
+ *   and ratios 5 and 10 at Ri 0.4 (docs/validation.md).  The roll-up comes
+ *   ln(10) / G later than under shear_layer. */
 typedef enum khsph_scheme {
     KHSPH_SCHEME_PAPER = 0,
     KHSPH_SCHEME_GROWTH_RATE = 1,
-    KHSPH_SCHEME_SHEAR_LAYER = 2
+    KHSPH_SCHEME_SHEAR_LAYER = 2,
+    KHSPH_SCHEME_SHEAR_LAYER_RATE = 3
 } khsph_scheme;
 
 /* Where a parameter's effective value comes from (khsph_source). */

@@ -23,7 +23,8 @@ static const char *const pressure_rule_choices[] = {"scaled", "positive", "dynam
 static const char *const reference_choices[] = {"none", "light", NULL};
 static const char *const sound_rule_choices[] = {"common", "equal_stiffness", NULL};
 static const char *const carrier_choices[] = {"given", "gravity", "sigma", "split", NULL};
-static const char *const scheme_choices[] = {"paper", "growth_rate", "shear_layer", NULL};
+static const char *const scheme_choices[] = {"paper", "growth_rate", "shear_layer",
+                                             "shear_layer_rate", NULL};
 
 #define S KHSPH_PFLAG_STRUCTURAL
 #define I KHSPH_PFLAG_INTEGER
@@ -55,8 +56,8 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_XSPH_EPSILON] = {"xsph_epsilon", "1", "XSPH velocity-averaging factor (eq. 19)",
                               0.1, 0, 1, 0, NULL},
     [KHSPH_P_SOUND_SPEED_FACTOR] = {"sound_speed_factor", "1",
-                                    "c = factor * v_ref when sound_speed is 0 (shear_layer: 40 "
-                                    "where surface tension carries Ri)",
+                                    "c = factor * v_ref when sound_speed is 0 (the shear-layer "
+                                    "presets: 40 where surface tension carries Ri)",
                                     BY_PRESET, 1, 1000, S | G, NULL},
     [KHSPH_P_BACKGROUND_PRESSURE] = {"background_pressure", "1",
                                      "p0 of eq. 17 in units of rho_heavy c^2", BY_PRESET, -1, 10,
@@ -64,8 +65,8 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_KERNEL] = {"kernel", "1", "smoothing kernel: quintic (support 3h) or wendland2 (2h)",
                         KHSPH_KERNEL_QUINTIC, 0, 1, S | I | C, kernel_choices},
     [KHSPH_P_H_OVER_DX] = {"h_over_dx", "1",
-                           "smoothing length over particle spacing (shear_layer: 2 where surface "
-                           "tension carries Ri)",
+                           "smoothing length over particle spacing (the shear-layer presets: 2 "
+                           "where surface tension carries Ri)",
                            BY_PRESET, 0.5, 4, S | G, NULL},
     [KHSPH_P_CFL] = {"cfl", "1", "safety factor on every time-step limit (CFL, force, viscous, capillary)",
                      0.25, 1e-4, 2, 0, NULL},
@@ -131,11 +132,13 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                        reference_choices},
     [KHSPH_P_SCHEME] = {"scheme", "1",
                         "preset: paper (the published scheme and start), growth_rate (set "
-                        "up to measure the vortex sheet's linear growth rate) or shear_layer "
+                        "up to measure the vortex sheet's linear growth rate), shear_layer "
                         "(a tanh shear layer of thickness 0.05 H, well posed: its rate over "
-                        "several e-folds and its roll-up); it fills in the parameters "
-                        "marked preset that the caller does not set",
-                        KHSPH_SCHEME_GROWTH_RATE, 0, 2, S | I | C, scheme_choices},
+                        "several e-folds and its roll-up) or shear_layer_rate (the same "
+                        "layer set up for its rate over more e-folds: a smaller seed, both "
+                        "fluids at one stiffness, a later roughness limit); it fills in the "
+                        "parameters marked preset that the caller does not set",
+                        KHSPH_SCHEME_GROWTH_RATE, 0, 3, S | I | C, scheme_choices},
     [KHSPH_P_SAMPLE_EVERY] = {"sample_every", "1",
                               "steps between the samples of the amplitude history (0: no "
                               "history)",
@@ -178,14 +181,14 @@ static const param_def defs[KHSPH_P_COUNT_] = {
     [KHSPH_P_LAYER_REYNOLDS] = {"layer_reynolds", "1",
                                 "the shear layer's Reynolds number U delta / nu: where > 0, "
                                 "kinematic_viscosity = velocity shear_thickness height / this "
-                                "(0: kinematic_viscosity as set; shear_layer: 250 where "
-                                "surface tension carries Ri)",
+                                "(0: kinematic_viscosity as set; the shear-layer presets: 250 "
+                                "where surface tension carries Ri)",
                                 BY_PRESET, 0, 1e9, G, NULL},
     [KHSPH_P_SOUND_SPEED_RULE] = {"sound_speed_rule", "1",
                                   "common: one sound speed c for both fluids; equal_stiffness: "
                                   "the denser fluid's is c sqrt(rho_min / rho0), so that both "
                                   "have the stiffness rho_min c^2 (the lighter keeps c)",
-                                  KHSPH_SOUND_COMMON, 0, 1, S | I | C, sound_rule_choices},
+                                  BY_PRESET, 0, 1, S | I | C | G, sound_rule_choices},
 };
 
 #undef S
@@ -206,31 +209,41 @@ typedef struct preset_value {
 
 static const struct {
     khsph_param p;
-    preset_value by[3]; /* indexed by khsph_scheme */
+    preset_value by[4]; /* indexed by khsph_scheme */
 } presets[] = {
-    {KHSPH_P_SHEAR_THICKNESS, {{0.0, -1}, {0.0, -1}, {0.05, -1}}},
-    {KHSPH_P_KINEMATIC_VISCOSITY, {{0.0, -1}, {0.0, -1}, {0.0, -1}}},
-    {KHSPH_P_LAYER_REYNOLDS, {{0.0, -1}, {0.0, -1}, {0.0, -1}}},
-    {KHSPH_P_SEED, {{KHSPH_SEED_DISPLACEMENT, -1}, {KHSPH_SEED_FLOW, -1}, {KHSPH_SEED_FLOW, -1}}},
-    {KHSPH_P_ZETA0, {{0.03, -1}, {0.01, -1}, {0.002, -1}}},
-    {KHSPH_P_ALPHA, {{0.001, -1}, {0.0, -1}, {0.0, -1}}},
-    {KHSPH_P_BACKGROUND_PRESSURE, {{0.005, -1}, {0.0, -1}, {0.0, -1}}},
+    /* paper, growth_rate, shear_layer, shear_layer_rate */
+    {KHSPH_P_SHEAR_THICKNESS, {{0.0, -1}, {0.0, -1}, {0.05, -1}, {0.05, -1}}},
+    {KHSPH_P_KINEMATIC_VISCOSITY, {{0.0, -1}, {0.0, -1}, {0.0, -1}, {0.0, -1}}},
+    {KHSPH_P_LAYER_REYNOLDS, {{0.0, -1}, {0.0, -1}, {0.0, -1}, {0.0, -1}}},
+    {KHSPH_P_SEED,
+     {{KHSPH_SEED_DISPLACEMENT, -1}, {KHSPH_SEED_FLOW, -1}, {KHSPH_SEED_FLOW, -1},
+      {KHSPH_SEED_FLOW, -1}}},
+    {KHSPH_P_ZETA0, {{0.03, -1}, {0.01, -1}, {0.002, -1}, {0.0002, -1}}},
+    {KHSPH_P_ALPHA, {{0.001, -1}, {0.0, -1}, {0.0, -1}, {0.0, -1}}},
+    {KHSPH_P_BACKGROUND_PRESSURE, {{0.005, -1}, {0.0, -1}, {0.0, -1}, {0.0, -1}}},
     {KHSPH_P_BACKGROUND_PRESSURE_RULE,
-     {{KHSPH_PRESSURE_SCALED, -1}, {KHSPH_PRESSURE_POSITIVE, -1}, {KHSPH_PRESSURE_POSITIVE, -1}}},
+     {{KHSPH_PRESSURE_SCALED, -1}, {KHSPH_PRESSURE_POSITIVE, -1}, {KHSPH_PRESSURE_POSITIVE, -1},
+      {KHSPH_PRESSURE_POSITIVE, -1}}},
     {KHSPH_P_HYDROSTATIC_REFERENCE,
-     {{KHSPH_REFERENCE_NONE, -1}, {KHSPH_REFERENCE_LIGHT, -1}, {KHSPH_REFERENCE_LIGHT, -1}}},
+     {{KHSPH_REFERENCE_NONE, -1}, {KHSPH_REFERENCE_LIGHT, -1}, {KHSPH_REFERENCE_LIGHT, -1},
+      {KHSPH_REFERENCE_LIGHT, -1}}},
     {KHSPH_P_HYDROSTATIC_COMPRESSION,
-     {{0.0, -1}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}}},
-    {KHSPH_P_FIT_LO, {{0.0, -1}, {0.2, KHSPH_P_ZETA0}, {0.2, KHSPH_P_ZETA0}}},
-    {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}, {0.02, -1}}},
-    {KHSPH_P_FIT_ROUGHNESS, {{0.0, -1}, {0.001, -1}, {0.001, -1}}},
-    {KHSPH_P_STOP_ROUGHNESS, {{0.0, -1}, {0.5, -1}, {0.0, -1}}},
-    {KHSPH_P_H_OVER_DX, {{1.0, -1}, {1.0, -1}, {1.0, -1}}},
-    {KHSPH_P_SOUND_SPEED_FACTOR, {{20.0, -1}, {20.0, -1}, {20.0, -1}}},
+     {{0.0, -1}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}, {0.5, KHSPH_P_MAX_DENSITY_DEVIATION},
+      {0.5, KHSPH_P_MAX_DENSITY_DEVIATION}}},
+    {KHSPH_P_FIT_LO, {{0.0, -1}, {0.2, KHSPH_P_ZETA0}, {0.2, KHSPH_P_ZETA0}, {0.2, KHSPH_P_ZETA0}}},
+    {KHSPH_P_FIT_HI, {{0.05, -1}, {2.0, KHSPH_P_ZETA0}, {0.02, -1}, {0.02, -1}}},
+    {KHSPH_P_FIT_ROUGHNESS, {{0.0, -1}, {0.001, -1}, {0.001, -1}, {0.01, -1}}},
+    {KHSPH_P_STOP_ROUGHNESS, {{0.0, -1}, {0.5, -1}, {0.0, -1}, {0.0, -1}}},
+    {KHSPH_P_H_OVER_DX, {{1.0, -1}, {1.0, -1}, {1.0, -1}, {1.0, -1}}},
+    {KHSPH_P_SOUND_SPEED_FACTOR, {{20.0, -1}, {20.0, -1}, {20.0, -1}, {20.0, -1}}},
+    {KHSPH_P_SOUND_SPEED_RULE,
+     {{KHSPH_SOUND_COMMON, -1}, {KHSPH_SOUND_COMMON, -1}, {KHSPH_SOUND_COMMON, -1},
+      {KHSPH_SOUND_EQUAL_STIFFNESS, -1}}},
 };
 #define NPRESET (sizeof presets / sizeof presets[0])
 
-/* shear_layer where surface tension carries some of Ri: a kernel twice as
+/* shear_layer (and shear_layer_rate) where surface tension carries some of
+ * Ri: a kernel twice as
  * wide and a sound speed twice as fast (the same time step, about 3.5 times
  * the work of a step), and a physical viscosity nu = U delta / 250 (the
  * layer's Reynolds number 250: a damping of the particle scale that does not
@@ -287,7 +300,9 @@ static int resolve(const double *user, const unsigned char *set, const double *f
         eff[p] = pv.of >= 0 ? fmin(pv.v * eff[pv.of], defs[p].max) : pv.v;
         src[p] = KHSPH_SOURCE_PRESET;
     }
-    const int layer_tension_on = scheme == KHSPH_SCHEME_SHEAR_LAYER && carries_tension(eff);
+    const int layer_tension_on =
+        (scheme == KHSPH_SCHEME_SHEAR_LAYER || scheme == KHSPH_SCHEME_SHEAR_LAYER_RATE) &&
+        carries_tension(eff);
     if (layer_tension_on)
         for (size_t k = 0; k < sizeof layer_tension / sizeof layer_tension[0]; k++)
             if (!set[layer_tension[k].p])

@@ -4,11 +4,12 @@ convergence with resolution, how much the rate moves with the fit window, and th
 nonlinear stage's self-convergence.
 
     python3 scripts/layer_study.py [--nx 80,150] [--ratios 2,5,10] [--ri 0,0.2,0.4]
-        [--fine 300 [--fine-ri 0,0.2]] [--sheet] [--thickness 0.05] [--reynolds RE]
+        [--fine 300 [--fine-ri 0,0.2]] [--sheet] [--thickness 0.05] [--preset P] [--reynolds RE]
         [--smoothing-length S] [--set KEY=VALUE ...]
         [--out out/layer_study] [--docs docs/validation/shear-layer] [cluster options]
 
-Each run is the library's preset shear_layer (docs/reference.md, "Presets"): the velocity
+Each run is the library's preset shear_layer, or with --preset shear_layer_rate that layer
+set up for its rate over more e-folds (docs/reference.md, "Presets"): the velocity
 U tanh((y - H/2)/delta) across the sharp density interface, delta = thickness H, started with
 the layer's own linear mode (seed flow), run without stop rules to t* = 4 (to t* = 8 for
 Ri >= 0.5, where the layer grows slowly), a sample every 5 steps and a snapshot at every
@@ -84,6 +85,10 @@ TIMES = (2.0, 3.0, 4.0)
 NONLINEAR = [f"{q}_{T:g}" for q in ("amp", "mix", "vke", "diss") for T in TIMES]
 
 
+# the library's shear-layer presets and the prefix of their runs' names
+LAYER_PRESETS = {"shear_layer": "layer", "shear_layer_rate": "layer_rate"}
+
+
 def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None,
               smoothing_length=None, extra=()):
     """A run to t* = 4 with no stop rule: the shear layer, or (scheme paper or growth_rate)
@@ -96,9 +101,9 @@ def layer_run(ratio, ri, nx, thickness, scheme="shear_layer", reynolds=None,
     sets = [f"scheme={scheme}", f"nx={nx}", f"density_ratio={ratio}", "ri_carrier=gravity",
             f"richardson={ri}", f"t_star_end={t_end}", "stop_amplitude=0", "stop_roughness=0",
             "snapshot_every=1", "sample_every=5"]
-    if scheme == "shear_layer":
+    if scheme in LAYER_PRESETS:
         sets.insert(5, f"shear_thickness={thickness}")
-        name = f"layer_d{thickness:g}_r{ratio}_ri{ri:g}_nx{nx}"
+        name = f"{LAYER_PRESETS[scheme]}_d{thickness:g}_r{ratio}_ri{ri:g}_nx{nx}"
         if reynolds:  # the library derives nu = U delta / reynolds (layer_reynolds)
             sets.append(f"layer_reynolds={reynolds:g}")
             name += f"_re{reynolds:g}"
@@ -301,7 +306,7 @@ def plot(rows, docs):
     import matplotlib.pyplot as plt
     import numpy as np
     import khsph
-    layer = [r for r in rows if r["scheme"] == "shear_layer"]
+    layer = [r for r in rows if r["scheme"] in LAYER_PRESETS]
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     show = max((r["nx"] for r in layer), key=lambda n: (sum(x["nx"] == n for x in layer), n),
                default=None)
@@ -344,6 +349,9 @@ def main():
     ap.add_argument("--fine", type=int, help="a finest resolution for density ratio 2")
     ap.add_argument("--fine-ri", help="the Ri of the finest runs (default: all of --ri)")
     ap.add_argument("--thickness", type=float, default=0.05)
+    ap.add_argument("--preset", choices=sorted(LAYER_PRESETS), default="shear_layer",
+                    help="the layer runs' preset (default shear_layer; shear_layer_rate: the "
+                         "layer set up for its rate over more e-folds)")
     ap.add_argument("--reynolds", type=float,
                     help="the layer's Reynolds number U delta / nu (a physical viscosity)")
     ap.add_argument("--smoothing-length", type=float,
@@ -369,7 +377,8 @@ def main():
     for kv in a.extra:
         if "=" not in kv or kv.split("=")[0] in ("nx", "density_ratio", "richardson", "scheme"):
             ap.error(f"--set {kv}: want KEY=VALUE, a parameter other than those the study varies")
-    layer = dict(reynolds=a.reynolds, smoothing_length=a.smoothing_length, extra=a.extra)
+    layer = dict(scheme=a.preset, reynolds=a.reynolds, smoothing_length=a.smoothing_length,
+                 extra=a.extra)
     runs = [layer_run(r, ri, n, a.thickness, **layer) for n in nxs for r in ratios for ri in ris]
     if a.fine:  # first: the longest runs
         fine_ri = [float(x) for x in a.fine_ri.split(",")] if a.fine_ri else ris

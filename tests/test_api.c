@@ -613,6 +613,45 @@ static void test_mixing_thickness(void **state)
     khsph_destroy(s);
 }
 
+/* shear_layer_rate is shear_layer with four values of its own (zeta0 0.0002,
+ * the same fit top 0.02 H, equal_stiffness, fit_roughness 0.01): every other
+ * parameter, the derived ones and surface tension's settings included, is
+ * shear_layer's, whatever carries Ri; a caller's value still wins. */
+static void test_shear_layer_rate_preset(void **state)
+{
+    (void)state;
+    const char *carrier[3] = {"gravity", "sigma", "split"};
+    for (int c = 0; c < 3; c++) {
+        khsph_system *a = new_sys(), *b = new_sys();
+        assert_int_equal(khsph_set_text(a, "scheme", "shear_layer_rate"), KHSPH_OK);
+        assert_int_equal(khsph_set_text(b, "scheme", "shear_layer"), KHSPH_OK);
+        assert_int_equal(khsph_set(b, KHSPH_P_ZETA0, 0.0002), KHSPH_OK);
+        assert_int_equal(khsph_set(b, KHSPH_P_FIT_ROUGHNESS, 0.01), KHSPH_OK);
+        assert_int_equal(khsph_set_text(b, "sound_speed_rule", "equal_stiffness"), KHSPH_OK);
+        for (int k = 0; k < 2; k++) {
+            khsph_system *x = k ? b : a;
+            assert_int_equal(khsph_set(x, KHSPH_P_DENSITY_RATIO, 5.0), KHSPH_OK);
+            assert_int_equal(khsph_set_text(x, "ri_carrier", carrier[c]), KHSPH_OK);
+            assert_int_equal(khsph_set(x, KHSPH_P_RICHARDSON, 0.3), KHSPH_OK);
+        }
+        for (int i = 0; i < khsph_param_count(); i++)
+            if (i != KHSPH_P_SCHEME)
+                assert_true(get(a, (khsph_param)i) == get(b, (khsph_param)i));
+        assert_true(get(a, KHSPH_P_SOUND_SPEED_RULE) == KHSPH_SOUND_EQUAL_STIFFNESS &&
+                    get(a, KHSPH_P_FIT_ROUGHNESS) == 0.01 && get(a, KHSPH_P_ZETA0) == 0.0002 &&
+                    get(a, KHSPH_P_FIT_HI) == 0.02 && get(a, KHSPH_P_SHEAR_THICKNESS) == 0.05);
+        assert_int_equal(source(a, KHSPH_P_SOUND_SPEED_RULE), KHSPH_SOURCE_PRESET);
+        /* surface tension's settings, as shear_layer's, where it carries Ri */
+        assert_true(get(a, KHSPH_P_H_OVER_DX) == (c ? 2.0 : 1.0));
+        khsph_destroy(b);
+        /* the caller's rule wins over the preset's */
+        assert_int_equal(khsph_set_text(a, "sound_speed_rule", "common"), KHSPH_OK);
+        assert_true(get(a, KHSPH_P_SOUND_SPEED_RULE) == KHSPH_SOUND_COMMON);
+        assert_int_equal(source(a, KHSPH_P_SOUND_SPEED_RULE), KHSPH_SOURCE_CALLER);
+        khsph_destroy(a);
+    }
+}
+
 /* layer_reynolds: nu = U delta H / Re, the caller's nu wins over a preset's
  * Re, both from the caller is an error, and a caller's Re needs a layer */
 static void test_layer_reynolds(void **state)
@@ -678,7 +717,7 @@ static void test_presets(void **state)
         assert_int_equal(source(s, p), want);
         assert_true(get(s, p) == def || p == KHSPH_P_RICHARDSON);
     }
-    assert_int_equal(governed, 16);
+    assert_int_equal(governed, 17);
     assert_true(get(s, KHSPH_P_SEED) == KHSPH_SEED_FLOW && get(s, KHSPH_P_ALPHA) == 0.0 &&
                 get(s, KHSPH_P_ZETA0) == 0.01 && get(s, KHSPH_P_FIT_HI) == 0.02 &&
                 get(s, KHSPH_P_FIT_LO) == 0.2 * 0.01 &&
@@ -750,7 +789,7 @@ static void test_presets(void **state)
     assert_true(get(s, KHSPH_P_SOUND_SPEED_FACTOR) == 20.0);
     assert_int_equal(khsph_set_text(s, "scheme", "growth_rate"), KHSPH_OK);
     assert_true(get(s, KHSPH_P_SHEAR_THICKNESS) == 0.0);
-    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, 3), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_SCHEME, 4), KHSPH_ERR_RANGE);
     khsph_destroy(s);
     /* ... and so does one set after it */
     s = new_sys();
@@ -1267,6 +1306,7 @@ int main(void)
         cmocka_unit_test(test_theory),
         cmocka_unit_test(test_fits),
         cmocka_unit_test(test_presets),
+        cmocka_unit_test(test_shear_layer_rate_preset),
         cmocka_unit_test(test_layer_reynolds),
         cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),

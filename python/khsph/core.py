@@ -172,8 +172,9 @@ class System:
     """A particle system (khsph_system).  ``System(scheme="growth_rate", nx=80,
     density_ratio=5, ri_carrier="gravity", richardson=0.3)`` sets parameters
     by their library names; ``ri_carrier`` is applied first.  The preset
-    (``scheme``: "growth_rate", the default, "shear_layer" or "paper") fills in
-    what the caller does not set.  Use as a context manager or call close()."""
+    (``scheme``: "growth_rate", the default, "shear_layer", "shear_layer_rate"
+    or "paper") fills in what the caller does not set.  Use as a context
+    manager or call close()."""
 
     def __init__(self, **params):
         self._owner = _Owner()

@@ -119,7 +119,8 @@ def test_parameter_round_trip():
     # a new system's values: the default preset (growth_rate) governs alpha
     assert table["alpha"]["default"] == 0.0 and table["alpha"]["max"] == 10
     assert table["alpha"]["preset"] and not table["nx"]["preset"]
-    assert table["scheme"]["choices"] == ["paper", "growth_rate", "shear_layer"]
+    assert table["scheme"]["choices"] == ["paper", "growth_rate", "shear_layer",
+                                          "shear_layer_rate"]
     s = khsph.System(ri_carrier="split", richardson=0.6, ri_gravity_fraction=0.5,
                      kernel="wendland2", alpha=0.0123, nx=48, threads=2)
     p = s.params
