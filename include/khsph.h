@@ -250,7 +250,10 @@ typedef enum khsph_param {
  *   (sound_speed_rule equal_stiffness: the heavy fluid's roughening at the
  *   particle scale, driven by its stiffness, comes later), and the window
  *   ended where the roughness passes 0.01 dx; everything else, surface
- *   tension's settings included, as shear_layer.  At 150 x 150 the amplitude
+ *   tension's settings included, as shear_layer (where surface tension
+ *   carries Ri its rate is then the viscous layer's, further below the
+ *   inviscid theory over the longer window: growth_rate is the preset for a
+ *   rate with surface tension).  At 150 x 150 the amplitude
  *   follows the layer's eigenmode within 1.7 % over at least 3 e-folds, the
  *   rate within 0.7 % of theory, for density ratios 2, 5 and 10 at Ri <= 0.2
  *   and ratios 5 and 10 at Ri 0.4 (docs/validation.md).  The roll-up comes
