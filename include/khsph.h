@@ -253,11 +253,11 @@ typedef enum khsph_param {
  *   tension's settings included, as shear_layer (where surface tension
  *   carries Ri its rate is then the viscous layer's, further below the
  *   inviscid theory over the longer window: growth_rate is the preset for a
- *   rate with surface tension).  At 150 x 150 the amplitude
- *   follows the layer's eigenmode within 1.7 % over at least 3 e-folds, the
- *   rate within 0.7 % of theory, for density ratios 2, 5 and 10 at Ri <= 0.2
- *   and ratios 5 and 10 at Ri 0.4 (docs/validation.md).  The roll-up comes
- *   ln(10) / G later than under shear_layer. */
+ *   rate with surface tension).  At 150 x 150 the amplitude follows the
+ *   layer's eigenmode within 1.63 % over 3.0-4.7 e-folds of the mode, the
+ *   rate within 0.70 % of theory, for density ratios 2, 5 and 10 at
+ *   Ri <= 0.2 and ratios 5 and 10 at Ri 0.4 (docs/validation.md).  The
+ *   roll-up comes ln(10) / G later than under shear_layer. */
 typedef enum khsph_scheme {
     KHSPH_SCHEME_PAPER = 0,
     KHSPH_SCHEME_GROWTH_RATE = 1,
