@@ -9,6 +9,15 @@
 
 /* Constants fixed at set-up, the cell grid and the arrays for n particles.
  * vref is the reference speed for the sound speed (see README). */
+/* The least c^2 that keeps gravity's compression of the rest state within
+ * hydrostatic_compression: g H / hydrostatic_compression where that is > 0,
+ * gravity acts and sound_speed is not given explicitly, else 0 (no floor). */
+static double hydrostatic_c2_floor(const khsph_system *s)
+{
+    const double *P = s->param, hc = P[KHSPH_P_HYDROSTATIC_COMPRESSION];
+    return hc > 0.0 && s->g > 0.0 && !(P[KHSPH_P_SOUND_SPEED] > 0.0) ? s->g * s->H / hc : 0.0;
+}
+
 int khsph__prepare(khsph_system *s, size_t n, double vref)
 {
     const double *P = s->param;
@@ -42,9 +51,9 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
      * g H / c^2: the column's weight over the bottom fluid's rho c^2.  Where that
      * would use up the density bound, hydrostatic_compression stiffens the fluid
      * instead; an explicit sound_speed is kept as given. */
-    const double hc = P[KHSPH_P_HYDROSTATIC_COMPRESSION];
-    if (hc > 0.0 && s->g > 0.0 && !(P[KHSPH_P_SOUND_SPEED] > 0.0))
-        s->c = fmax(s->c, sqrt(s->g * s->H / hc));
+    const double floor = hydrostatic_c2_floor(s);
+    if (floor > 0.0)
+        s->c = fmax(s->c, sqrt(floor));
     khsph__set_phase_sound(s);
     khsph__images_init(&s->img, s->L, s->H);
     s->vref = vref;
@@ -64,18 +73,13 @@ int khsph__prepare(khsph_system *s, size_t n, double vref)
 
 void khsph__set_phase_sound(khsph_system *s)
 {
-    const double *P = s->param, c2 = s->c * s->c, rmin = fmin(s->rho1, s->rho2);
-    const double hc = P[KHSPH_P_HYDROSTATIC_COMPRESSION];
-    const int floor = hc > 0.0 && s->g > 0.0 && !(P[KHSPH_P_SOUND_SPEED] > 0.0);
-    for (int32_t k = 1; k <= 2; k++) {
-        double v = c2;
-        if ((int)P[KHSPH_P_SOUND_SPEED_RULE] == KHSPH_SOUND_EQUAL_STIFFNESS) {
-            v = c2 * rmin / khsph__rest_density(s, k);
-            if (floor)
-                v = fmax(v, s->g * s->H / hc);
-        }
-        s->c2_phase[k == 2] = v;
-    }
+    const double c2 = s->c * s->c, rmin = fmin(s->rho1, s->rho2);
+    const double floor = hydrostatic_c2_floor(s);
+    for (int32_t k = 1; k <= 2; k++)
+        s->c2_phase[k == 2] =
+            (int)s->param[KHSPH_P_SOUND_SPEED_RULE] == KHSPH_SOUND_EQUAL_STIFFNESS
+                ? fmax(c2 * rmin / khsph__rest_density(s, k), floor)
+                : c2;
 }
 
 void khsph__set_p0(khsph_system *s)

@@ -22,9 +22,10 @@
  * each wall to the interface (RK4 on steps that resolve the layer), and finds
  * c by the secant method in the complex plane, following the unstable mode
  * from the vortex sheet (delta small) to the asked thickness in steps of
- * delta that shrink where the mode changes fast (follow_mode).  Only growing modes are computed: a neutral mode of a
- * smooth layer has a critical layer (U = c) that this shooting does not
- * handle, so the stable side is reported as no growth. */
+ * delta that shrink where the mode changes fast (follow_mode).  Only growing
+ * modes are computed: a neutral mode of a smooth layer has a critical layer
+ * (U = c) that this shooting does not handle, so the stable side is reported
+ * as no growth. */
 #include "internal.h"
 
 #include <complex.h>
@@ -194,12 +195,10 @@ static int follow_mode(layer *L, double thickness, double complex *c)
             *c = cn, d = dn;
             ratio = fmin(2.0, 1.0 + 2.0 * (ratio - 1.0));
         } else if ((ratio = 1.0 + 0.5 * (ratio - 1.0)) < 1.0 + 1e-3) {
-            L->delta = d;
             return 1;
         }
     }
-    L->delta = thickness;
-    return d < thickness;
+    return d < thickness; /* on success the last solve was at delta = thickness */
 }
 
 KHSPH_API int khsph_theory_omega_layer(double rho1, double rho2, double u1, double u2, double g,

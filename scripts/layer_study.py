@@ -177,26 +177,21 @@ def analyse(run):
     win = (t >= rate["tstar_from"]) & (t <= rate["tstar_to"]) if fitted else t < 0
     g0 = khsph.growth_rate(run["meta"]["ratio"], 0.0)
     if ge > 0 and rate["model"] == "sinh":  # the flow seed (shear_layer, growth_rate)
-        lin = zeta0 * (g0 / ge) * np.sinh(ge * t[win])
+        lin = zeta0 * (g0 / ge) * np.sinh(ge * t)
     elif ge > 0 and rate["model"] == "cosh":  # the displacement start (paper)
-        lin = zeta0 * np.cosh(ge * t[win])
+        lin = zeta0 * np.cosh(ge * t)
     else:
-        lin = np.full(win.sum(), np.nan)
-    follow = float(np.max(np.abs(a[win] / H / lin - 1))) if win.sum() else float("nan")
+        lin = np.full(len(t), np.nan)
+    follow = float(np.max(np.abs(a[win] / H / lin[win] - 1))) if win.sum() else float("nan")
     # the same comparison where the roughness first passes each of ROUGH_LEVELS dx: what the
     # grid-scale roughness does to the first mode's amplitude (roughness.csv)
-    past = {}
-    if ge > 0 and rate["model"] in ("sinh", "cosh"):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lin_all = (zeta0 * (g0 / ge) * np.sinh(ge * t) if rate["model"] == "sinh"
-                       else zeta0 * np.cosh(ge * t))
-        dx = s["parameters"]["length"] / s["parameters"]["nx"]
-        for level in ROUGH_LEVELS:
-            over = np.nonzero(rough > level * dx)[0]
-            i = over[0] if len(over) else None
-            past[f"tstar_rough{level:g}"] = float(t[i]) if i is not None else float("nan")
-            past[f"follow_rough{level:g}"] = (float(a[i] / H / lin_all[i] - 1) if i is not None
-                                              else float("nan"))
+    past, dx = {}, s["parameters"]["length"] / s["parameters"]["nx"]
+    for level in ROUGH_LEVELS:
+        over = np.nonzero(rough > level * dx)[0]
+        i = over[0] if len(over) else None
+        past[f"tstar_rough{level:g}"] = float(t[i]) if i is not None else float("nan")
+        past[f"follow_rough{level:g}"] = (float(a[i] / H / lin[i] - 1) if i is not None
+                                          else float("nan"))
     amp_efolds = float(np.log(a[win][-1] / a[win][0])) if win.sum() else float("nan")
     row = dict(run["meta"], run=run["name"], status=s["status"], tstar_end=s["tstar"],
                G=G if fitted else float("nan"), G_theory=ge,
