@@ -552,7 +552,13 @@ typedef enum khsph_diag {
                                           * modes m = max(2, nx/8) .. max(2, nx/4)
                                           * (wavelengths 4 .. 8 dx); 0 to
                                           * round-off for a flat or smooth
-                                          * interface on the lattice            */
+                                          * interface on the lattice.  The sum
+                                          * runs over every heavy particle, so
+                                          * the bulk lattice's disorder counts
+                                          * too: under gravity at h = dx the
+                                          * rows by the bottom wall pass the
+                                          * interface first (docs/method.md,
+                                          * the square lattice under pressure) */
     KHSPH_DIAG_MIXING_THICKNESS = 12,    /* mixing-layer thickness [m]: the
                                           * integral over y of 4 f (1 - f), f
                                           * the heavy volume fraction of bands
