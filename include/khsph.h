@@ -187,7 +187,8 @@ typedef enum khsph_param {
     KHSPH_P_KINEMATIC_VISCOSITY = 41,/* physical viscosity nu of both fluids [m^2/s] */
     KHSPH_P_LAYER_REYNOLDS = 42,     /* the layer's U delta / nu (0: nu as set)   */
     KHSPH_P_SOUND_SPEED_RULE = 43,   /* khsph_sound_speed_rule                    */
-    KHSPH_P_COUNT_ = 44              /* this header's count (not ABI; see above)  */
+    KHSPH_P_ROUGHNESS_BAND = 44,     /* roughness weight's width / H (0: none)    */
+    KHSPH_P_COUNT_ = 45              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
 /* The presets (parameter scheme).  All govern the same parameters:
@@ -552,13 +553,18 @@ typedef enum khsph_diag {
                                           * modes m = max(2, nx/8) .. max(2, nx/4)
                                           * (wavelengths 4 .. 8 dx); 0 to
                                           * round-off for a flat or smooth
-                                          * interface on the lattice.  The sum
-                                          * runs over every heavy particle, so
-                                          * the bulk lattice's disorder counts
-                                          * too: under gravity at h = dx the
-                                          * rows by the bottom wall pass the
-                                          * interface first (docs/method.md,
-                                          * the square lattice under pressure) */
+                                          * interface on the lattice.  With
+                                          * roughness_band = 0 the sum runs over
+                                          * every heavy particle, so the bulk
+                                          * lattice's disorder counts too (under
+                                          * gravity at h = dx the rows by the
+                                          * bottom wall pass the interface
+                                          * first: docs/method.md, the square
+                                          * lattice under pressure); with b > 0
+                                          * each V_i is weighted by exp(-(y_i -
+                                          * y_m)^2 / (2 (b H)^2)), y_m the mean
+                                          * interface height (heavy volume / L),
+                                          * so it is the interface's own        */
     KHSPH_DIAG_MIXING_THICKNESS = 12,    /* mixing-layer thickness [m]: the
                                           * integral over y of 4 f (1 - f), f
                                           * the heavy volume fraction of bands

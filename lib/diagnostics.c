@@ -57,6 +57,9 @@ static size_t block_size(size_t n)
 typedef struct heavy_spec {
     double k, colw; /* k = 2 pi / L */
     int m1, nm, ncol;
+    /* the modes' weight exp(-(y - ym)^2 ib2) (roughness_band; ib2 = 0: none) */
+    const double *y;
+    double ym, ib2;
 } heavy_spec;
 
 static size_t heavy_width(const heavy_spec *h) { return 2 * (size_t)h->nm + (size_t)h->ncol; }
@@ -84,8 +87,9 @@ static void heavy_block(size_t i0, size_t i1, const double *x, const int32_t *ph
                 tr[i] = v * ck;
                 ti[i] = v * sk;
             }
-            const double c1 = ck, s1 = -sk;
-            double c = nm > 0 ? v * cos(km * xi) : 0.0, sn = nm > 0 ? -v * sin(km * xi) : 0.0;
+            const double c1 = ck, s1 = -sk, d = h->ib2 > 0.0 ? h->y[i] - h->ym : 0.0;
+            const double vm = h->ib2 > 0.0 ? v * exp(-d * d * h->ib2) : v; /* the modes' */
+            double c = nm > 0 ? vm * cos(km * xi) : 0.0, sn = nm > 0 ? -vm * sin(km * xi) : 0.0;
             for (int m = 0; m < nm; m++) {
                 p[2 * m] += c;
                 p[2 * m + 1] += sn;
@@ -167,6 +171,29 @@ static void roughness_modes(int nx, heavy_spec *h)
     const int m1 = nx / 8 > 2 ? nx / 8 : 2, m2 = nx / 4 > m1 ? nx / 4 : m1;
     h->m1 = m1;
     h->nm = m2 - m1 + 1;
+}
+
+/* roughness_band b > 0: the roughness modes weight each heavy volume V_i by
+ * exp(-(y_i - y_m)^2 / (2 (b H)^2)), y_m = (heavy volume) / L the mean height
+ * of the interface above the heavy fluid's wall at y = 0 (summed in particle
+ * order).  A row of particles on the lattice has one weight, so the modes of
+ * a flat or smooth interface stay at round-off; the bulk lattice's rows far
+ * from the interface drop out.  V = 1 / psi_i or volume_i. */
+static void roughness_band(heavy_spec *h, size_t n, const double *y, const int32_t *phase,
+                           const double *psi, const double *volume, double L, double H,
+                           double band)
+{
+    h->y = y;
+    h->ym = 0.0;
+    h->ib2 = 0.0;
+    if (!(band > 0.0))
+        return;
+    double vol = 0.0;
+    for (size_t i = 0; i < n; i++)
+        if (phase[i] == 2)
+            vol += psi ? 1.0 / psi[i] : volume[i];
+    h->ym = vol / L;
+    h->ib2 = 1.0 / (2.0 * band * band * H * H);
 }
 
 /* (2/L) times the root of the summed powers of the roughness modes */
@@ -263,11 +290,13 @@ static double *volumes(const khsph_system *s)
     return vol;
 }
 
-double khsph__roughness_of(size_t n, const double *x, const int32_t *phase,
-                           const double *volume, double L, int nx, int *nomem)
+double khsph__roughness_of(size_t n, const double *x, const double *y, const int32_t *phase,
+                           const double *volume, double L, double H, int nx, double band,
+                           int *nomem)
 {
     heavy_spec h = {.k = 2.0 * KHSPH__PI / L};
     roughness_modes(nx, &h);
+    roughness_band(&h, n, y, phase, NULL, volume, L, H, band);
     double *sums = malloc(heavy_width(&h) * sizeof *sums);
     *nomem = !sums || heavy_sums(n, x, phase, volume, 0.0, &h, sums) != KHSPH_OK;
     const double r = *nomem ? NAN : modes_roughness(sums, h.nm, L);
@@ -291,8 +320,9 @@ static int roughness(const khsph_system *s, double *value)
     double *vol = volumes(s);
     int nomem = !vol;
     if (vol)
-        *value = khsph__roughness_of(s->n, s->a.x, s->a.phase, vol, s->L,
-                                     (int)lround(s->L / s->dx), &nomem);
+        *value = khsph__roughness_of(s->n, s->a.x, s->a.y, s->a.phase, vol, s->L, s->H,
+                                     (int)lround(s->L / s->dx),
+                                     s->param[KHSPH_P_ROUGHNESS_BAND], &nomem);
     free(vol);
     return nomem ? khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the roughness") : KHSPH_OK;
 }
@@ -366,6 +396,8 @@ int khsph__sample_diags(khsph_system *s, double *v)
 {
     heavy_spec h = {.k = 2.0 * KHSPH__PI / s->L}; /* the modes' sums, then the columns' */
     roughness_modes((int)lround(s->L / s->dx), &h);
+    roughness_band(&h, s->n, s->a.y, s->a.phase, s->a.psi, NULL, s->L, s->H,
+                   s->param[KHSPH_P_ROUGHNESS_BAND]);
     interface_columns(s->L, s->L * s->H / (double)s->n, 2.0 * s->dx, &h);
     const unsigned want = 1u << SUM_KINETIC | 1u << SUM_POTENTIAL | 1u << SUM_MOMENTUM_X |
                           1u << SUM_VERTICAL_KINETIC | 1u << MAX_DEVIATION |

@@ -413,9 +413,11 @@ void khsph__history_free(khsph_system *s);
 int khsph__history_restore(khsph_system *s, const double *rows, size_t n);
 /* The grid-scale roughness of heavy particles (KHSPH_DIAG_ROUGHNESS) for
  * any data: modes m = max(2, nx/8) .. max(2, nx/4) of the heavy volume
- * (volume: each particle's, not NULL). */
-double khsph__roughness_of(size_t n, const double *x, const int32_t *phase,
-                           const double *volume, double L, int nx, int *nomem);
+ * (volume: each particle's, not NULL), weighted about the mean interface
+ * height when band (roughness_band) > 0. */
+double khsph__roughness_of(size_t n, const double *x, const double *y, const int32_t *phase,
+                           const double *volume, double L, double H, int nx, double band,
+                           int *nomem);
 
 
 #endif

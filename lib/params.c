@@ -189,6 +189,12 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                   "the denser fluid's is c sqrt(rho_min / rho0), so that both "
                                   "have the stiffness rho_min c^2 (the lighter keeps c)",
                                   BY_PRESET, 0, 1, S | I | C | G, sound_rule_choices},
+    [KHSPH_P_ROUGHNESS_BAND] = {"roughness_band", "1",
+                                "the interface roughness weights each heavy particle by "
+                                "exp(-(y - y_m)^2 / (2 (band H)^2)), y_m the mean interface "
+                                "height: the interface's own grid-scale modes, not the bulk "
+                                "lattice's (0: every heavy particle alike)",
+                                0, 0, 1, S, NULL},
 };
 
 #undef S

@@ -255,8 +255,9 @@ static int interface_of(const khsph_snapshot *s, double *zeta, double *halfheigh
                 vol[i] = vdef;
         int nomem = !vol;
         if (vol)
-            *roughness = khsph__roughness_of(s->n, s->field[KHSPH_FIELD_X], phase, vol, L,
-                                             nx > 1 ? nx : 1, &nomem);
+            *roughness = khsph__roughness_of(
+                s->n, s->field[KHSPH_FIELD_X], s->field[KHSPH_FIELD_Y], phase, vol, L, H,
+                nx > 1 ? nx : 1, param_or(s, KHSPH_P_ROUGHNESS_BAND, 0.0), &nomem);
         rc = nomem ? KHSPH_ERR_NOMEM : KHSPH_OK;
     }
     if (rc == KHSPH_OK && mixing) {

@@ -396,3 +396,71 @@ def test_history_stop_rules_and_growth(tmp_path):
     with pytest.raises(khsph.Error) as e:
         khsph.System().growth(model="linear")
     assert "unknown fit model" in e.value.message
+
+
+def _lattice_system(band, nx=40):
+    """A resting two-fluid lattice of nx x nx particles (heavy below H/2)."""
+    s = khsph.System(nx=nx, density_ratio=2, richardson=0, ri_carrier="gravity",
+                     sound_speed=10.0, shear_thickness=0, sample_every=0, stop_amplitude=0,
+                     stop_roughness=0, roughness_band=band)
+    dx = 1.0 / nx
+    g = (np.arange(nx) + 0.5) * dx
+    X, Y = [a.ravel() for a in np.meshgrid(g, g, indexing="xy")]
+    return s, X, Y, dx
+
+
+def _roughness(band, ux_of):
+    s, X, Y, dx = _lattice_system(band)
+    s.set_particles(X + ux_of(X, Y, dx), Y, 0 * X, 0 * X, np.where(Y < 0.5, 2, 1))
+    r = s.diag("roughness")
+    assert s.snapshot().roughness() == pytest.approx(r, rel=1e-12)  # a snapshot's is the same
+    return r, dx
+
+
+def test_roughness_band_leaves_out_the_bulk():
+    """roughness_band: the heavy rows far from the interface drop out of the
+    roughness.  Random x offsets of 10^-3 dx in the 4 rows by the bottom wall
+    (0.4 H below the interface) give the unweighted roughness at least
+    10^-5 dx; with the weight exp(-(y - y_m)^2 / (2 (0.05 H)^2)) (e^-32 there)
+    it is below 10^-6 of that."""
+    rng = np.random.default_rng(7)
+
+    def bulk(X, Y, dx):
+        return np.where(Y < 4 * dx, 1e-3 * dx * rng.standard_normal(X.size), 0.0)
+
+    r0, dx = _roughness(0.0, bulk)
+    rng = np.random.default_rng(7)
+    r1, _ = _roughness(0.05, bulk)
+    assert r0 > 1e-5 * dx
+    assert r1 < 1e-6 * r0
+
+
+def test_roughness_band_keeps_the_interface():
+    """An x offset a sin(m k x) (m = nx/8, one of the roughness modes) of the
+    3 heavy rows under the interface: the roughness with and without the
+    weight is its definition, (2/L) sqrt(sum_m |sum_heavy w_i V_i e^{-i m k
+    x_i}|^2) over m = nx/8 .. nx/4 with V_i = m_i / rho_i and w_i = exp(-(y_i -
+    y_m)^2 / (2 b^2 H^2)), y_m = (heavy volume) / L (within 1e-9), and the
+    weight keeps most of it (the rows lie within 0.0625 H of the interface,
+    weights 0.46-0.97)."""
+    nx, b = 40, 0.05
+    m = nx // 8
+
+    def corrugate(X, Y, dx):
+        rows = (Y < 0.5) & (Y > 0.5 - 3 * dx)
+        return np.where(rows, 1e-6 * dx * np.sin(2 * math.pi * m * X), 0.0)
+
+    got = {}
+    for band in (0.0, b):
+        s, X, Y, dx = _lattice_system(band, nx)
+        s.set_particles(X + corrugate(X, Y, dx), Y, 0 * X, 0 * X, np.where(Y < 0.5, 2, 1))
+        x, y = np.asarray(s.field("x")), np.asarray(s.field("y"))
+        heavy = np.asarray(s.field("phase")) == 2
+        V = (np.asarray(s.field("mass")) / np.asarray(s.field("density")))[heavy]
+        w = np.exp(-(y[heavy] - V.sum()) ** 2 / (2 * band * band)) if band > 0 else 1.0
+        k = 2 * math.pi * np.arange(nx // 8, nx // 4 + 1)
+        S = ((w * V)[:, None] * np.exp(-1j * np.outer(x[heavy], k))).sum(0)
+        want = 2.0 * np.sqrt((np.abs(S) ** 2).sum())
+        got[band] = s.diag("roughness")
+        assert got[band] == pytest.approx(want, rel=1e-9)
+    assert 0.5 < got[b] / got[0.0] < 1.0
