@@ -64,6 +64,14 @@ typedef struct heavy_spec {
 
 static size_t heavy_width(const heavy_spec *h) { return 2 * (size_t)h->nm + (size_t)h->ncol; }
 
+/* A particle's volume in the heavy sums: 1 / psi_i, volume_i, or vdef,
+ * whichever is given first. */
+static inline double heavy_volume(const double *psi, const double *volume, double vdef,
+                                  size_t i)
+{
+    return psi ? 1.0 / psi[i] : (volume ? volume[i] : vdef);
+}
+
 /* One block [i0, i1) of the heavy volume's sums into p (heavy_width(h)
  * values, zeroed): p[2j], p[2j + 1] = sum V e^{-i (m1 + j) k x} as (re, im),
  * by recurrence from e^{-i m1 k x}; then the columns' volumes.  With tr and
@@ -80,7 +88,7 @@ static void heavy_block(size_t i0, size_t i1, const double *x, const int32_t *ph
     for (size_t i = i0; i < i1; i++) {
         if (phase[i] != 2)
             continue;
-        const double v = psi ? 1.0 / psi[i] : (volume ? volume[i] : vdef), xi = x[i];
+        const double v = heavy_volume(psi, volume, vdef, i), xi = x[i];
         if (nm > 0 || tr) {
             const double ck = cos(k * xi), sk = sin(k * xi);
             if (tr) {
@@ -191,7 +199,7 @@ static void roughness_band(heavy_spec *h, size_t n, const double *y, const int32
     double vol = 0.0;
     for (size_t i = 0; i < n; i++)
         if (phase[i] == 2)
-            vol += psi ? 1.0 / psi[i] : volume[i];
+            vol += heavy_volume(psi, volume, 0.0, i);
     h->ym = vol / L;
     h->ib2 = 1.0 / (2.0 * band * band * H * H);
 }
