@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Where each preset fails: the KHI case over density ratio and Richardson number, carried
-by gravity and by surface tension, for the presets paper, growth_rate and shear_layer, at
-nx = 80 and 150, and one-parameter scans around the recommended preset.
+by gravity and by surface tension, for the presets paper, growth_rate, shear_layer and
+shear_layer_rate, at nx = 80 and 150, and one-parameter scans around the recommended preset.
 
     python3 scripts/stability_map.py [--nx 80 150] [--presets ...] [--ratios ...] [--ri ...]
                                      [--carriers ...] [--no-scans] [--set KEY=VALUE ...]
-                                     [--analyse-only]
+                                     [--analyse-only] [--keep-table]
                                      [--out docs/stability]
                                      [--scheduler ADDR | --slurm ...]
 
@@ -26,7 +26,9 @@ library's defaults otherwise (walls = barrier).  Each point is classified:
 The grid of points is the product of the options; runs are cached in out/stability/NAME/
 (--runs; reused when made with the same settings), and the tables hold every point of the
 grid of the defaults and the options together that has a result, so that several
-invocations (a cheap grid at nx = 80, a subset at 150) add up.  Writes OUT/map.csv,
+invocations (a cheap grid at nx = 80, a subset at 150) add up; with --keep-table the
+rows of OUT/map.csv and OUT/scans.csv whose runs are not in the cache are kept too (the committed tables
+then grow by the runs made now).  Writes OUT/map.csv,
 OUT/scans.csv, OUT/map.md (the tables docs/STABILITY.md shows) and OUT/map.png.  The runs
 go through dask.distributed (scripts/study.py: a local cluster by default).
 """
@@ -43,7 +45,7 @@ import study  # noqa: E402
 
 RUNS = os.path.join(ROOT, "out", "stability")
 ACCURATE, INACCURATE = 0.02, 0.05
-PRESETS = ("growth_rate", "shear_layer", "paper")
+PRESETS = ("growth_rate", "shear_layer", "shear_layer_rate", "paper")
 NXS = (80, 150)
 RATIOS = (2, 5, 10, 100, 1000)
 RIS = (0.0, 0.5, 0.9, 2.0)
@@ -215,6 +217,28 @@ def markdown(rows, scans):
     return "\n".join(out) + "\n"
 
 
+def kept_rows(path, grid, have):
+    """The rows of a map.csv written before whose runs are in `grid` but not in `have`,
+    with the types that classify() gives."""
+    if not os.path.exists(path):
+        return []
+    ints = ("nx", "steps")
+    floats = ("ri", "tstar_reached", "G", "G_theory", "error", "max_amplitude_over_zeta0",
+              "max_density_deviation", "wall_reflections", "wall_seconds")
+    out = []
+    for r in csv.DictReader(open(path)):
+        if r["run"] not in grid or r["run"] in have:
+            continue
+        for k in ints:
+            r[k] = int(r[k])
+        for k in floats:
+            r[k] = float(r[k]) if r[k] not in ("", "nan") else float("nan")
+        ratio = float(r["ratio"])
+        r["ratio"] = int(ratio) if ratio == int(ratio) else ratio
+        out.append(r)
+    return out
+
+
 def main():
     global RUNS
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -229,6 +253,9 @@ def main():
                     help="a parameter for every point of the map (the grid again under another "
                          "setting; its runs are named for it); the scans are left out")
     ap.add_argument("--analyse-only", action="store_true", help="tables from the cached runs")
+    ap.add_argument("--keep-table", action="store_true",
+                    help="keep the rows of OUT/map.csv and OUT/scans.csv whose runs are not "
+                         "in the cache")
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "stability"),
                     help="where the tables and the figure go")
@@ -253,8 +280,14 @@ def main():
     full = map_points(PRESETS, sorted(set(NXS) | set(a.nx)), sorted(set(RATIOS) | set(ratios)),
                       sorted(set(RIS) | set(a.ri)), extra)
     rows = [classify(r) for r in full if os.path.exists(study.result_path(r, RUNS)[1])]
+    if a.keep_table:
+        rows += kept_rows(os.path.join(a.out, "map.csv"), {r["name"] for r in full},
+                          {r["run"] for r in rows})
     scans = [] if extra else [classify(r) for r in scan_points()
                               if os.path.exists(study.result_path(r, RUNS)[1])]
+    if a.keep_table and not extra:
+        scans += kept_rows(os.path.join(a.out, "scans.csv"), {r["name"] for r in scan_points()},
+                           {r["run"] for r in scans})
     os.makedirs(a.out, exist_ok=True)
     study.write_csv(os.path.join(a.out, "map.csv"), rows, KEYS)
     study.write_csv(os.path.join(a.out, "scans.csv"), scans, KEYS)
