@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Where the heavy fluid's grid-scale roughness lives: by depth, over time.
+"""Where a fluid's grid-scale roughness lives: by depth, over time.
 
 The library's roughness (history column `roughness`, KHSPH_DIAG_ROUGHNESS) is
 the heavy volume's Fourier modes nx/8 .. nx/4 summed over every heavy
@@ -8,6 +8,9 @@ not only at the interface.  This script runs a case and, every --every t*,
 prints that same measure (the library's, through khsph.Snapshot) for the heavy
 particles of each group of --rows lattice rows, grouped by the row each
 particle started in (bottom wall first, the interface last), and the total.
+With --fluid light the same measure is taken of the light particles of each
+group of the light fluid's rows (the interface first, the top wall last), as
+if they were the heavy volume; the total stays the library's.
 
     python3 scripts/roughness_by_depth.py --set scheme=shear_layer_rate \
         --set density_ratio=5 --set richardson=0.4 --t-end 3.2
@@ -41,6 +44,8 @@ def main():
     ap.add_argument("--every", type=float, default=0.2, help="t* between lines (default 0.2)")
     ap.add_argument("--rows", type=int, default=0,
                     help="lattice rows per group (default: the heavy rows in 10 groups)")
+    ap.add_argument("--fluid", choices=("heavy", "light"), default="heavy",
+                    help="whose rows are grouped (default heavy)")
     ap.add_argument("--threads", type=int, default=2)
     a = ap.parse_args()
     params = dict(nx=150, ri_carrier="gravity", shear_thickness=0.05, stop_amplitude=0,
@@ -57,8 +62,10 @@ def main():
     row = np.empty(ids.size, int)
     row[ids] = np.floor(np.asarray(s.field("y", copy=True)) / dx).astype(int)
     heavy_rows = int(row[ids[np.asarray(s.field("phase", copy=True)) == 2]].max()) + 1
-    per = a.rows if a.rows > 0 else max(1, heavy_rows // 10)
-    groups = [(g, min(g + per, heavy_rows)) for g in range(0, heavy_rows, per)]
+    first, last = (0, heavy_rows) if a.fluid == "heavy" else (heavy_rows, int(row.max()) + 1)
+    phase = 2 if a.fluid == "heavy" else 1
+    per = a.rows if a.rows > 0 else max(1, (last - first) // 10)
+    groups = [(g, min(g + per, last)) for g in range(first, last, per)]
     print("tstar,total," + ",".join(f"rows_{g0}_{g1 - 1}" for g0, g1 in groups))
     snap_params = {"nx": nx, "length": L, "height": H}
     t = 0.0
@@ -67,11 +74,11 @@ def main():
         s.advance(t_star=t)
         fields = {k: np.asarray(s.field(k)) for k in ("x", "y", "density", "mass", "phase")}
         r = row[np.asarray(s.field("id")).astype(int)]
-        heavy = fields["phase"] == 2
+        mine = fields["phase"] == phase
         out = [s.diag("roughness") / dx]
         for g0, g1 in groups:
             f = dict(fields)
-            f["phase"] = np.where(heavy & (r >= g0) & (r < g1), 2, 1)
+            f["phase"] = np.where(mine & (r >= g0) & (r < g1), 2, 1)
             out.append(khsph.Snapshot.from_arrays(t_star=t, params=snap_params, **f).roughness()
                        / dx)
         print(f"{s.t_star:.3f}," + ",".join(f"{v:.3e}" for v in out), flush=True)
