@@ -28,13 +28,6 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import khsph  # noqa: E402
 
 
-def number(text):
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -54,7 +47,7 @@ def main():
         key, sep, value = item.partition("=")
         if not sep:
             ap.error(f"--set {item!r}: expected KEY=VALUE")
-        params[key] = number(value)
+        params[key] = value  # the library reads number text and choice names alike
     s = khsph.System(**params).setup_khi()
     nx, L, H = int(s.get("nx")), s.get("length"), s.get("height")
     dx = L / nx
