@@ -188,8 +188,29 @@ typedef enum khsph_param {
     KHSPH_P_LAYER_REYNOLDS = 42,     /* the layer's U delta / nu (0: nu as set)   */
     KHSPH_P_SOUND_SPEED_RULE = 43,   /* khsph_sound_speed_rule                    */
     KHSPH_P_ROUGHNESS_BAND = 44,     /* roughness weight's width / H (0: none)    */
-    KHSPH_P_COUNT_ = 45              /* this header's count (not ABI; see above)  */
+    KHSPH_P_DYE = 45,                /* 1: particles carry a passive dye (below)  */
+    KHSPH_P_DYE_THICKNESS = 46,      /* the dye's initial profile width / H       */
+    KHSPH_P_DYE_DIFFUSIVITY = 47,    /* the dye's diffusivity D [m^2/s]           */
+    KHSPH_P_LAYER_PECLET = 48,       /* the layer's U delta / D (0: D as set)     */
+    KHSPH_P_COUNT_ = 49              /* this header's count (not ABI; see above)  */
 } khsph_param;
+
+/* The dye (dye = 1).  Each particle carries a passive concentration C that
+ * moves with it and diffuses at dye_diffusivity D by the SPH Laplacian of
+ * Brookshaw (1985) and Cleary & Monaghan (1999):
+ *   dC_i/dt = 2 D sum_j V_j (C_i - C_j) (dW/dr)_ij / r_ij,  V_j = 1 / psi_j,
+ * whose pair terms conserve the dye's volume sum_i V_i C_i and give the
+ * walls no flux (a ghost carries its particle's C).  It is taken with the
+ * viscous terms' explicit step, C^{n+1} = C^n + dt dC/dt at the mid-step
+ * positions, and the time step keeps dt <= cfl * 0.5 h^2 / D.  The KHI
+ * set-up starts it at C = (1 - tanh((y - eta(x)) / (dye_thickness H))) / 2
+ * across the set-up's interface eta (dye_thickness 0: the heavy indicator,
+ * 1 in the heavy fluid and 0 in the light); khsph_set_particles takes only
+ * dye_thickness 0.  The phases, and so the density, do not diffuse; the dye
+ * gives the interface's measures a finite Peclet number U delta / D
+ * (layer_peclet), the dissipation scale of a well-posed roll-up
+ * (KHSPH_DIAG_DYE_AMPLITUDE, KHSPH_DIAG_DYE_MIXING_THICKNESS; Lecoanet et
+ * al. 2016).  Without the dye no array is copied and no pass runs. */
 
 /* The presets (parameter scheme).  All govern the same parameters:
  * shear_thickness, seed, zeta0, alpha, background_pressure,
@@ -513,7 +534,9 @@ typedef enum khsph_field {
     KHSPH_FIELD_MASS = 6,     /* double, kg/m                                */
     KHSPH_FIELD_PHASE = 7,    /* int32, 1 (light, upper) or 2 (heavy, lower) */
     KHSPH_FIELD_ID = 8,       /* int32, stable particle identifier           */
-    KHSPH_FIELD_COUNT_ = 9
+    KHSPH_FIELD_DYE = 9,      /* double, the dye's concentration (dye = 1
+                               * only; without it KHSPH_ERR_NODATA)          */
+    KHSPH_FIELD_COUNT_ = 10
 } khsph_field;
 
 KHSPH_API const char *khsph_field_name(khsph_field f);
@@ -574,7 +597,16 @@ typedef enum khsph_diag {
                                           * the instability feeds from the
                                           * shear's (0 for the undisturbed
                                           * parallel flow)                      */
-    KHSPH_DIAG_COUNT_ = 14
+    KHSPH_DIAG_DYE_AMPLITUDE = 14,       /* the dye's first Fourier mode [m]:
+                                          * (2/L) |sum_i V_i C_i e^{-i k x_i}|,
+                                          * the amplitude with the dye C for the
+                                          * heavy indicator (khsph_dye_amplitude_of;
+                                          * dye = 1 only, else KHSPH_ERR_NODATA) */
+    KHSPH_DIAG_DYE_MIXING_THICKNESS = 15, /* the mixing thickness with the dye's
+                                          * band averages for f [m]
+                                          * (khsph_dye_mixing_thickness_of; dye = 1
+                                          * only, else KHSPH_ERR_NODATA)        */
+    KHSPH_DIAG_COUNT_ = 16
 } khsph_diag;
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d);
@@ -609,6 +641,21 @@ KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase
 KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t *phase,
                                         const double *volume, double L, double H, double band,
                                         double *thickness);
+
+/** The dye's first Fourier mode, (2/L) |sum_i V_i C_i exp(-i k x_i)| with
+ *  k = 2 pi / L: the interface amplitude of khsph_amplitude_of with the dye
+ *  C in place of the heavy indicator (the same for C = 1 heavy, 0 light; a
+ *  column's integral of C is its interface height, whatever the profile's
+ *  width).  volumes NULL: all L*H/n. */
+KHSPH_API int khsph_dye_amplitude_of(size_t n, const double *x, const double *dye,
+                                     const double *volume, double L, double H, double *zeta);
+/** The mixing thickness of khsph_mixing_thickness_of with f_j the bands'
+ *  volume-weighted mean dye, sum V C / sum V, in place of the heavy fraction:
+ *  for a smooth profile it counts the profile's own width too (for
+ *  C = (1 - tanh(y / w)) / 2, 2 w for a flat interface). */
+KHSPH_API int khsph_dye_mixing_thickness_of(size_t n, const double *y, const double *dye,
+                                            const double *volume, double L, double H,
+                                            double band, double *thickness);
 
 /* ---- the amplitude history ------------------------------------------------ */
 /* One row per sample (see "The amplitude history" under stepping). */
@@ -695,6 +742,12 @@ KHSPH_API int khsph_snapshot_roughness(const khsph_snapshot *snap, double *rough
 /** The mixing-layer thickness of a snapshot (khsph_mixing_thickness_of) with
  *  the same volumes, bands dx = L / nx high when nx is recorded. */
 KHSPH_API int khsph_snapshot_mixing_thickness(const khsph_snapshot *snap, double *thickness);
+/** The dye's amplitude and mixing thickness of a snapshot
+ *  (khsph_dye_amplitude_of, khsph_dye_mixing_thickness_of) with the same
+ *  volumes and bands; a snapshot without the dye field: KHSPH_ERR_NODATA.
+ *  Either output may be NULL. */
+KHSPH_API int khsph_snapshot_dye_measures(const khsph_snapshot *snap, double *zeta,
+                                          double *thickness);
 /**
  * Write an XDMF 3 file (atomically) that lets ParaView and VisIt open a series
  * of snapshots as a temporal collection of points: h5_paths as they should
@@ -703,6 +756,14 @@ KHSPH_API int khsph_snapshot_mixing_thickness(const khsph_snapshot *snap, double
 KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const *h5_paths,
                                const double *times, const size_t *counts, char *err,
                                size_t errlen);
+/** The same with the points' data named: the nfields fields (not x or y,
+ *  the geometry) that every one of the files holds.  khsph_xdmf_write names
+ *  vx, vy, density, pressure, mass, phase and id, a system's snapshot
+ *  without the dye. */
+KHSPH_API int khsph_xdmf_write_fields(const char *path, size_t nsnap,
+                                      const char *const *h5_paths, const double *times,
+                                      const size_t *counts, const khsph_field *fields,
+                                      size_t nfields, char *err, size_t errlen);
 
 /* ---- profiling ------------------------------------------------------------ */
 /* Seconds spent per pass since set-up, accumulated only while the profile

@@ -10,7 +10,8 @@
 static const char *const diag_names[KHSPH_DIAG_COUNT_] = {
     "amplitude", "amplitude_halfheight", "kinetic_energy", "potential_energy",
     "momentum_x", "momentum_y", "density_deviation", "mass", "pairs", "max_neighbours", "wall_reflections",
-    "roughness", "mixing_thickness", "vertical_kinetic_energy"};
+    "roughness", "mixing_thickness", "vertical_kinetic_energy", "dye_amplitude",
+    "dye_mixing_thickness"};
 
 KHSPH_API const char *khsph_diag_name(khsph_diag d)
 {
@@ -250,11 +251,12 @@ KHSPH_API int khsph_amplitude_of(size_t n, const double *x, const int32_t *phase
     return KHSPH_OK;
 }
 
-KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t *phase,
-                                        const double *volume, double L, double H, double band,
-                                        double *thickness)
+/* The mixing thickness with f_j the bands' volume-weighted mean of the heavy
+ * indicator (phase) or of the dye (dye), whichever is given. */
+static int mixing_of(size_t n, const double *y, const int32_t *phase, const double *dye,
+                     const double *volume, double L, double H, double band, double *thickness)
 {
-    if (!y || !phase || !thickness)
+    if (!y || (!phase && !dye) || !thickness)
         return KHSPH_ERR_NULL_ARG;
     if (n == 0 || !(L > 0.0) || !(H > 0.0) || !isfinite(L) || !isfinite(H) || isnan(band) ||
         !isfinite(band))
@@ -274,7 +276,7 @@ KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t
         const double v = volume ? volume[i] : vdef, b = floor(y[i] / band);
         const int j = !(b > 0.0) ? 0 : (b >= nband ? nband - 1 : (int)b);
         all[j] += v;
-        heavy[j] += phase[i] == 2 ? v : 0.0;
+        heavy[j] += dye ? v * dye[i] : (phase[i] == 2 ? v : 0.0);
     }
     double sum = 0.0;
     for (int j = 0; j < nband; j++)
@@ -284,6 +286,43 @@ KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t
         }
     free(heavy);
     *thickness = sum * band;
+    return KHSPH_OK;
+}
+
+KHSPH_API int khsph_mixing_thickness_of(size_t n, const double *y, const int32_t *phase,
+                                        const double *volume, double L, double H, double band,
+                                        double *thickness)
+{
+    if (!phase)
+        return KHSPH_ERR_NULL_ARG;
+    return mixing_of(n, y, phase, NULL, volume, L, H, band, thickness);
+}
+
+KHSPH_API int khsph_dye_mixing_thickness_of(size_t n, const double *y, const double *dye,
+                                            const double *volume, double L, double H,
+                                            double band, double *thickness)
+{
+    if (!dye)
+        return KHSPH_ERR_NULL_ARG;
+    return mixing_of(n, y, NULL, dye, volume, L, H, band, thickness);
+}
+
+/* The dye's first mode in particle order (one sum, as khsph__heavy_mode). */
+KHSPH_API int khsph_dye_amplitude_of(size_t n, const double *x, const double *dye,
+                                     const double *volume, double L, double H, double *zeta)
+{
+    if (!x || !dye || !zeta)
+        return KHSPH_ERR_NULL_ARG;
+    if (n == 0 || !(L > 0.0) || !(H > 0.0) || !isfinite(L) || !isfinite(H))
+        return KHSPH_ERR_RANGE;
+    const double vdef = L * H / (double)n, k = 2.0 * KHSPH__PI / L;
+    double a = 0.0, b = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        const double w = (volume ? volume[i] : vdef) * dye[i];
+        a += w * cos(k * x[i]);
+        b -= w * sin(k * x[i]);
+    }
+    *zeta = 2.0 / L * sqrt(a * a + b * b);
     return KHSPH_OK;
 }
 
@@ -450,6 +489,22 @@ static int mixing(const khsph_system *s, double *value)
                                  : rc;
 }
 
+static int dye_measure(const khsph_system *s, khsph_diag d, double *value)
+{
+    if (s->param[KHSPH_P_DYE] == 0.0)
+        return khsph__fail(s, KHSPH_ERR_NODATA, "no dye: %s needs a system set up with dye = 1",
+                           diag_names[d]);
+    double *vol = volumes(s);
+    if (!vol)
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for particle volumes");
+    int rc = d == KHSPH_DIAG_DYE_AMPLITUDE
+                 ? khsph_dye_amplitude_of(s->n, s->a.x, s->a.dye, vol, s->L, s->H, value)
+                 : khsph_dye_mixing_thickness_of(s->n, s->a.y, s->a.dye, vol, s->L, s->H, s->dx,
+                                                 value);
+    free(vol);
+    return rc == KHSPH_ERR_NOMEM ? khsph__fail(s, rc, "out of memory for the dye's measure") : rc;
+}
+
 KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
 {
     if (!s || !value)
@@ -479,6 +534,9 @@ KHSPH_API int khsph_get_diag(const khsph_system *s, khsph_diag d, double *value)
         return roughness(s, value);
     case KHSPH_DIAG_MIXING_THICKNESS:
         return mixing(s, value);
+    case KHSPH_DIAG_DYE_AMPLITUDE:
+    case KHSPH_DIAG_DYE_MIXING_THICKNESS:
+        return dye_measure(s, d, value);
     case KHSPH_DIAG_WALL_REFLECTIONS:
         sum = s->reflections;
         break;

@@ -1014,3 +1014,27 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
     if (end.drift)
         e->flips = flips, e->first = first, e->v2 = v2, e->a2 = a2;
 }
+
+/* ---- the dye's diffusion (khsph.h, the dye) ----
+ * dC_i/dt = 2 D sum_j (C_i - C_j) F_ij / psi_j (Brookshaw's Laplacian, F =
+ * (dW/dr)/r <= 0): a pair's term t = 2 D (C_i - C_j) F gives i t / psi_j and
+ * j -t / psi_i, so sum_i C_i / psi_i changes by none of it.  A ghost j' carries
+ * C_j: the pair {i, j'} stands for {j, i'} too, whose term for j is the same
+ * -t / psi_i, and a particle's pair with its own ghost has none.  Only W's
+ * F and psi enter, not the positions, so the pass may follow the drift. */
+void khsph__pass_dye(khsph_system *s, khsph__parts *P, double dt)
+{
+    const double d2 = 2.0 * s->param[KHSPH_P_DYE_DIFFUSIVITY];
+    const double *psi = P->psi;
+    double *c = P->dye, *dc = s->dyedot;
+    KHSPH__OWNERS(s, P, 1, 0, dc[i] = 0.0) {
+        const double ci = c[i], ipsii = 1.0 / psi[i];
+        double si = 0.0;
+        KHSPH__OWNED_PAIRS({
+            const double t = d2 * (ci - c[j]) * f;
+            si += t / psi[j];
+            dc[j] -= t * ipsii;
+        });
+        dc[i] += si;
+    } KHSPH__OWNERS_END({ c[i] += dt * dc[i]; });
+}

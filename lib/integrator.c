@@ -8,11 +8,12 @@
  *   4. a^{n+1/2} from eq. 8-12, with v^n in the viscous term
  *   5. v^{n+1} = v^n + dt a^{n+1/2}                                (eq. 18)
  *   6. r^{n+1} = r^{n+1/2} + dt/2 v*^{n+1}, v* the XSPH average    (eq. 19)
+ *      (with the dye: C^{n+1} = C^n + dt dC/dt from the pairs at r^{n+1/2})
  *   7. checks; on success a and b swap, else a stays as it was.
  *
  * Time step: dt = cfl * min( h/(c + |v|max), sqrt(h/|a|max), 0.5 h^2/nu,
- * sqrt(rho_min h^3 / (2 pi sigma)) ) with nu = alpha h c / 8 + the physical
- * kinematic_viscosity; with the default
+ * 0.5 h^2/D, sqrt(rho_min h^3 / (2 pi sigma)) ) with nu = alpha h c / 8 + the
+ * physical kinematic_viscosity and D the dye's diffusivity; with the default
  * cfl = 0.25 these are the usual 0.25 (CFL and force), 0.125 (viscous) and
  * 0.25 (capillary, Brackbill et al.) limits.  A fixed dt overrides them.
  */
@@ -48,6 +49,9 @@ double khsph__compute_dt(const khsph_system *s)
     double nu = s->param[KHSPH_P_ALPHA] * h * s->c / 8.0 + s->param[KHSPH_P_KINEMATIC_VISCOSITY];
     if (nu > 0.0)
         lim = fmin(lim, 0.5 * h * h / nu);
+    const double D = s->param[KHSPH_P_DYE] > 0.0 ? s->param[KHSPH_P_DYE_DIFFUSIVITY] : 0.0;
+    if (D > 0.0)
+        lim = fmin(lim, 0.5 * h * h / D);
     if (s->sigma > 0.0)
         lim = fmin(lim, sqrt(fmin(s->rho1, s->rho2) * h * h * h / (2.0 * KHSPH__PI * s->sigma)));
     return s->param[KHSPH_P_CFL] * lim;
@@ -76,7 +80,7 @@ static int predict_and_sort(khsph_system *s, double half)
     khsph__cells *C = &s->cells;
     if (khsph__cells_reserve(C, nth) != KHSPH_OK)
         return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for the cell sort's histograms");
-    const int mark = s->sigma > 0.0;
+    const int mark = s->sigma > 0.0, dye = s->param[KHSPH_P_DYE] > 0.0;
 #pragma omp parallel num_threads(nth)
     {
         int t, nt;
@@ -106,6 +110,11 @@ static int predict_and_sort(khsph_system *s, double half)
             B->phase[k] = A->phase[o];
             B->id[k] = A->id[o];
             B->rho[k] = A->rho[o]; /* target density at set-up (see khsph__evaluate) */
+        }
+        if (dye) {
+#pragma omp for schedule(static)
+            for (int k = 0; k < n; k++)
+                B->dye[k] = A->dye[perm[k]];
         }
         if (mark) /* the interface passes' particles, from b's phases */
             khsph__mark_interface(s, B);
@@ -201,6 +210,8 @@ static int one_step(khsph_system *s, double dt)
         e.kick = 0, e.drift = 1;
         KHSPH__TIMED(s, KHSPH_TIMER_XSPH, khsph__pass_xsph(s, B, &e));
     }
+    if (s->param[KHSPH_P_DYE] > 0.0 && s->param[KHSPH_P_DYE_DIFFUSIVITY] > 0.0)
+        KHSPH__TIMED(s, KHSPH_TIMER_FORCES, khsph__pass_dye(s, B, dt));
     s->flips = e.flips;
     KHSPH__TIMED(s, KHSPH_TIMER_CHECKS, rc = check_state(s, s->steps + 1, e.first));
     if (rc == KHSPH_OK) /* the next time step's maxima (khsph__advance marks them a's) */

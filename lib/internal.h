@@ -35,6 +35,7 @@ double khsph__lattice_psi(const khsph__kernel *k, double dx);
 typedef struct khsph__parts {
     double *x, *y, *vx, *vy, *m;
     double *psi, *rho, *p, *ax, *ay;
+    double *dye;          /* the passive dye C (used when dye = 1) */
     int32_t *phase, *id;
 } khsph__parts;
 
@@ -152,6 +153,7 @@ struct khsph_system {
     double *nxn, *nyn;    /* unit normals (0 where unreliable) */
     double *vxs, *vys;    /* XSPH velocities: the memory of nxn, nyn */
     double *pterm;        /* p / psi^2; between steps, the sampling's scratch */
+    double *dyedot;       /* the dye's dC/dt (khsph__pass_dye) */
     uint8_t *nrel;        /* 1 where the normal is reliable, else 0 */
     uint8_t *mixed;       /* 1 where the 3 x 3 cell block holds two phases, else 0 */
     khsph__cells cells;
@@ -254,6 +256,9 @@ typedef struct khsph__step_end khsph__step_end; /* (below) */
 void khsph__pass_forces(khsph_system *s, khsph__parts *P, khsph__step_end *e);
 /* the XSPH velocity into vxs, vys; then the drift where e->drift (e may be NULL) */
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e);
+/* the dye's diffusion (dye_diffusivity > 0): C += dt dC/dt from the half
+ * list's pairs and psi, so after any of the step's passes (khsph.h, the dye) */
+void khsph__pass_dye(khsph_system *s, khsph__parts *P, double dt);
 
 /* profiling (system.c): run STMT, adding its wall time to timer K when the
  * profile parameter is on. */

@@ -195,6 +195,24 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                                 "height: the interface's own grid-scale modes, not the bulk "
                                 "lattice's (0: every heavy particle alike)",
                                 0, 0, 1, S, NULL},
+    [KHSPH_P_DYE] = {"dye", "1",
+                     "1: each particle carries a passive dye C, advected with it and diffused "
+                     "at dye_diffusivity (khsph.h, the dye); 0: none",
+                     0, 0, 1, S | I, NULL},
+    [KHSPH_P_DYE_THICKNESS] = {"dye_thickness", "1",
+                               "the dye's initial profile (1 - tanh((y - eta) / (this H))) / 2 "
+                               "across the KHI set-up's interface eta (0: 1 in the heavy fluid, "
+                               "0 in the light)",
+                               0, 0, 0.25, S, NULL},
+    [KHSPH_P_DYE_DIFFUSIVITY] = {"dye_diffusivity", "m^2/s",
+                                 "the dye's diffusivity D (0: carried without diffusion; derived "
+                                 "from layer_peclet where that is > 0 and this is not set)",
+                                 0, 0, 1e3, 0, NULL},
+    [KHSPH_P_LAYER_PECLET] = {"layer_peclet", "1",
+                              "the shear layer's Peclet number U delta / D: where > 0, "
+                              "dye_diffusivity = velocity shear_thickness height / this (0: "
+                              "dye_diffusivity as set)",
+                              0, 0, 1e9, 0, NULL},
 };
 
 #undef S
@@ -332,6 +350,18 @@ static int resolve(const double *user, const unsigned char *set, const double *f
     if (re > 0.0 && !set[KHSPH_P_KINEMATIC_VISCOSITY]) {
         eff[KHSPH_P_KINEMATIC_VISCOSITY] = eff[KHSPH_P_VELOCITY] * delta * eff[KHSPH_P_HEIGHT] / re;
         src[KHSPH_P_KINEMATIC_VISCOSITY] = KHSPH_SOURCE_DERIVED;
+    }
+    /* D from the layer's Peclet number, as nu from its Reynolds number */
+    const double pe = eff[KHSPH_P_LAYER_PECLET];
+    if (pe > 0.0 && set[KHSPH_P_DYE_DIFFUSIVITY] && eff[KHSPH_P_DYE_DIFFUSIVITY] > 0.0) {
+        snprintf(why, whylen, "layer_peclet = %g and dye_diffusivity = %g are both set; set one "
+                 "(layer_peclet gives D = velocity shear_thickness height / layer_peclet), the "
+                 "other to 0", pe, eff[KHSPH_P_DYE_DIFFUSIVITY]);
+        return KHSPH_ERR_PARAM;
+    }
+    if (pe > 0.0) {
+        eff[KHSPH_P_DYE_DIFFUSIVITY] = eff[KHSPH_P_VELOCITY] * delta * eff[KHSPH_P_HEIGHT] / pe;
+        src[KHSPH_P_DYE_DIFFUSIVITY] = KHSPH_SOURCE_DERIVED;
     }
     const int given = (int)eff[KHSPH_P_RI_CARRIER] == KHSPH_RI_GIVEN;
     src[KHSPH_P_RICHARDSON] = given ? KHSPH_SOURCE_DERIVED : src[KHSPH_P_RICHARDSON];

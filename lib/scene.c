@@ -233,6 +233,20 @@ static int fresh(khsph_system *s)
                            "layer_reynolds = %g needs a shear layer (shear_thickness > 0): a "
                            "vortex sheet has no thickness to scale the viscosity by; set "
                            "kinematic_viscosity instead", re);
+    const double pe = s->param[KHSPH_P_LAYER_PECLET];
+    if (pe > 0.0 && !(s->param[KHSPH_P_SHEAR_THICKNESS] > 0.0))
+        return khsph__fail(s, KHSPH_ERR_PARAM,
+                           "layer_peclet = %g needs a shear layer (shear_thickness > 0): a "
+                           "vortex sheet has no thickness to scale the diffusivity by; set "
+                           "dye_diffusivity instead", pe);
+    if (s->param[KHSPH_P_DYE] == 0.0) {
+        const char *what = s->param[KHSPH_P_DYE_DIFFUSIVITY] > 0.0 ? "dye_diffusivity"
+                           : s->param[KHSPH_P_DYE_THICKNESS] > 0.0 ? "dye_thickness"
+                                                                   : NULL;
+        if (what)
+            return khsph__fail(s, KHSPH_ERR_PARAM,
+                               "%s is set but dye = 0: there is no dye; set dye = 1", what);
+    }
     return KHSPH_OK;
 }
 
@@ -282,6 +296,8 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
     if (rc)
         return rc;
     const double g = s->g, delta = P[KHSPH_P_SHEAR_THICKNESS] * H;
+    const int dye = P[KHSPH_P_DYE] > 0.0;
+    const double wdye = P[KHSPH_P_DYE_THICKNESS] * H;
     khsph__parts *A = &s->a;
     for (int j = 0; j < ny; j++)
         for (int i = 0; i < nx; i++) {
@@ -302,6 +318,9 @@ KHSPH_API int khsph_setup_khi(khsph_system *s)
             A->phase[q] = heavy ? 2 : 1;
             A->id[q] = (int32_t)q;
             A->rho[q] = (heavy ? s->rho2 : s->rho1) + dp / khsph__c2(s, A->phase[q]);
+            if (dye)
+                A->dye[q] = wdye > 0.0 ? 0.5 * (1.0 - tanh((y - eta) / wdye))
+                                       : khsph__colour(A->phase[q]);
         }
     if (seed != KHSPH_SEED_DISPLACEMENT && zeta_seed > 0.0 && U != 0.0) {
         rc = seed_mode(s, dx, U, zeta_seed, seed == KHSPH_SEED_FLOW);
@@ -327,6 +346,11 @@ KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, co
     if (n == 0 || n > ((size_t)1 << 27) - 1)
         return khsph__fail(s, KHSPH_ERR_RANGE, "particle count %zu must be in [1, %d]", n,
                            (1 << 27) - 1);
+    if (s->param[KHSPH_P_DYE_THICKNESS] > 0.0)
+        return khsph__fail(s, KHSPH_ERR_PARAM,
+                           "dye_thickness = %g needs the KHI set-up's interface; with "
+                           "khsph_set_particles the dye starts as the heavy indicator "
+                           "(dye_thickness 0)", s->param[KHSPH_P_DYE_THICKNESS]);
     const double L = s->param[KHSPH_P_LENGTH], H = s->param[KHSPH_P_HEIGHT];
     double vmax = 0.0;
     for (size_t i = 0; i < n; i++) {
@@ -358,6 +382,7 @@ KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, co
         A->id[i] = (int32_t)i;
         A->rho[i] = phase[i] == 2 ? s->rho2 : s->rho1;
         A->m[i] = mass ? mass[i] : 0.0;
+        A->dye[i] = khsph__colour(phase[i]); /* used only with dye = 1 */
     }
     return finish(s, mass == NULL);
 }

@@ -81,6 +81,8 @@ KHSPH_API int khsph_snapshot_from_system(const khsph_system *sys, khsph_snapshot
     if (rc)
         return khsph__fail(sys, rc, "cannot allocate a snapshot of %zu particles", sys->n);
     for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        if (f == KHSPH_FIELD_DYE && sys->param[KHSPH_P_DYE] == 0.0)
+            continue; /* no dye: the field is absent */
         s->field[f] = malloc(sys->n * sizeof(double));
         if (!s->field[f]) {
             khsph_snapshot_free(s);
@@ -288,6 +290,35 @@ KHSPH_API int khsph_snapshot_mixing_thickness(const khsph_snapshot *s, double *t
     return s && thickness ? interface_of(s, NULL, NULL, NULL, thickness) : KHSPH_ERR_NULL_ARG;
 }
 
+KHSPH_API int khsph_snapshot_dye_measures(const khsph_snapshot *s, double *zeta,
+                                          double *thickness)
+{
+    if (!s)
+        return KHSPH_ERR_NULL_ARG;
+    const double *dye = s->field[KHSPH_FIELD_DYE];
+    const double *x = s->field[KHSPH_FIELD_X], *y = s->field[KHSPH_FIELD_Y];
+    const double *m = s->field[KHSPH_FIELD_MASS], *rho = s->field[KHSPH_FIELD_DENSITY];
+    if (!dye || !x || !y)
+        return KHSPH_ERR_NODATA;
+    double *vol = NULL;
+    if (m && rho) {
+        if (!(vol = malloc(s->n * sizeof *vol)))
+            return KHSPH_ERR_NOMEM;
+        for (size_t i = 0; i < s->n; i++)
+            vol[i] = m[i] / rho[i];
+    }
+    const double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
+    const double band = s->has_param[KHSPH_P_NX] && s->param[KHSPH_P_NX] > 0.0
+                            ? L / s->param[KHSPH_P_NX] : 0.0;
+    int rc = KHSPH_OK;
+    if (zeta)
+        rc = khsph_dye_amplitude_of(s->n, x, dye, vol, L, H, zeta);
+    if (rc == KHSPH_OK && thickness)
+        rc = khsph_dye_mixing_thickness_of(s->n, y, dye, vol, L, H, band, thickness);
+    free(vol);
+    return rc;
+}
+
 /* ---- atomic files ---- */
 
 /* A temporary name beside path, unique to this process and call. */
@@ -366,18 +397,25 @@ static int commit_file(const char *tmp, const char *path, char *err, size_t errl
     return KHSPH_OK;
 }
 
-KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const *h5, const double *times,
-                               const size_t *counts, char *err, size_t errlen)
+KHSPH_API int khsph_xdmf_write_fields(const char *path, size_t nsnap, const char *const *h5,
+                                      const double *times, const size_t *counts,
+                                      const khsph_field *fields, size_t nfields, char *err,
+                                      size_t errlen)
 {
-    if (!path || (nsnap && (!h5 || !times || !counts)))
+    if (!path || (nsnap && (!h5 || !times || !counts)) || (nfields && !fields))
         return say(err, errlen, KHSPH_ERR_NULL_ARG, "NULL argument");
+    for (size_t a = 0; a < nfields; a++)
+        if (khsph_field_is_int(fields[a]) < 0 || fields[a] == KHSPH_FIELD_X ||
+            fields[a] == KHSPH_FIELD_Y)
+            return say(err, errlen, KHSPH_ERR_ARG,
+                       "fields[%zu] = %d is not a field of the points' data (x and y are their "
+                       "geometry)", a, (int)fields[a]);
     char tmp[4200];
     if (temp_name(path, tmp, sizeof tmp, 0))
         return say(err, errlen, KHSPH_ERR_ARG, "path too long: '%s'", path);
     FILE *f = fopen(tmp, "w");
     if (!f)
         return say(err, errlen, KHSPH_ERR_IO, "cannot create '%s': %s", tmp, strerror(errno));
-    static const char *const names[] = {"vx", "vy", "density", "pressure", "mass", "phase", "id"};
     fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
                "  <Grid Name=\"khsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
     for (size_t k = 0; k < nsnap; k++) {
@@ -390,12 +428,13 @@ KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const
             fprintf(f, "     <DataItem Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
                        "Format=\"HDF\">%s:/%s</DataItem>\n", n, h5[k], c ? "y" : "x");
         fprintf(f, "    </Geometry>\n");
-        for (int a = 0; a < 7; a++) {
-            int is_int = a >= 5;
+        for (size_t a = 0; a < nfields; a++) {
+            const int is_int = khsph_field_is_int(fields[a]);
+            const char *name = khsph_field_name(fields[a]);
             fprintf(f, "    <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n"
                        "     <DataItem Dimensions=\"%zu\" NumberType=\"%s\" Precision=\"%d\" "
                        "Format=\"HDF\">%s:/%s</DataItem>\n    </Attribute>\n",
-                    names[a], n, is_int ? "Int" : "Float", is_int ? 4 : 8, h5[k], names[a]);
+                    name, n, is_int ? "Int" : "Float", is_int ? 4 : 8, h5[k], name);
         }
         fprintf(f, "   </Grid>\n");
     }
@@ -405,6 +444,18 @@ KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const
         return say(err, errlen, KHSPH_ERR_IO, "cannot write '%s' (disk full or read-only?)", tmp);
     }
     return commit_file(tmp, path, err, errlen);
+}
+
+KHSPH_API int khsph_xdmf_write(const char *path, size_t nsnap, const char *const *h5,
+                               const double *times, const size_t *counts, char *err,
+                               size_t errlen)
+{
+    static const khsph_field fields[] = {KHSPH_FIELD_VX,       KHSPH_FIELD_VY,
+                                         KHSPH_FIELD_DENSITY,  KHSPH_FIELD_PRESSURE,
+                                         KHSPH_FIELD_MASS,     KHSPH_FIELD_PHASE,
+                                         KHSPH_FIELD_ID};
+    return khsph_xdmf_write_fields(path, nsnap, h5, times, counts, fields,
+                                   sizeof fields / sizeof fields[0], err, errlen);
 }
 
 #ifdef KHSPH_HAVE_HDF5
@@ -838,8 +889,10 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
                    since == floor(since) &&
                    read_attr_double(file, "stop_reason", &stop) == 0 && stop >= 0 &&
                    stop <= KHSPH_STOP_SATURATED && stop == floor(stop);
+    f[KHSPH_FIELD_DYE] = NULL; /* present exactly when the run has the dye */
     for (int k = 0; complete && k < KHSPH_FIELD_COUNT_; k++)
-        complete = khsph_snapshot_field(s, (khsph_field)k, &f[k]) == KHSPH_OK;
+        complete = (k == KHSPH_FIELD_DYE && s->param[KHSPH_P_DYE] == 0.0) ||
+                   khsph_snapshot_field(s, (khsph_field)k, &f[k]) == KHSPH_OK;
     if (!complete) {
         khsph_snapshot_free(s);
         return say(err, errlen, KHSPH_ERR_FORMAT,
@@ -915,6 +968,7 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
         A->m[i] = f[KHSPH_FIELD_MASS][i];
         A->phase[i] = (int32_t)f[KHSPH_FIELD_PHASE][i];
         A->id[i] = (int32_t)f[KHSPH_FIELD_ID][i];
+        A->dye[i] = f[KHSPH_FIELD_DYE] ? f[KHSPH_FIELD_DYE][i] : 0.0;
     }
     sys->have_particles = 1;
     sys->t = s->t;

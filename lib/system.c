@@ -101,8 +101,8 @@ KHSPH_API const char *khsph_errmsg(const khsph_system *s)
 /* The per-particle arrays of the handle: the committed state a and the work
  * buffer b (10 double and 2 int32 arrays each), the scratch arrays and the
  * neighbour counts, listed once for allocation and release. */
-#define KHSPH__NSCRATCH 5
-#define KHSPH__NDOUBLE (2 * 10 + KHSPH__NSCRATCH) /* double arrays */
+#define KHSPH__NSCRATCH 6
+#define KHSPH__NDOUBLE (2 * 11 + KHSPH__NSCRATCH) /* double arrays */
 #define KHSPH__NINT32 (2 * 2 + 1)                  /* int32: phase, id; nnb */
 #define KHSPH__NUINT8 2                            /* uint8: nrel, mixed */
 static void particle_arrays(khsph_system *s, double **d[KHSPH__NDOUBLE],
@@ -112,15 +112,16 @@ static void particle_arrays(khsph_system *s, double **d[KHSPH__NDOUBLE],
     int k = 0;
     for (int q = 0; q < 2; q++) {
         double **f[] = {&P[q]->x,   &P[q]->y,   &P[q]->vx,  &P[q]->vy, &P[q]->m,
-                        &P[q]->psi, &P[q]->rho, &P[q]->p,   &P[q]->ax, &P[q]->ay};
-        _Static_assert(sizeof f / sizeof f[0] == 10, "khsph__parts' double arrays");
-        for (int l = 0; l < 10; l++)
+                        &P[q]->psi, &P[q]->rho, &P[q]->p,   &P[q]->ax, &P[q]->ay,
+                        &P[q]->dye};
+        _Static_assert(sizeof f / sizeof f[0] == 11, "khsph__parts' double arrays");
+        for (int l = 0; l < 11; l++)
             d[k++] = f[l];
         e[2 * q] = &P[q]->phase;
         e[2 * q + 1] = &P[q]->id;
     }
     e[4] = &s->nnb;
-    double **all[] = {&s->gx, &s->gy, &s->nxn, &s->nyn, &s->pterm};
+    double **all[] = {&s->gx, &s->gy, &s->nxn, &s->nyn, &s->pterm, &s->dyedot};
     _Static_assert(sizeof all / sizeof all[0] == KHSPH__NSCRATCH, "KHSPH__NSCRATCH");
     for (int l = 0; l < KHSPH__NSCRATCH; l++)
         d[k++] = all[l];
@@ -355,7 +356,7 @@ KHSPH_API int khsph_generation(const khsph_system *s, uint64_t *gen)
 
 /* ---- fields ---- */
 static const char *const field_names[KHSPH_FIELD_COUNT_] = {
-    "x", "y", "vx", "vy", "density", "pressure", "mass", "phase", "id"};
+    "x", "y", "vx", "vy", "density", "pressure", "mass", "phase", "id", "dye"};
 
 KHSPH_API const char *khsph_field_name(khsph_field f)
 {
@@ -391,6 +392,7 @@ static const double *field_f64(const khsph__parts *P, khsph_field f)
     case KHSPH_FIELD_DENSITY: return P->rho;
     case KHSPH_FIELD_PRESSURE: return P->p;
     case KHSPH_FIELD_MASS: return P->m;
+    case KHSPH_FIELD_DYE: return P->dye;
     default: return NULL;
     }
 }
@@ -408,6 +410,8 @@ static int field_check(const khsph_system *s, khsph_field f, int want_int)
     if (want_int >= 0 && is_int != want_int)
         return khsph__fail(s, KHSPH_ERR_ARG, "field '%s' is %s; use khsph_field_%s",
                            field_names[f], is_int ? "int32" : "double", is_int ? "i32" : "f64");
+    if (f == KHSPH_FIELD_DYE && s->param[KHSPH_P_DYE] == 0.0)
+        return khsph__fail(s, KHSPH_ERR_NODATA, "no dye: this system was set up with dye = 0");
     return KHSPH_OK;
 }
 

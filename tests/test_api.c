@@ -321,7 +321,13 @@ static void test_stages(void **state)
     double *buf = malloc(n * sizeof *buf);
     assert_int_equal(khsph_copy_field(s, KHSPH_FIELD_X, buf, n - 1), KHSPH_ERR_ARG);
     assert_msg_has(s, "destination holds 399 values");
+    /* this system has no dye: its field and measures say so */
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_DYE, &d), KHSPH_ERR_NODATA);
+    assert_msg_has(s, "dye = 0");
+    assert_int_equal(khsph_copy_field(s, KHSPH_FIELD_DYE, buf, n), KHSPH_ERR_NODATA);
     for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        if (f == KHSPH_FIELD_DYE)
+            continue;
         assert_int_equal(khsph_copy_field(s, (khsph_field)f, buf, n), KHSPH_OK);
         if (khsph_field_is_int((khsph_field)f)) {
             assert_int_equal(khsph_field_i32(s, (khsph_field)f, &ip), KHSPH_OK);
@@ -352,6 +358,12 @@ static void test_stages(void **state)
     assert_true(g1 == g0 + 1);
     assert_int_equal(khsph_get_diag(s, (khsph_diag)-1, &v), KHSPH_ERR_PARAM);
     for (int k = 0; k < KHSPH_DIAG_COUNT_; k++) {
+        if (k == KHSPH_DIAG_DYE_AMPLITUDE || k == KHSPH_DIAG_DYE_MIXING_THICKNESS) {
+            assert_int_equal(khsph_get_diag(s, (khsph_diag)k, &v), KHSPH_ERR_NODATA);
+            assert_msg_has(s, "dye = 1");
+            assert_non_null(khsph_diag_name((khsph_diag)k));
+            continue;
+        }
         assert_int_equal(khsph_get_diag(s, (khsph_diag)k, &v), KHSPH_OK);
         assert_true(isfinite(v));
         assert_non_null(khsph_diag_name((khsph_diag)k));
@@ -695,6 +707,72 @@ static void test_layer_reynolds(void **state)
     assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
     assert_true(fabs(get(s, KHSPH_P_KINEMATIC_VISCOSITY) / 1e-4 - 1.0) < 1e-12);
     khsph_destroy(s);
+}
+
+/* The dye's parameters: D = U delta H / Pe from layer_peclet, D and Pe both
+ * set (D > 0) is an error, a dye parameter without dye = 1 and a Peclet
+ * number without a layer are refused at set-up with the reason, and
+ * caller-supplied particles take only the indicator's start. */
+static void test_dye_params(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_true(get(s, KHSPH_P_DYE) == 0.0 && get(s, KHSPH_P_DYE_DIFFUSIVITY) == 0.0);
+    assert_int_equal(khsph_set_text(s, "scheme", "shear_layer"), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_LAYER_PECLET, 100.0), KHSPH_OK);
+    /* U = 0.5 m/s, delta = 0.05 H, H = 1 m: D = 2.5e-4 m^2/s */
+    assert_true(fabs(get(s, KHSPH_P_DYE_DIFFUSIVITY) / 2.5e-4 - 1.0) < 1e-12);
+    assert_int_equal(source(s, KHSPH_P_DYE_DIFFUSIVITY), KHSPH_SOURCE_DERIVED);
+    assert_int_equal(khsph_set(s, KHSPH_P_DYE_DIFFUSIVITY, 1e-3), KHSPH_ERR_PARAM);
+    assert_msg_has(s, "both set");
+    assert_true(fabs(get(s, KHSPH_P_DYE_DIFFUSIVITY) / 2.5e-4 - 1.0) < 1e-12);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_PARAM); /* no dye to diffuse */
+    assert_msg_has(s, "dye_diffusivity is set but dye = 0");
+    assert_int_equal(khsph_set(s, KHSPH_P_DYE, 1), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    double v;
+    assert_int_equal(khsph_get_diag(s, KHSPH_DIAG_DYE_AMPLITUDE, &v), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_DYE, 0), KHSPH_ERR_STAGE); /* structural */
+    khsph_destroy(s);
+    /* a Peclet number on a vortex sheet */
+    s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_DYE, 1), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_LAYER_PECLET, 100.0), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_PARAM);
+    assert_msg_has(s, "layer_peclet = 100 needs a shear layer");
+    khsph_destroy(s);
+    /* a profile without the dye; a profile with caller-supplied particles */
+    s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_DYE_THICKNESS, 0.05), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_ERR_PARAM);
+    assert_msg_has(s, "dye_thickness is set but dye = 0");
+    assert_int_equal(khsph_set(s, KHSPH_P_DYE, 1), KHSPH_OK);
+    double a[2] = {0.25, 0.75}, b[2] = {0.25, 0.75}, z[2] = {0.0, 0.0};
+    int32_t ph[2] = {2, 1};
+    assert_int_equal(khsph_set_particles(s, 2, a, b, z, z, ph, NULL), KHSPH_ERR_PARAM);
+    assert_msg_has(s, "dye_thickness = 0.05 needs the KHI set-up");
+    assert_int_equal(khsph_set(s, KHSPH_P_DYE_THICKNESS, 0.0), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SOUND_SPEED, 10.0), KHSPH_OK);
+    assert_int_equal(khsph_set_particles(s, 2, a, b, z, z, ph, NULL), KHSPH_OK);
+    const double *c;
+    const int32_t *pp;
+    assert_int_equal(khsph_field_f64(s, KHSPH_FIELD_DYE, &c), KHSPH_OK);
+    assert_int_equal(khsph_field_i32(s, KHSPH_FIELD_PHASE, &pp), KHSPH_OK);
+    for (int i = 0; i < 2; i++)
+        assert_true(c[i] == (pp[i] == 2 ? 1.0 : 0.0));
+    khsph_destroy(s);
+    /* the measures' arguments */
+    double x[2] = {0.1, 0.6}, d[2] = {1.0, 0.5};
+    assert_int_equal(khsph_dye_amplitude_of(2, x, NULL, NULL, 1.0, 1.0, &v), KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_dye_amplitude_of(0, x, d, NULL, 1.0, 1.0, &v), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_dye_mixing_thickness_of(2, x, d, NULL, -1.0, 1.0, 0.0, &v),
+                     KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_dye_mixing_thickness_of(2, x, NULL, NULL, 1.0, 1.0, 0.0, &v),
+                     KHSPH_ERR_NULL_ARG);
+    assert_int_equal(khsph_snapshot_dye_measures(NULL, &v, &v), KHSPH_ERR_NULL_ARG);
 }
 
 static void test_presets(void **state)
@@ -1217,13 +1295,20 @@ static void test_snapshots(void **state)
     khsph_particle_count(s, &n);
     khsph_snapshot_count(b, &nb);
     assert_int_equal(n, nb);
+    double v1, v2;
     for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
         const double *da, *db;
+        if (f == KHSPH_FIELD_DYE) { /* no dye in this run: absent from both */
+            assert_int_equal(khsph_snapshot_field(a, (khsph_field)f, &da), KHSPH_ERR_NODATA);
+            assert_int_equal(khsph_snapshot_field(b, (khsph_field)f, &db), KHSPH_ERR_NODATA);
+            assert_int_equal(khsph_snapshot_dye_measures(b, &v1, NULL), KHSPH_ERR_NODATA);
+            continue;
+        }
         assert_int_equal(khsph_snapshot_field(a, (khsph_field)f, &da), KHSPH_OK);
         assert_int_equal(khsph_snapshot_field(b, (khsph_field)f, &db), KHSPH_OK);
         assert_memory_equal(da, db, n * sizeof *da);
     }
-    double t, ts, v1, v2;
+    double t, ts;
     int64_t step;
     khsph_snapshot_get_time(b, &t, &ts, &step);
     assert_int_equal(step, 2);
@@ -1278,6 +1363,16 @@ static void test_snapshots(void **state)
     double times[1] = {0};
     size_t counts[1] = {n};
     assert_int_equal(khsph_xdmf_write(path, 1, names, times, counts, err, sizeof err), KHSPH_OK);
+    /* the points' data named: only fields that are not the geometry */
+    const khsph_field with_dye[2] = {KHSPH_FIELD_PHASE, KHSPH_FIELD_DYE};
+    const khsph_field geometry[1] = {KHSPH_FIELD_Y};
+    assert_int_equal(khsph_xdmf_write_fields(path, 1, names, times, counts, with_dye, 2, err,
+                                             sizeof err), KHSPH_OK);
+    assert_int_equal(khsph_xdmf_write_fields(path, 1, names, times, counts, geometry, 1, err,
+                                             sizeof err), KHSPH_ERR_ARG);
+    assert_non_null(strstr(err, "geometry"));
+    assert_int_equal(khsph_xdmf_write_fields(path, 1, names, times, counts, NULL, 1, err,
+                                             sizeof err), KHSPH_ERR_NULL_ARG);
     snprintf(path, sizeof path, "%s/no/x.xdmf", dir);
     assert_int_equal(khsph_xdmf_write(path, 1, names, times, counts, err, sizeof err),
                      KHSPH_ERR_IO);
@@ -1308,6 +1403,7 @@ int main(void)
         cmocka_unit_test(test_presets),
         cmocka_unit_test(test_shear_layer_rate_preset),
         cmocka_unit_test(test_layer_reynolds),
+        cmocka_unit_test(test_dye_params),
         cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),
         cmocka_unit_test(test_history_is_diagnostics),

@@ -494,9 +494,9 @@ static void test_flow_seed(void **state)
     khsph_destroy(s);
 }
 
-/* Every pass on (gravity, surface tension, artificial viscosity, XSPH, and
- * with nu > 0 the physical viscosity): 1 and 2 threads must give bitwise
- * identical particle data. */
+/* Every pass on (gravity, surface tension, artificial viscosity, XSPH, the
+ * dye, and with nu > 0 the physical viscosity and the dye's diffusion): 1 and
+ * 2 threads must give bitwise identical particle data. */
 static void threads_with(double nu)
 {
     khsph_system *s[2];
@@ -504,6 +504,9 @@ static void threads_with(double nu)
         s[k] = khi(32, 5.0, "split", 0.4);
         OK(khsph_set(s[k], KHSPH_P_THREADS, k + 1));
         OK(khsph_set(s[k], KHSPH_P_KINEMATIC_VISCOSITY, nu));
+        OK(khsph_set(s[k], KHSPH_P_DYE, 1)); /* carried, and with nu > 0 diffused too */
+        OK(khsph_set(s[k], KHSPH_P_DYE_THICKNESS, 0.02));
+        OK(khsph_set(s[k], KHSPH_P_DYE_DIFFUSIVITY, nu));
         OK(khsph_setup_khi(s[k]));
         OK(khsph_step(s[k], 60));
     }
@@ -725,6 +728,120 @@ static void test_viscous_decay(void **state)
     assert_true(fabs(a0 - 1.0) < 1e-3);
 }
 
+/* The dye's diffusion across a flat interface at rest (density ratio 1, no
+ * gravity, U = 0: the lattice stays put).  From the step C = 1 below y = H/2
+ * and 0 above, the diffusion equation gives C(y, t) = erfc((y - H/2) /
+ * (2 sqrt(D t))) / 2 (the walls, 10 diffusion lengths away, add nothing).
+ * With D = 0.01 m^2/s and t = 0.25 s the profile's width 2 sqrt(D t) is
+ * 0.1 H = 3.2 dx at nx = 32.  Bounds: every row's mean C within 0.01 of the
+ * erfc (measured 6.5e-3; 1.2e-3 at nx = 64, width 6.4 dx: the discrete
+ * Laplacian's error falls at second order in dx / width), the
+ * dye's volume sum_i C_i / psi_i kept to 1e-12, and without diffusion the
+ * dye unchanged to the bit. */
+static khsph_system *dye_at_rest(double D)
+{
+    khsph_system *s = still_layers(32, 0.0);
+    OK(khsph_set(s, KHSPH_P_GRAVITY, 0.0));
+    OK(khsph_set(s, KHSPH_P_DENSITY_RATIO, 1.0));
+    OK(khsph_set(s, KHSPH_P_SOUND_SPEED, 1.0));
+    OK(khsph_set(s, KHSPH_P_DYE, 1));
+    OK(khsph_set(s, KHSPH_P_DYE_DIFFUSIVITY, D));
+    OK(khsph_set(s, KHSPH_P_THREADS, 2));
+    OK(khsph_setup_khi(s));
+    return s;
+}
+
+static double dye_volume(const khsph_system *s, size_t n)
+{
+    const double *c, *rho, *m;
+    OK(khsph_field_f64(s, KHSPH_FIELD_DYE, &c));
+    OK(khsph_field_f64(s, KHSPH_FIELD_DENSITY, &rho));
+    OK(khsph_field_f64(s, KHSPH_FIELD_MASS, &m));
+    double v = 0.0;
+    for (size_t i = 0; i < n; i++)
+        v += c[i] * m[i] / rho[i];
+    return v;
+}
+
+static void test_dye_diffusion(void **state)
+{
+    (void)state;
+    const double D = 0.01, t = 0.25, w = 2.0 * sqrt(D * t);
+    khsph_system *s = dye_at_rest(D);
+    size_t n;
+    OK(khsph_particle_count(s, &n));
+    const double v0 = dye_volume(s, n);
+    OK(khsph_advance_to(s, t));
+    const double v1 = dye_volume(s, n);
+    enum { NY = 32 };
+    double sum[NY] = {0}, cnt[NY] = {0};
+    const double *y, *c;
+    OK(khsph_field_f64(s, KHSPH_FIELD_Y, &y));
+    OK(khsph_field_f64(s, KHSPH_FIELD_DYE, &c));
+    for (size_t i = 0; i < n; i++) {
+        const int j = (int)floor(y[i] * NY);
+        assert_true(j >= 0 && j < NY);
+        sum[j] += c[i];
+        cnt[j] += 1.0;
+    }
+    double worst = 0.0;
+    for (int j = 0; j < NY; j++) {
+        const double yj = (j + 0.5) / NY, exact = 0.5 * erfc((yj - 0.5) / w);
+        worst = fmax(worst, fabs(sum[j] / cnt[j] - exact));
+    }
+    printf("# dye at rest, D = %g m^2/s, t = %g s (width %.3g H): rows' mean C within %.2e of "
+           "the erfc; dye volume changed by %.1e\n", D, t, w, worst, fabs(v1 / v0 - 1.0));
+    assert_true(worst < 0.01);
+    assert_true(fabs(v1 / v0 - 1.0) < 1e-12);
+    khsph_destroy(s);
+    /* no diffusion: the dye moves with its particle and keeps its value */
+    s = dye_at_rest(0.0);
+    OK(khsph_step(s, 20));
+    OK(khsph_field_f64(s, KHSPH_FIELD_Y, &y));
+    OK(khsph_field_f64(s, KHSPH_FIELD_DYE, &c));
+    for (size_t i = 0; i < n; i++)
+        assert_true(c[i] == (y[i] < 0.5 ? 1.0 : 0.0));
+    khsph_destroy(s);
+}
+
+/* The dye's measures at set-up.  dye_thickness 0 is the heavy indicator, so
+ * its amplitude and mixing thickness are the phase's (to round-off: the sums
+ * run in another order).  A column's integral of the profile (1 - tanh((y -
+ * eta)/w))/2 is eta(x) whatever w, so the dye's amplitude is the set-up's
+ * zeta0 = 0.05 H itself, closer than the lattice's step (0.0497); for a flat
+ * interface its mixing thickness is the integral of sech^2(y / w), 2 w. */
+static void test_dye_measures(void **state)
+{
+    (void)state;
+    for (int k = 0; k < 2; k++) {
+        khsph_system *s = still_layers(64, 0.05);
+        OK(khsph_set(s, KHSPH_P_DYE, 1));
+        OK(khsph_set(s, KHSPH_P_DYE_THICKNESS, k ? 0.02 : 0.0));
+        OK(khsph_setup_khi(s));
+        const double a = diag(s, KHSPH_DIAG_AMPLITUDE), ad = diag(s, KHSPH_DIAG_DYE_AMPLITUDE);
+        const double m = diag(s, KHSPH_DIAG_MIXING_THICKNESS);
+        const double md = diag(s, KHSPH_DIAG_DYE_MIXING_THICKNESS);
+        printf("# dye_thickness %g: amplitude %.6f (phase %.6f), mixing thickness %.5f (phase "
+               "%.5f)\n", k ? 0.02 : 0.0, ad, a, md, m);
+        if (k == 0) {
+            assert_true(fabs(ad / a - 1.0) < 1e-12);
+            assert_true(fabs(md / m - 1.0) < 1e-12);
+        } else {
+            assert_true(fabs(ad / 0.05 - 1.0) < 1e-3);
+            assert_true(fabs(a / 0.05 - 1.0) > 5e-3); /* the step's lattice error */
+        }
+        khsph_destroy(s);
+    }
+    khsph_system *s = still_layers(64, 0.0);
+    OK(khsph_set(s, KHSPH_P_DYE, 1));
+    OK(khsph_set(s, KHSPH_P_DYE_THICKNESS, 0.02));
+    OK(khsph_setup_khi(s));
+    const double md = diag(s, KHSPH_DIAG_DYE_MIXING_THICKNESS);
+    assert_true(fabs(md / 0.04 - 1.0) < 1e-3);
+    assert_true(diag(s, KHSPH_DIAG_MIXING_THICKNESS) == 0.0);
+    khsph_destroy(s);
+}
+
 /* Shear-free interfacial gravity wave (docs/theory.md): with U = 0 the displaced
  * interface is a standing wave, w^2 = k g (rho2 - rho1) / (rho1 coth(k h1) +
  * rho2 coth(k h2)); for density ratio 2, g = 2 m/s^2, k = 2 pi, h1 = h2 =
@@ -842,6 +959,9 @@ static void test_restart_bitwise(void **state)
     OK(khsph_set(a, KHSPH_P_BACKGROUND_PRESSURE_RULE, KHSPH_PRESSURE_POSITIVE));
     OK(khsph_set(a, KHSPH_P_HYDROSTATIC_REFERENCE, KHSPH_REFERENCE_LIGHT));
     OK(khsph_set(a, KHSPH_P_KINEMATIC_VISCOSITY, 1e-4));
+    OK(khsph_set(a, KHSPH_P_DYE, 1));
+    OK(khsph_set(a, KHSPH_P_DYE_THICKNESS, 0.02));
+    OK(khsph_set(a, KHSPH_P_DYE_DIFFUSIVITY, 1e-4));
     OK(khsph_setup_khi(a));
     OK(khsph_step(a, 40));
     assert_int_equal(khsph_checkpoint_write(a, path), KHSPH_OK);
@@ -1050,6 +1170,8 @@ int main(void)
         cmocka_unit_test(test_failure_keeps_state),
         cmocka_unit_test_setup(test_wall_barrier, trap_fpe),
         cmocka_unit_test_setup(test_viscous_decay, trap_fpe),
+        cmocka_unit_test_setup(test_dye_diffusion, trap_fpe),
+        cmocka_unit_test_setup(test_dye_measures, trap_fpe),
         cmocka_unit_test(test_restart_bitwise),
         cmocka_unit_test_setup(test_laplace_drop, trap_fpe),
         cmocka_unit_test_setup(test_interfacial_wave, trap_fpe),

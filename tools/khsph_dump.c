@@ -171,7 +171,16 @@ static int write_snapshot_with_xdmf(const khsph_snapshot *s, const char *out)
     size_t n;
     khsph_snapshot_get_time(s, NULL, &ts, NULL);
     khsph_snapshot_count(s, &n);
-    if (khsph_xdmf_write(xdmf, 1, &base, &ts, &n, err, sizeof err) != KHSPH_OK) {
+    khsph_field fields[KHSPH_FIELD_COUNT_]; /* the fields the file holds */
+    size_t nf = 0;
+    for (int f = 0; f < KHSPH_FIELD_COUNT_; f++) {
+        const double *d;
+        if (f != KHSPH_FIELD_X && f != KHSPH_FIELD_Y &&
+            khsph_snapshot_field(s, (khsph_field)f, &d) == KHSPH_OK)
+            fields[nf++] = (khsph_field)f;
+    }
+    if (khsph_xdmf_write_fields(xdmf, 1, &base, &ts, &n, fields, nf, err, sizeof err) !=
+        KHSPH_OK) {
         fprintf(stderr, "khsph-dump: %s\n", err);
         return EXIT_BAD_INPUT;
     }

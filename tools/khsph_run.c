@@ -200,8 +200,16 @@ static int write_xdmf(run *r)
     }
     char path[4300];
     snprintf(path, sizeof path, "%s/snapshots.xdmf", r->out);
-    if (rc == 0 && khsph_xdmf_write(path, r->nsnap, list, r->snap_t, r->snap_n, r->err,
-                                    sizeof r->err) != KHSPH_OK)
+    /* the fields of the system's snapshots: all but the geometry, the dye where on */
+    khsph_field fields[KHSPH_FIELD_COUNT_];
+    size_t nf = 0;
+    double dye = 0.0;
+    khsph_get(r->sys, KHSPH_P_DYE, &dye);
+    for (int f = KHSPH_FIELD_VX; f < KHSPH_FIELD_COUNT_; f++)
+        if (f != KHSPH_FIELD_DYE || dye > 0.0)
+            fields[nf++] = (khsph_field)f;
+    if (rc == 0 && khsph_xdmf_write_fields(path, r->nsnap, list, r->snap_t, r->snap_n, fields,
+                                           nf, r->err, sizeof r->err) != KHSPH_OK)
         rc = -1;
     else if (rc)
         snprintf(r->err, sizeof r->err, "out of memory");

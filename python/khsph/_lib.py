@@ -214,6 +214,8 @@ snapshot_amplitude = _decl("khsph_snapshot_amplitude", i, _SnapshotP, dp, dp, er
 snapshot_roughness = _decl("khsph_snapshot_roughness", i, _SnapshotP, dp, errcheck=P)
 snapshot_mixing_thickness = _decl("khsph_snapshot_mixing_thickness", i, _SnapshotP, dp,
                                   errcheck=P)
+snapshot_dye_measures = _decl("khsph_snapshot_dye_measures", i, _SnapshotP, dp, dp,
+                              errcheck=P)
 xdmf_write = _decl("khsph_xdmf_write", i, cp, sz, ctypes.POINTER(cp), dp, szp,
                    ctypes.c_char_p, sz, errcheck=E)
 

@@ -403,7 +403,7 @@ class System:
         """A diagnostic by name (khsph.DIAGNOSTICS): amplitude, amplitude_halfheight,
         kinetic_energy, potential_energy, momentum_x, momentum_y, density_deviation, mass,
         pairs, max_neighbours, wall_reflections, roughness, mixing_thickness,
-        vertical_kinetic_energy."""
+        vertical_kinetic_energy, and with dye = 1 dye_amplitude and dye_mixing_thickness."""
         if name not in DIAGNOSTICS:
             raise _error("KHSPH_ERR_PARAM",
                          f"unknown diagnostic '{name}' (diagnostics: {', '.join(DIAGNOSTICS)})")
@@ -412,8 +412,10 @@ class System:
         return v.value
 
     def diagnostics(self):
-        """Every diagnostic as a dict {name: value}."""
-        return {name: self.diag(name) for name in DIAGNOSTICS}
+        """Every diagnostic as a dict {name: value}; the dye's only with dye = 1."""
+        dye = self.get("dye") > 0
+        return {name: self.diag(name) for name in DIAGNOSTICS
+                if dye or not name.startswith("dye_")}
 
     def timers(self):
         """Seconds per pass accumulated while the profile parameter is 1."""
@@ -551,6 +553,13 @@ class Snapshot:
         r = ctypes.c_double()
         _lib.snapshot_mixing_thickness(self._p, ctypes.byref(r))
         return r.value
+
+    def dye_measures(self):
+        """The dye's amplitude and mixing thickness [m] (diagnostics 'dye_amplitude' and
+        'dye_mixing_thickness'); a snapshot without the dye field raises."""
+        z, m = ctypes.c_double(), ctypes.c_double()
+        _lib.snapshot_dye_measures(self._p, ctypes.byref(z), ctypes.byref(m))
+        return z.value, m.value
 
 
 # ---- theory and measurement ----

@@ -45,7 +45,11 @@ def test_library_override_is_the_only_one_tried(tmp_path):
 
 def test_fields_match_the_c_api():
     """A view is the C library's array itself, and equals the copy-out path."""
-    with small() as s:
+    with small() as s:  # no dye: its field is absent, and says why
+        with pytest.raises(khsph.Error, match="dye = 0"):
+            s.field("dye")
+        assert "dye_amplitude" not in s.diagnostics()
+    with small(dye=1, dye_thickness=0.05, dye_diffusivity=1e-4) as s:  # every field
         s.step(3)
         n = s.particle_count
         for name in khsph.FIELDS:

@@ -29,7 +29,7 @@ def test_vtk_reads_every_snapshot(tmp_path):
         pytest.fail(f"{run} is missing: build first")
     case = tmp_path / "case.ini"
     case.write_text("nx = 16\nri_carrier = sigma\nrichardson = 0.2\nt_star_end = 0.1\n"
-                    "snapshot_every = 0.04\n")
+                    "snapshot_every = 0.04\ndye = 1\ndye_thickness = 0.05\n")  # every field
     out = tmp_path / "run"
     subprocess.run([str(run), str(case), "--quiet", "--out", str(out)], check=True,
                    env=dict(os.environ, OMP_WAIT_POLICY="PASSIVE"))
