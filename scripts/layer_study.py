@@ -46,7 +46,9 @@ Measured, per run, from its summary.json and amplitude.csv:
              the largest change of the rate;
   nonlinear  at t* = 2, 3, 4, the interface's measures: the first-mode amplitude (amp, / H)
              and the mixing-layer thickness (mix, / H; khsph_mixing_thickness: the heavy
-             fraction's 4 f (1 - f) integrated over the height); and the flow's: the vertical
+             fraction's 4 f (1 - f) integrated over the height); in runs with the dye (--set
+             dye=1, e.g. with layer_peclet), the same two of the dye (dyeamp, dyemix, / H:
+             khsph_snapshot_dye_measures); and the flow's: the vertical
              kinetic energy (vke, sum m vy^2 / 2, history column vertical_kinetic_energy) and
              the energy dissipated (diss, 1 - KE / KE(0)), both over the start's kinetic
              energy KE(0); and the differences between resolutions, with their observed order.
@@ -83,6 +85,8 @@ TIMES = (2.0, 3.0, 4.0)
 # the nonlinear table's quantities at each of TIMES: amplitude / H, mixing thickness / H,
 # vertical kinetic energy / KE(0), energy dissipated 1 - KE / KE(0)
 NONLINEAR = [f"{q}_{T:g}" for q in ("amp", "mix", "vke", "diss") for T in TIMES]
+# and, for runs with the dye (dye = 1), the dye's amplitude and mixing thickness, / H
+DYE_NONLINEAR = [f"{q}_{T:g}" for q in ("dyeamp", "dyemix") for T in TIMES]
 
 
 # the library's shear-layer presets and the prefix of their runs' names
@@ -243,6 +247,9 @@ def analyse(run):
                              if T in snaps else nan)
         row[f"vke_{T:g}"] = kev[k] / ke[0] if at else nan
         row[f"diss_{T:g}"] = 1 - ke[k] / ke[0] if at else nan
+        dz, dm = (snaps[T].dye_measures() if T in snaps and "dye" in snaps[T].fields
+                  else (nan * H, nan * H))
+        row[f"dyeamp_{T:g}"], row[f"dyemix_{T:g}"] = dz / H, dm / H
     return row, moves
 
 
@@ -269,9 +276,9 @@ def order(e_coarse, e_fine, n_coarse, n_fine):
 write = study.write_csv
 
 
-def convergence(rows, nxs):
+def convergence(rows, nxs, quantities):
     """Per case: the rate's error at each resolution and its observed order; the nonlinear
-    amplitude's and mixing thickness's differences between successive resolutions."""
+    quantities' differences between successive resolutions."""
     out = []
     cases = sorted({(r["scheme"], r["ratio"], r["ri"]) for r in rows})
     for scheme, ratio, ri in cases:
@@ -283,7 +290,7 @@ def convergence(rows, nxs):
         for n in ns:
             c[f"error_{n}"] = by[n]["error"]
         c["order_rate"] = order(by[ns[-2]]["error"], by[ns[-1]]["error"], ns[-2], ns[-1])
-        for q in NONLINEAR:
+        for q in quantities:
             d = [by[ns[j + 1]][q] - by[ns[j]][q] for j in range(len(ns) - 1)]
             for j, v in enumerate(d):
                 c[f"d{q}_{ns[j]}_{ns[j + 1]}"] = v
@@ -405,9 +412,11 @@ def main():
     write(os.path.join(a.docs, "roughness.csv"), rows,
           ["run", "scheme", "ratio", "ri", "nx", "tstar_to"]
           + [f"{q}_rough{level:g}" for level in ROUGH_LEVELS for q in ("tstar", "follow")])
+    nonlinear = NONLINEAR + (DYE_NONLINEAR if any(r["dyeamp_2"] == r["dyeamp_2"] for r in rows)
+                             else [])
     write(os.path.join(a.docs, "nonlinear.csv"), rows,
-          ["run", "scheme", "ratio", "ri", "nx", "status", "tstar_end"] + NONLINEAR)
-    conv = convergence(rows, sorted(set(nxs)))
+          ["run", "scheme", "ratio", "ri", "nx", "status", "tstar_end"] + nonlinear)
+    conv = convergence(rows, sorted(set(nxs)), nonlinear)
     if conv:
         keys = []
         for c in conv:

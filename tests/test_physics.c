@@ -809,7 +809,9 @@ static void test_dye_diffusion(void **state)
  * run in another order).  A column's integral of the profile (1 - tanh((y -
  * eta)/w))/2 is eta(x) whatever w, so the dye's amplitude is the set-up's
  * zeta0 = 0.05 H itself, closer than the lattice's step (0.0497); for a flat
- * interface its mixing thickness is the integral of sech^2(y / w), 2 w. */
+ * interface its mixing thickness is the integral of sech^2(y / w), 2 w.  And
+ * the dye is passive: a run with it and one without move alike to the bit
+ * (a diffusivity of 1e-3 m^2/s keeps the time step where it was). */
 static void test_dye_measures(void **state)
 {
     (void)state;
@@ -840,6 +842,25 @@ static void test_dye_measures(void **state)
     assert_true(fabs(md / 0.04 - 1.0) < 1e-3);
     assert_true(diag(s, KHSPH_DIAG_MIXING_THICKNESS) == 0.0);
     khsph_destroy(s);
+    /* the dye is passive: with it (diffused) and without, the flow is the same to the bit */
+    khsph_system *r[2];
+    for (int k = 0; k < 2; k++) {
+        r[k] = khi(32, 5.0, "split", 0.4);
+        OK(khsph_set(r[k], KHSPH_P_DYE, k));
+        OK(khsph_set(r[k], KHSPH_P_DYE_DIFFUSIVITY, k ? 1e-3 : 0.0));
+        OK(khsph_setup_khi(r[k]));
+        OK(khsph_step(r[k], 40));
+    }
+    size_t n;
+    OK(khsph_particle_count(r[0], &n));
+    for (int f = KHSPH_FIELD_X; f <= KHSPH_FIELD_MASS; f++) {
+        const double *a, *b;
+        OK(khsph_field_f64(r[0], (khsph_field)f, &a));
+        OK(khsph_field_f64(r[1], (khsph_field)f, &b));
+        assert_memory_equal(a, b, n * sizeof *a);
+    }
+    khsph_destroy(r[0]);
+    khsph_destroy(r[1]);
 }
 
 /* Shear-free interfacial gravity wave (docs/theory.md): with U = 0 the displaced
