@@ -16,13 +16,14 @@ the installed package and the system library path that has one.
 from ._lib import Error, path as library_path, version_string as _vs
 from .core import (DIAGNOSTICS, FIELDS, FIT_MODELS, GROWTH_FLAGS, GROWTH_ITEMS, HISTORY_COLUMNS,
                    PARAM_FLAGS, SOURCES, STATUS, STOPS, TIMERS, FieldView, Snapshot,
-                   StaleFieldError, System, fit_growth, growth_eq22, growth_rate,
-                   mixing_thickness, omega, parameters, richardson)
+                   StaleFieldError, System, dye_amplitude, dye_mixing_thickness, fit_growth,
+                   growth_eq22, growth_rate, mixing_thickness, omega, parameters, richardson)
 
 __version__ = _vs().decode()
 
 __all__ = ["Error", "StaleFieldError", "System", "Snapshot", "FieldView", "parameters",
            "growth_rate", "omega", "richardson", "fit_growth", "growth_eq22", "mixing_thickness",
+           "dye_amplitude", "dye_mixing_thickness",
            "FIELDS", "DIAGNOSTICS",
            "TIMERS", "STATUS", "PARAM_FLAGS", "SOURCES", "FIT_MODELS", "STOPS",
            "HISTORY_COLUMNS", "GROWTH_ITEMS", "GROWTH_FLAGS", "library_path", "__version__"]

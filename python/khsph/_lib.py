@@ -191,6 +191,10 @@ amplitude_of = _decl("khsph_amplitude_of", i, sz, f64_in, i32_in, vp, d, d, d, d
                      errcheck=P)
 mixing_thickness_of = _decl("khsph_mixing_thickness_of", i, sz, f64_in, i32_in, vp, d, d, d,
                             dp, errcheck=P)
+dye_amplitude_of = _decl("khsph_dye_amplitude_of", i, sz, f64_in, f64_in, vp, d, d, dp,
+                         errcheck=P)
+dye_mixing_thickness_of = _decl("khsph_dye_mixing_thickness_of", i, sz, f64_in, f64_in, vp, d,
+                                d, d, dp, errcheck=P)
 
 snapshot_new = _decl("khsph_snapshot_new", i, sz, ctypes.POINTER(_SnapshotP), errcheck=P)
 snapshot_from_system = _decl("khsph_snapshot_from_system", i, _SystemP,

@@ -632,6 +632,38 @@ def mixing_thickness(y, phase, length=1.0, height=1.0, band=0.0, volume=None):
     return out.value
 
 
+def _dye_arrays(pos, dye, volume):
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    c = np.ascontiguousarray(dye, dtype=np.float64)
+    if c.shape != pos.shape:
+        raise ValueError("the positions and the dye must have one length")
+    v = None
+    if volume is not None:
+        v = np.ascontiguousarray(volume, dtype=np.float64)
+        if v.shape != pos.shape:
+            raise ValueError("volume must have the length of the positions")
+    return pos, c, v, (None if v is None else v.ctypes.data_as(ctypes.c_void_p))
+
+
+def dye_amplitude(x, dye, length=1.0, height=1.0, volume=None):
+    """The dye's first Fourier mode of any particle data (khsph_dye_amplitude_of):
+    (2/L) |sum V C e^{-i k x}|, k = 2 pi / length; volume None: all length * height / n."""
+    x, c, v, vp = _dye_arrays(x, dye, volume)
+    out = ctypes.c_double()
+    _lib.dye_amplitude_of(x.size, x, c, vp, float(length), float(height), ctypes.byref(out))
+    return out.value
+
+
+def dye_mixing_thickness(y, dye, length=1.0, height=1.0, band=0.0, volume=None):
+    """The mixing thickness with the bands' mean dye for f (khsph_dye_mixing_thickness_of);
+    volume None: all length * height / n; band <= 0: sqrt(length * height / n)."""
+    y, c, v, vp = _dye_arrays(y, dye, volume)
+    out = ctypes.c_double()
+    _lib.dye_mixing_thickness_of(y.size, y, c, vp, float(length), float(height), float(band),
+                                 ctypes.byref(out))
+    return out.value
+
+
 def fit_growth(t_star, amplitude, lo, hi, model="cosh"):
     """Fitted growth rate over amplitudes in [lo, hi]: model 'cosh'
     (a e^{Gt} + b e^{-Gt}), 'exp', or 'sinh' (a sinh(G t) from t = 0, the flow seed's

@@ -282,6 +282,36 @@ def test_mixing_thickness_function_snapshot_and_diag(tmp_path):
     assert e.value.name == "KHSPH_ERR_RANGE"
 
 
+def test_dye_measures_function_snapshot_and_diag(tmp_path):
+    """The dye's measures are one library measurement, reached three ways (the run's
+    diagnostics, its snapshot read back, the arrays), the same value; a dye equal to the
+    heavy indicator gives the phase's measures; without the dye the snapshot has none."""
+    with khsph.System(nx=20, scheme="paper", dye=1, dye_diffusivity=1e-3, threads=1) as s:
+        s.setup_khi()
+        s.step(3)
+        z, m = s.diag("dye_amplitude"), s.diag("dye_mixing_thickness")
+        s.snapshot().write(tmp_path / "d.h5")
+        x, y, c = (s.field(k, copy=True) for k in ("x", "y", "dye"))
+        vol = s.field("mass", copy=True) / s.field("density", copy=True)
+        zs, ms = khsph.Snapshot.read(tmp_path / "d.h5").dye_measures()
+        assert z > 0 and m > 0
+        assert math.isclose(zs, z, rel_tol=1e-12) and math.isclose(ms, m, rel_tol=1e-12)
+        assert math.isclose(khsph.dye_amplitude(x, c, 1, 1, vol), z, rel_tol=1e-12)
+        assert math.isclose(khsph.dye_mixing_thickness(y, c, 1, 1, 1 / 20, vol), m,
+                            rel_tol=1e-12)
+        ph = s.field("phase", copy=True)
+        indicator = np.where(ph == 2, 1.0, 0.0)
+        assert math.isclose(khsph.dye_mixing_thickness(y, indicator, 1, 1, 1 / 20, vol),
+                            khsph.mixing_thickness(y, ph, 1, 1, 1 / 20, vol), rel_tol=1e-12)
+    with khsph.System(nx=20, scheme="paper", threads=1) as s:
+        s.setup_khi()
+        with pytest.raises(khsph.Error) as e:
+            s.snapshot().dye_measures()
+        assert e.value.name == "KHSPH_ERR_NODATA"
+    with pytest.raises(ValueError):
+        khsph.dye_amplitude(np.zeros(3), np.zeros(2))
+
+
 def test_set_particles_scene():
     n = 20
     x, y = np.meshgrid((np.arange(n) + 0.5) / n, (np.arange(n) + 0.5) / n)
