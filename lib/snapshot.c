@@ -889,14 +889,21 @@ static int restore(khsph_system *sys, hid_t file, const char *path, char *err, s
                    since == floor(since) &&
                    read_attr_double(file, "stop_reason", &stop) == 0 && stop >= 0 &&
                    stop <= KHSPH_STOP_SATURATED && stop == floor(stop);
-    f[KHSPH_FIELD_DYE] = NULL; /* present exactly when the run has the dye */
+    f[KHSPH_FIELD_DYE] = NULL; /* needed exactly when the run has the dye */
     for (int k = 0; complete && k < KHSPH_FIELD_COUNT_; k++)
-        complete = (k == KHSPH_FIELD_DYE && s->param[KHSPH_P_DYE] == 0.0) ||
+        complete = k == KHSPH_FIELD_DYE ||
                    khsph_snapshot_field(s, (khsph_field)k, &f[k]) == KHSPH_OK;
     if (!complete) {
         khsph_snapshot_free(s);
         return say(err, errlen, KHSPH_ERR_FORMAT,
                    "'%s' is a snapshot, not a checkpoint (no checkpoint state)", path);
+    }
+    if (s->param[KHSPH_P_DYE] > 0.0 &&
+        khsph_snapshot_field(s, KHSPH_FIELD_DYE, &f[KHSPH_FIELD_DYE]) != KHSPH_OK) {
+        khsph_snapshot_free(s);
+        return say(err, errlen, KHSPH_ERR_FORMAT,
+                   "'%s' is a checkpoint of a run with the dye (dye = 1) but has no dye "
+                   "dataset; it cannot be restarted", path);
     }
     if (hcols != KHSPH_HIST_COUNT_) { /* 12: libkhsph 0.2, before vertical_kinetic_energy */
         khsph_snapshot_free(s);
