@@ -613,42 +613,36 @@ def _growth_result(system, rc, v):
     return out
 
 
+def _particle_arrays(pos, values, dtype, volume):
+    """Positions, one per-particle quantity and optional volumes as contiguous arrays of one
+    length, and the volumes as the C function's pointer (None: every particle alike)."""
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    values = np.ascontiguousarray(values, dtype=dtype)
+    if values.shape != pos.shape:
+        raise ValueError("the positions and the per-particle values must have one length")
+    if volume is None:
+        return pos, values, None, None
+    v = np.ascontiguousarray(volume, dtype=np.float64)
+    if v.shape != pos.shape:
+        raise ValueError("volume must have the length of the positions")
+    return pos, values, v, v.ctypes.data_as(ctypes.c_void_p)
+
+
 def mixing_thickness(y, phase, length=1.0, height=1.0, band=0.0, volume=None):
     """The mixing-layer thickness of any particle data (khsph_mixing_thickness_of): the sum
     over bands `band` high of 4 f (1 - f) band, f the heavy (phase 2) volume fraction; volume
     None: all length * height / n; band <= 0: sqrt(length * height / n)."""
-    y = np.ascontiguousarray(y, dtype=np.float64)
-    ph = np.ascontiguousarray(phase, dtype=np.int32)
-    if ph.shape != y.shape:
-        raise ValueError("y and phase must have one length")
-    v = None
-    if volume is not None:
-        v = np.ascontiguousarray(volume, dtype=np.float64)
-        if v.shape != y.shape:
-            raise ValueError("volume must have the length of y")
+    y, ph, v, vp = _particle_arrays(y, phase, np.int32, volume)
     out = ctypes.c_double()
-    _lib.mixing_thickness_of(y.size, y, ph, None if v is None else v.ctypes.data_as(
-        ctypes.c_void_p), float(length), float(height), float(band), ctypes.byref(out))
+    _lib.mixing_thickness_of(y.size, y, ph, vp, float(length), float(height), float(band),
+                             ctypes.byref(out))
     return out.value
-
-
-def _dye_arrays(pos, dye, volume):
-    pos = np.ascontiguousarray(pos, dtype=np.float64)
-    c = np.ascontiguousarray(dye, dtype=np.float64)
-    if c.shape != pos.shape:
-        raise ValueError("the positions and the dye must have one length")
-    v = None
-    if volume is not None:
-        v = np.ascontiguousarray(volume, dtype=np.float64)
-        if v.shape != pos.shape:
-            raise ValueError("volume must have the length of the positions")
-    return pos, c, v, (None if v is None else v.ctypes.data_as(ctypes.c_void_p))
 
 
 def dye_amplitude(x, dye, length=1.0, height=1.0, volume=None):
     """The dye's first Fourier mode of any particle data (khsph_dye_amplitude_of):
     (2/L) |sum V C e^{-i k x}|, k = 2 pi / length; volume None: all length * height / n."""
-    x, c, v, vp = _dye_arrays(x, dye, volume)
+    x, c, v, vp = _particle_arrays(x, dye, np.float64, volume)
     out = ctypes.c_double()
     _lib.dye_amplitude_of(x.size, x, c, vp, float(length), float(height), ctypes.byref(out))
     return out.value
@@ -657,7 +651,7 @@ def dye_amplitude(x, dye, length=1.0, height=1.0, volume=None):
 def dye_mixing_thickness(y, dye, length=1.0, height=1.0, band=0.0, volume=None):
     """The mixing thickness with the bands' mean dye for f (khsph_dye_mixing_thickness_of);
     volume None: all length * height / n; band <= 0: sqrt(length * height / n)."""
-    y, c, v, vp = _dye_arrays(y, dye, volume)
+    y, c, v, vp = _particle_arrays(y, dye, np.float64, volume)
     out = ctypes.c_double()
     _lib.dye_mixing_thickness_of(y.size, y, c, vp, float(length), float(height), float(band),
                                  ctypes.byref(out))
