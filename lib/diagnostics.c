@@ -322,7 +322,7 @@ KHSPH_API int khsph_dye_amplitude_of(size_t n, const double *x, const double *dy
         a += w * cos(k * x[i]);
         b -= w * sin(k * x[i]);
     }
-    *zeta = 2.0 / L * sqrt(a * a + b * b);
+    *zeta = first_mode_amplitude(a, b, L);
     return KHSPH_OK;
 }
 

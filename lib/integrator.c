@@ -111,8 +111,8 @@ static int predict_and_sort(khsph_system *s, double half)
             B->id[k] = A->id[o];
             B->rho[k] = A->rho[o]; /* target density at set-up (see khsph__evaluate) */
         }
-        if (dye) {
-#pragma omp for schedule(static)
+        if (dye) { /* the marks below read phases only: no barrier after it */
+#pragma omp for schedule(static) nowait
             for (int k = 0; k < n; k++)
                 B->dye[k] = A->dye[perm[k]];
         }

@@ -206,29 +206,46 @@ static double param_or(const khsph_snapshot *s, khsph_param p, double def)
     return s->has_param[p] ? s->param[p] : def;
 }
 
-/* The phases as int32 and the volumes (mass/density when both are present,
- * else NULL: every particle L H / n) of a snapshot; NOMEM or NODATA. */
+/* The volumes of a snapshot: mass/density when both are present (a new
+ * array), else NULL, every particle L H / n; NOMEM when out of memory. */
+static int snapshot_volumes(const khsph_snapshot *s, double **vol)
+{
+    const double *m = s->field[KHSPH_FIELD_MASS], *rho = s->field[KHSPH_FIELD_DENSITY];
+    *vol = NULL;
+    if (!m || !rho)
+        return KHSPH_OK;
+    if (!(*vol = malloc(s->n * sizeof **vol)))
+        return KHSPH_ERR_NOMEM;
+    for (size_t i = 0; i < s->n; i++)
+        (*vol)[i] = m[i] / rho[i];
+    return KHSPH_OK;
+}
+
+/* The mixing thickness's bands: dx = L / nx when nx is recorded, else 0 (the
+ * measure's default). */
+static double snapshot_band(const khsph_snapshot *s, double L)
+{
+    return s->has_param[KHSPH_P_NX] && s->param[KHSPH_P_NX] > 0.0 ? L / s->param[KHSPH_P_NX]
+                                                                   : 0.0;
+}
+
+/* The phases as int32 and the volumes (snapshot_volumes) of a snapshot;
+ * NOMEM or NODATA. */
 static int phases_volumes(const khsph_snapshot *s, int32_t **phase, double **vol)
 {
     const double *ph = s->field[KHSPH_FIELD_PHASE];
-    const double *m = s->field[KHSPH_FIELD_MASS], *rho = s->field[KHSPH_FIELD_DENSITY];
     *phase = NULL;
     *vol = NULL;
     if (!s->field[KHSPH_FIELD_X] || !ph)
         return KHSPH_ERR_NODATA;
     *phase = malloc(s->n * sizeof **phase);
-    *vol = (m && rho) ? malloc(s->n * sizeof **vol) : NULL;
-    if (!*phase || ((m && rho) && !*vol)) {
+    if (!*phase || snapshot_volumes(s, vol) != KHSPH_OK) {
         free(*phase);
-        free(*vol);
-        *phase = NULL, *vol = NULL;
+        *phase = NULL;
         return KHSPH_ERR_NOMEM;
     }
-    for (size_t i = 0; i < s->n; i++) {
+    for (size_t i = 0; i < s->n; i++)
         (*phase)[i] = (int32_t)ph[i];
-        if (*vol)
-            (*vol)[i] = m[i] / rho[i];
-    }
     return KHSPH_OK;
 }
 
@@ -262,14 +279,11 @@ static int interface_of(const khsph_snapshot *s, double *zeta, double *halfheigh
                 nx > 1 ? nx : 1, param_or(s, KHSPH_P_ROUGHNESS_BAND, 0.0), &nomem);
         rc = nomem ? KHSPH_ERR_NOMEM : KHSPH_OK;
     }
-    if (rc == KHSPH_OK && mixing) {
-        const double band = s->has_param[KHSPH_P_NX] && s->param[KHSPH_P_NX] > 0.0
-                                ? L / s->param[KHSPH_P_NX] : 0.0;
+    if (rc == KHSPH_OK && mixing)
         rc = !s->field[KHSPH_FIELD_Y]
                  ? KHSPH_ERR_NODATA
                  : khsph_mixing_thickness_of(s->n, s->field[KHSPH_FIELD_Y], phase, vol, L, H,
-                                             band, mixing);
-    }
+                                             snapshot_band(s, L), mixing);
     free(phase);
     free(vol);
     return rc;
@@ -297,24 +311,18 @@ KHSPH_API int khsph_snapshot_dye_measures(const khsph_snapshot *s, double *zeta,
         return KHSPH_ERR_NULL_ARG;
     const double *dye = s->field[KHSPH_FIELD_DYE];
     const double *x = s->field[KHSPH_FIELD_X], *y = s->field[KHSPH_FIELD_Y];
-    const double *m = s->field[KHSPH_FIELD_MASS], *rho = s->field[KHSPH_FIELD_DENSITY];
     if (!dye || !x || !y)
         return KHSPH_ERR_NODATA;
-    double *vol = NULL;
-    if (m && rho) {
-        if (!(vol = malloc(s->n * sizeof *vol)))
-            return KHSPH_ERR_NOMEM;
-        for (size_t i = 0; i < s->n; i++)
-            vol[i] = m[i] / rho[i];
-    }
+    double *vol;
+    int rc = snapshot_volumes(s, &vol);
+    if (rc)
+        return rc;
     const double L = param_or(s, KHSPH_P_LENGTH, 1.0), H = param_or(s, KHSPH_P_HEIGHT, 1.0);
-    const double band = s->has_param[KHSPH_P_NX] && s->param[KHSPH_P_NX] > 0.0
-                            ? L / s->param[KHSPH_P_NX] : 0.0;
-    int rc = KHSPH_OK;
     if (zeta)
         rc = khsph_dye_amplitude_of(s->n, x, dye, vol, L, H, zeta);
     if (rc == KHSPH_OK && thickness)
-        rc = khsph_dye_mixing_thickness_of(s->n, y, dye, vol, L, H, band, thickness);
+        rc = khsph_dye_mixing_thickness_of(s->n, y, dye, vol, L, H, snapshot_band(s, L),
+                                           thickness);
     free(vol);
     return rc;
 }

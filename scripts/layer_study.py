@@ -247,8 +247,12 @@ def analyse(run):
                              if T in snaps else nan)
         row[f"vke_{T:g}"] = kev[k] / ke[0] if at else nan
         row[f"diss_{T:g}"] = 1 - ke[k] / ke[0] if at else nan
-        dz, dm = (snaps[T].dye_measures() if T in snaps and "dye" in snaps[T].fields
-                  else (nan * H, nan * H))
+        dz = dm = nan
+        if T in snaps:
+            try:  # runs with the dye (dye = 1); the others' snapshots have none
+                dz, dm = snaps[T].dye_measures()
+            except khsph.Error:
+                pass
         row[f"dyeamp_{T:g}"], row[f"dyemix_{T:g}"] = dz / H, dm / H
     return row, moves
 
