@@ -192,7 +192,8 @@ typedef enum khsph_param {
     KHSPH_P_DYE_THICKNESS = 46,      /* the dye's initial profile width / H       */
     KHSPH_P_DYE_DIFFUSIVITY = 47,    /* the dye's diffusivity D [m^2/s]           */
     KHSPH_P_LAYER_PECLET = 48,       /* the layer's U delta / D (0: D as set)     */
-    KHSPH_P_COUNT_ = 49              /* this header's count (not ABI; see above)  */
+    KHSPH_P_SHIFTING = 49,           /* particle shifting's coefficient (below)   */
+    KHSPH_P_COUNT_ = 50              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
 /* The dye (dye = 1).  Each particle carries a passive concentration C that
@@ -211,6 +212,24 @@ typedef enum khsph_param {
  * (layer_peclet), the dissipation scale of a well-posed roll-up
  * (KHSPH_DIAG_DYE_AMPLITUDE, KHSPH_DIAG_DYE_MIXING_THICKNESS; Lecoanet et
  * al. 2016).  Without the dye no array is copied and no pass runs. */
+
+/* Particle shifting (shifting = beta > 0).  Each step moves every particle
+ * by
+ *   dr_i = -D_s dt sum_j grad W_s(r_ij) / psi_i,  D_s = beta h U,
+ * U the parameter velocity and W_s the Wendland C2 kernel with support
+ * 1.95 dx (dx = h / h_over_dx): away from where its neighbours crowd, so
+ * that the particles keep an even spacing (Lind et al. 2012; Sun et al.
+ * 2017).  Over every wave vector of the square lattice the linear operator
+ * of this W_s is positive definite, so the shift damps every displacement
+ * mode of the lattice, the transverse zigzag that a force pressure drives at
+ * h = dx included (docs/method.md, the square lattice under pressure); the
+ * quintic's own gradient at h = dx would drive it.  The particle keeps its
+ * velocity, phase and dye: a first-order correction v += (grad v) . dr is
+ * unstable in the shear layer, and one that moved the interface particles
+ * only along the interface roughens it (docs/method.md).  The shift is added
+ * to the drift of step 6, from the mid-step positions in the XSPH pass; the
+ * time step keeps dt <= cfl * 0.8 dx^2 / D_s.  0 (the default): no shift,
+ * and no pass or array is spent on it. */
 
 /* The presets (parameter scheme).  All govern the same parameters:
  * shear_thickness, seed, zeta0, alpha, background_pressure,

@@ -37,6 +37,7 @@
 #include "kernel.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* The cells in four phases (cells.c): in each, the segments of rows that
@@ -978,21 +979,37 @@ void khsph__pass_forces(khsph_system *s, khsph__parts *P, khsph__step_end *e)
         forces_phys(s, P, e, 0, 0);
 }
 
-/* ---- XSPH ----
- * A pair's term c (v_j' - v_i) for i; for j its opposite in x, and in y the
- * opposite for a real pair, the same for a ghost (vy' = -vy on both sides). */
-void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
+/* ---- XSPH and particle shifting ----
+ * XSPH: a pair's term c (v_j' - v_i) for i; for j its opposite in x, and in y
+ * the opposite for a real pair, the same for a ghost (vy' = -vy on both
+ * sides).  The shift (khsph.h, particle shifting; shift = 1): its sum S_i =
+ * sum_j r_ij F_s(r_ij), F_s = (dW_s/dr)/r, has for j the opposite x term and
+ * in y -ys times i's (the pair force's pattern); a particle's pair with its
+ * own ghost adds to i only. */
+KHSPH__INLINE void xsph_impl(khsph_system *s, khsph__parts *P, khsph__step_end *e,
+                             const int shift)
 {
     const double eps = s->param[KHSPH_P_XSPH_EPSILON];
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
     const khsph__step_end end = e ? *e : (khsph__step_end){.kick = 0, .drift = 0};
+    /* the shift's kernel: Wendland C2 of support 1.95 dx (its h: 0.975 dx) */
+    const double hs = 0.975 * s->kern.h / s->param[KHSPH_P_H_OVER_DX], ihs = 1.0 / hs;
+    const double fs = -5.0 * 7.0 / (4.0 * KHSPH__PI * hs * hs) * ihs * ihs;
+    /* the shift per step over S_i / psi_i, and as a velocity over dt/2 */
+    const double ds = s->param[KHSPH_P_SHIFTING] * s->kern.h * s->param[KHSPH_P_VELOCITY] * end.dt;
+    const double us = shift ? -2.0 * ds / end.dt : 0.0;
+    double *sx_ = s->shiftbuf, *sy_ = shift ? sx_ + s->n : NULL;
     long flips = 0;
     int first = (int)s->n;
     double v2 = 0.0, a2 = 0.0;
-    KHSPH__OWNERS(s, P, 1, 0, vxs[i] = vys[i] = 0.0) {
+    KHSPH__OWNERS(s, P, 1, 0, {
+        vxs[i] = vys[i] = 0.0;
+        if (shift)
+            sx_[i] = sy_[i] = 0.0;
+    }) {
         const double psii = psi[i], vxi = vx[i], vyi = vy[i];
-        double sx = 0.0, sy = 0.0;
+        double sx = 0.0, sy = 0.0, tsx = 0.0, tsy = 0.0;
         KHSPH__OWNED_PAIRS({
             const double c = w * 2.0 / (psii + psi[j]);
             const double tx = c * (vx[j] - vxi), ty = c * (ys * vy[j] - vyi);
@@ -1002,17 +1019,54 @@ void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
                 vxs[j] -= tx;
                 vys[j] -= ys * ty;
             }
+            if (shift) {
+                const double a = khsph__pos(1.0 - 0.5 * sqrt(rx * rx + ry * ry) * ihs);
+                const double fsr = fs * a * a * a; /* F_s: 0 beyond 1.95 dx */
+                tsx += fsr * rx;
+                tsy += fsr * ry;
+                if (!self) {
+                    sx_[j] -= fsr * rx;
+                    sy_[j] -= ys * fsr * ry;
+                }
+            }
         });
         vxs[i] += sx;
         vys[i] += sy;
+        if (shift) {
+            sx_[i] += tsx;
+            sy_[i] += tsy;
+        }
     } KHSPH__OWNERS_END_WITH(KHSPH__DRIFT_REDUCTIONS, {
-        vxs[i] = vx[i] + eps * vxs[i];
-        vys[i] = vy[i] + eps * vys[i];
+        double ux = vx[i] + eps * vxs[i], uy = vy[i] + eps * vys[i];
+        if (shift) { /* the drift adds dt/2 of this velocity: r += dt/2 v* + dr */
+            ux += us * sx_[i] / psi[i];
+            uy += us * sy_[i] / psi[i];
+        }
+        vxs[i] = ux;
+        vys[i] = uy;
         if (end.drift)
-            khsph__drift(s, P, i, vxs[i], vys[i], &end, &flips, &first, &v2, &a2);
+            khsph__drift(s, P, i, ux, uy, &end, &flips, &first, &v2, &a2);
     });
     if (end.drift)
         e->flips = flips, e->first = first, e->v2 = v2, e->a2 = a2;
+}
+
+int khsph__shift_reserve(khsph_system *s)
+{
+    if (s->shiftbuf)
+        return KHSPH_OK;
+    if (!(s->shiftbuf = malloc(2 * (s->n + 1) * sizeof *s->shiftbuf)))
+        return khsph__fail(s, KHSPH_ERR_NOMEM,
+                           "out of memory for particle shifting's sums (%zu particles)", s->n);
+    return KHSPH_OK;
+}
+
+void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
+{
+    if (e && e->dt > 0.0 && s->param[KHSPH_P_SHIFTING] > 0.0 && s->shiftbuf)
+        xsph_impl(s, P, e, 1);
+    else
+        xsph_impl(s, P, e, 0);
 }
 
 /* ---- the dye's diffusion (khsph.h, the dye) ----

@@ -12,8 +12,9 @@
  *   7. checks; on success a and b swap, else a stays as it was.
  *
  * Time step: dt = cfl * min( h/(c + |v|max), sqrt(h/|a|max), 0.5 h^2/nu,
- * 0.5 h^2/D, sqrt(rho_min h^3 / (2 pi sigma)) ) with nu = alpha h c / 8 + the
- * physical kinematic_viscosity and D the dye's diffusivity; with the default
+ * 0.5 h^2/D, 0.8 dx^2/D_s, sqrt(rho_min h^3 / (2 pi sigma)) ) with nu = alpha h c / 8 + the
+ * physical kinematic_viscosity, D the dye's diffusivity and D_s = shifting h U
+ * the shift's (khsph.h, particle shifting); with the default
  * cfl = 0.25 these are the usual 0.25 (CFL and force), 0.125 (viscous) and
  * 0.25 (capillary, Brackbill et al.) limits.  A fixed dt overrides them.
  */
@@ -52,6 +53,11 @@ double khsph__compute_dt(const khsph_system *s)
     const double D = s->param[KHSPH_P_DYE] > 0.0 ? s->param[KHSPH_P_DYE_DIFFUSIVITY] : 0.0;
     if (D > 0.0)
         lim = fmin(lim, 0.5 * h * h / D);
+    const double Ds = s->param[KHSPH_P_SHIFTING] * h * s->param[KHSPH_P_VELOCITY];
+    if (Ds > 0.0) { /* the shift's explicit step: dx = h / h_over_dx */
+        const double dxs = h / s->param[KHSPH_P_H_OVER_DX];
+        lim = fmin(lim, 0.8 * dxs * dxs / Ds);
+    }
     if (s->sigma > 0.0)
         lim = fmin(lim, sqrt(fmin(s->rho1, s->rho2) * h * h * h / (2.0 * KHSPH__PI * s->sigma)));
     return s->param[KHSPH_P_CFL] * lim;
@@ -190,6 +196,9 @@ static int check_state(khsph_system *s, int64_t step, int first)
 static int one_step(khsph_system *s, double dt)
 {
     int rc;
+    const int shifting = s->param[KHSPH_P_SHIFTING] > 0.0;
+    if (shifting && (rc = khsph__shift_reserve(s)) != KHSPH_OK)
+        return rc;
     KHSPH__TIMED(s, KHSPH_TIMER_CELLS, rc = predict_and_sort(s, 0.5 * dt));
     if (rc != KHSPH_OK)
         return rc;
@@ -199,7 +208,7 @@ static int one_step(khsph_system *s, double dt)
         return rc;
     /* steps 5 and 6 in the last passes: the kick in the force pass, the drift
      * in the XSPH pass, or in the force pass without XSPH */
-    const int xsph = s->param[KHSPH_P_XSPH_EPSILON] > 0.0;
+    const int xsph = s->param[KHSPH_P_XSPH_EPSILON] > 0.0 || shifting;
     khsph__step_end e = {.dt = dt,
                          .kick = 1,
                          .drift = !xsph,

@@ -154,6 +154,8 @@ struct khsph_system {
     double *vxs, *vys;    /* XSPH velocities: the memory of nxn, nyn */
     double *pterm;        /* p / psi^2; between steps, the sampling's scratch */
     double *dyedot;       /* the dye's dC/dt (khsph__pass_dye) */
+    double *shiftbuf;     /* particle shifting's sums, 2 arrays of n (forces.c; allocated
+                             at the first step that shifts, khsph__shift_reserve) */
     uint8_t *nrel;        /* 1 where the normal is reliable, else 0 */
     uint8_t *mixed;       /* 1 where the 3 x 3 cell block holds two phases, else 0 */
     khsph__cells cells;
@@ -255,7 +257,12 @@ typedef struct khsph__step_end khsph__step_end; /* (below) */
  * end where e asks for it (e->kick, e->drift; NULL: none) */
 void khsph__pass_forces(khsph_system *s, khsph__parts *P, khsph__step_end *e);
 /* the XSPH velocity into vxs, vys; then the drift where e->drift (e may be NULL) */
+/* the XSPH velocity into vxs, vys (v itself where xsph_epsilon = 0), with
+ * shifting > 0 plus the shift over dt/2 (khsph.h, particle shifting); then
+ * the drift where e->drift (e may be NULL) */
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e);
+/* room for the shift's sums (shiftbuf): KHSPH_ERR_NOMEM with a message */
+int khsph__shift_reserve(khsph_system *s);
 /* the dye's diffusion (dye_diffusivity > 0): C += dt dC/dt from the half
  * list's pairs and psi, so after any of the step's passes (khsph.h, the dye) */
 void khsph__pass_dye(khsph_system *s, khsph__parts *P, double dt);

@@ -213,6 +213,12 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                               "dye_diffusivity = velocity shear_thickness height / this (0: "
                               "dye_diffusivity as set)",
                               0, 0, 1e9, 0, NULL},
+    [KHSPH_P_SHIFTING] = {"shifting", "1",
+                          "particle shifting: each step moves a particle by -this h velocity dt "
+                          "sum_j grad W_s / psi_i, W_s the Wendland C2 kernel of support "
+                          "1.95 dx, which damps the lattice's zigzag under pressure (khsph.h, "
+                          "particle shifting; 0: off)",
+                          0, 0, 100, 0, NULL},
 };
 
 #undef S
@@ -362,6 +368,15 @@ static int resolve(const double *user, const unsigned char *set, const double *f
     if (pe > 0.0) {
         eff[KHSPH_P_DYE_DIFFUSIVITY] = eff[KHSPH_P_VELOCITY] * delta * eff[KHSPH_P_HEIGHT] / pe;
         src[KHSPH_P_DYE_DIFFUSIVITY] = KHSPH_SOURCE_DERIVED;
+    }
+    /* the shift's kernel reaches 1.95 dx: the pair list's support must */
+    const double reach = ((int)eff[KHSPH_P_KERNEL] == KHSPH_KERNEL_QUINTIC ? 3.0 : 2.0) *
+                         eff[KHSPH_P_H_OVER_DX];
+    if (eff[KHSPH_P_SHIFTING] > 0.0 && reach < 1.95) {
+        snprintf(why, whylen, "shifting = %g needs the kernel's support to reach 1.95 dx, the "
+                 "shift's kernel's; with h_over_dx = %g it reaches %g dx (raise h_over_dx or "
+                 "set shifting = 0)", eff[KHSPH_P_SHIFTING], eff[KHSPH_P_H_OVER_DX], reach);
+        return KHSPH_ERR_PARAM;
     }
     const int given = (int)eff[KHSPH_P_RI_CARRIER] == KHSPH_RI_GIVEN;
     src[KHSPH_P_RICHARDSON] = given ? KHSPH_SOURCE_DERIVED : src[KHSPH_P_RICHARDSON];

@@ -142,6 +142,8 @@ void khsph__free_state(khsph_system *s)
     for (int k = 0; k < KHSPH__NUINT8; k++)
         *u[k] = NULL;
     s->vxs = s->vys = NULL;
+    free(s->shiftbuf);
+    s->shiftbuf = NULL;
     free(s->arena);
     s->arena = NULL;
     free(s->nboff);
