@@ -713,6 +713,34 @@ static void test_layer_reynolds(void **state)
  * set (D > 0) is an error, a dye parameter without dye = 1 and a Peclet
  * number without a layer are refused at set-up with the reason, and
  * caller-supplied particles take only the indicator's start. */
+/* Particle shifting: off by default; refused where the pair list does not
+ * reach the shift's kernel (1.95 dx), with the reach in the message; its
+ * explicit step bounds dt by cfl 0.8 dx^2 / (shifting h U). */
+static void test_shifting_params(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_true(get(s, KHSPH_P_SHIFTING) == 0.0);
+    assert_int_equal(khsph_set(s, KHSPH_P_SHIFTING, -1.0), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_SHIFTING, 2.0), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 0.6), KHSPH_ERR_PARAM); /* 1.8 dx */
+    assert_msg_has(s, "reach 1.95 dx");
+    assert_msg_has(s, "it reaches 1.8 dx");
+    assert_true(get(s, KHSPH_P_H_OVER_DX) == 1.0); /* the refused value is not kept */
+    assert_int_equal(khsph_set(s, KHSPH_P_KERNEL, KHSPH_KERNEL_WENDLAND2), KHSPH_OK); /* 2 dx */
+    assert_int_equal(khsph_set(s, KHSPH_P_H_OVER_DX, 0.9), KHSPH_ERR_PARAM);          /* 1.8 dx */
+    assert_int_equal(khsph_set(s, KHSPH_P_KERNEL, KHSPH_KERNEL_QUINTIC), KHSPH_OK);
+    /* the time step: 0.25 * 0.8 dx^2 / (100 dx 0.5 m/s) = dx / 250 s/m at nx = 24 */
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_SHIFTING, 100.0), KHSPH_OK);
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    double dt, dx = 1.0 / 24.0;
+    assert_int_equal(khsph_dt(s, &dt), KHSPH_OK);
+    assert_true(fabs(dt / (dx / 250.0) - 1.0) < 1e-12);
+    assert_int_equal(khsph_step(s, 5), KHSPH_OK);
+    khsph_destroy(s);
+}
+
 static void test_dye_params(void **state)
 {
     (void)state;
@@ -1404,6 +1432,7 @@ int main(void)
         cmocka_unit_test(test_shear_layer_rate_preset),
         cmocka_unit_test(test_layer_reynolds),
         cmocka_unit_test(test_dye_params),
+        cmocka_unit_test(test_shifting_params),
         cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),
         cmocka_unit_test(test_history_is_diagnostics),

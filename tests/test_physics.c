@@ -495,8 +495,9 @@ static void test_flow_seed(void **state)
 }
 
 /* Every pass on (gravity, surface tension, artificial viscosity, XSPH, the
- * dye, and with nu > 0 the physical viscosity and the dye's diffusion): 1 and
- * 2 threads must give bitwise identical particle data. */
+ * dye, and with nu > 0 the physical viscosity, the dye's diffusion and
+ * particle shifting): 1 and 2 threads must give bitwise identical particle
+ * data. */
 static void threads_with(double nu)
 {
     khsph_system *s[2];
@@ -507,6 +508,7 @@ static void threads_with(double nu)
         OK(khsph_set(s[k], KHSPH_P_DYE, 1)); /* carried, and with nu > 0 diffused too */
         OK(khsph_set(s[k], KHSPH_P_DYE_THICKNESS, 0.02));
         OK(khsph_set(s[k], KHSPH_P_DYE_DIFFUSIVITY, nu));
+        OK(khsph_set(s[k], KHSPH_P_SHIFTING, nu > 0.0 ? 2.0 : 0.0));
         OK(khsph_setup_khi(s[k]));
         OK(khsph_step(s[k], 60));
     }
@@ -965,8 +967,9 @@ static void test_laplace_drop(void **state)
 /* A checkpoint written mid-run and restored into a new system continues bit
  * for bit as the uninterrupted run: every field, the time and the step count
  * after 30 more steps (all terms on: gravity, surface tension, artificial
- * and physical viscosity, XSPH, the positive background pressure rule, the
- * light hydrostatic reference; the restarted run on another thread count). */
+ * and physical viscosity, XSPH, the dye, particle shifting, the positive
+ * background pressure rule, the light hydrostatic reference; the restarted
+ * run on another thread count). */
 static void test_restart_bitwise(void **state)
 {
     (void)state;
@@ -983,6 +986,7 @@ static void test_restart_bitwise(void **state)
     OK(khsph_set(a, KHSPH_P_DYE, 1));
     OK(khsph_set(a, KHSPH_P_DYE_THICKNESS, 0.02));
     OK(khsph_set(a, KHSPH_P_DYE_DIFFUSIVITY, 1e-4));
+    OK(khsph_set(a, KHSPH_P_SHIFTING, 2.0));
     OK(khsph_setup_khi(a));
     OK(khsph_step(a, 40));
     assert_int_equal(khsph_checkpoint_write(a, path), KHSPH_OK);

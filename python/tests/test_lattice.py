@@ -34,6 +34,33 @@ def quintic(q):
     return 7.0 / (478.0 * math.pi) * (a ** 5 - 6.0 * b ** 5 + 15.0 * c ** 5)
 
 
+def wendland2(q):
+    """The Wendland C2 kernel (support 2h), in units of 1/h^2."""
+    a = np.clip(1.0 - 0.5 * q, 0.0, None)
+    return 7.0 / (4.0 * math.pi) * a ** 4 * (2.0 * q + 1.0)
+
+
+def shift_rate(beta, velocity, dx, k):
+    """The damping rate gamma of the transverse zigzag U_y e^{ik.R} under
+    particle shifting (khsph.h): dU/dt = -D_s M_s U / psi0 with D_s = beta h
+    U, M_s = sum_R d2W_s/dy2 (1 - cos k.R) for the Wendland C2 kernel of
+    support 1.95 dx and psi0 the quintic's lattice sum, at h = dx."""
+    n = 5
+    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
+    keep = (i != 0) | (j != 0)
+    X, Y = (i[keep] * dx).astype(float), (j[keep] * dx).astype(float)
+    hs = 0.975 * dx
+
+    def ws(x, y):
+        return wendland2(np.hypot(x, y) / hs) / hs ** 2
+
+    e = 1e-4 * dx
+    wyy = (ws(X, Y + e) - 2 * ws(X, Y) + ws(X, Y - e)) / e ** 2
+    m = (wyy * (1.0 - np.cos(k[0] * X + k[1] * Y))).sum()
+    psi0 = (quintic(np.hypot(X, Y) / dx) / dx ** 2).sum() + quintic(0.0) / dx ** 2
+    return beta * dx * velocity * m / psi0
+
+
 def omega2(h_over_dx, p0_over_rho0, c, dx, k):
     """The eigenvalues of K (above) for the wave vector k, smallest first."""
     n = 5
@@ -66,14 +93,14 @@ def omega2(h_over_dx, p0_over_rho0, c, dx, k):
 NX, HEIGHT, C = 40, 8.0, 10.0
 
 
-def zigzag(h_over_dx, background, steps=2400, samples=10, amp=1e-6):
+def zigzag(h_over_dx, background, steps=2400, samples=10, amp=1e-6, shifting=0.0):
     """The library's zigzag amplitude / (amp dx) over time, from rest."""
     dx = 1.0 / NX
     s = khsph.System(nx=NX, height=HEIGHT, density_ratio=1, richardson=0, ri_carrier="gravity",
                      h_over_dx=h_over_dx, sound_speed=C, background_pressure_rule="scaled",
                      background_pressure=background, hydrostatic_reference="none", alpha=0,
                      xsph_epsilon=0, shear_thickness=0, sample_every=0, stop_amplitude=0,
-                     stop_roughness=0, threads=2)
+                     stop_roughness=0, shifting=shifting, threads=2)
     gx = (np.arange(NX) + 0.5) * dx
     gy = (np.arange(int(round(HEIGHT / dx))) + 0.5) * dx
     X, Y = [a.ravel() for a in np.meshgrid(gx, gy, indexing="xy")]
@@ -135,3 +162,29 @@ def test_zigzag_stable_at_1_2_dx():
     past 3 in the same time (test above)."""
     t, a = zigzag(1.2, 0.01)
     assert np.abs(a).max() <= 1.02
+
+
+def test_shifting_damps_the_zigzag():
+    """Particle shifting (shifting = 5, khsph.h) at h = dx under the larger
+    pressure.  With the shift's damping gamma (shift_rate) the zigzag obeys
+    dU/dt = V - gamma U, dV/dt = sigma^2 U, so from rest U = (lam e^{lam t}
+    - mu e^{mu t}) / (lam - mu) with lam, mu = (-gamma +- sqrt(gamma^2 +
+    4 sigma^2)) / 2: it falls at first at about gamma (8.8 s^-1) and then
+    grows at lam = 1.49 s^-1 instead of sigma = 3.92.  Checked: the
+    amplitude at t = 0.075 s within 5 % of that U (0.545), the growth from
+    t = 0.75 to 1.5 s within 10 % of lam (the zigzag test's tolerance above,
+    whose k_y term the shift's sum shares), and the amplitude at 1.5 s under
+    a tenth of the unshifted run's (182)."""
+    dx = 1.0 / NX
+    k = (math.pi / dx, math.pi / HEIGHT)
+    sigma2 = -omega2(1.0, 0.01 * C * C, C, dx, k).min()
+    gamma = shift_rate(5.0, 0.5, dx, k)
+    lam = 0.5 * (math.sqrt(gamma * gamma + 4.0 * sigma2) - gamma)
+    mu = -gamma - lam
+    t, a = zigzag(1.0, 0.01, samples=20, shifting=5.0)
+    early = (lam * math.exp(lam * t[1]) - mu * math.exp(mu * t[1])) / (lam - mu)
+    assert a[1] == pytest.approx(early, rel=0.05)
+    late = math.log(a[-1] / a[10]) / (t[-1] - t[10])
+    assert late == pytest.approx(lam, rel=0.10)
+    t0, a0 = zigzag(1.0, 0.01)
+    assert a[-1] < 0.1 * a0[-1]
