@@ -224,12 +224,11 @@ typedef enum khsph_param {
  * mode of the lattice, the transverse zigzag that a force pressure drives at
  * h = dx included (docs/method.md, the square lattice under pressure); the
  * quintic's own gradient at h = dx would drive it.  The particle keeps its
- * velocity, phase and dye: a first-order correction v += (grad v) . dr is
- * unstable in the shear layer, and one that moved the interface particles
- * only along the interface roughens it (docs/method.md).  The shift is added
- * to the drift of step 6, from the mid-step positions in the XSPH pass; the
- * time step keeps dt <= cfl * 0.8 dx^2 / D_s.  0 (the default): no shift,
- * and no pass or array is spent on it. */
+ * velocity, phase and dye.  The shift is added to the drift of step 6, from
+ * the mid-step positions in the XSPH pass; the time step keeps dt <= cfl *
+ * 0.8 dx^2 / D_s.  It lowers the shear layer's rate and roughens its
+ * sheared interface sooner, so no preset sets it (docs/validation.md).  0
+ * (the default): no shift, and no pass or array is spent on it. */
 
 /* The presets (parameter scheme).  All govern the same parameters:
  * shear_thickness, seed, zeta0, alpha, background_pressure,
