@@ -993,11 +993,11 @@ KHSPH__INLINE void xsph_impl(khsph_system *s, khsph__parts *P, khsph__step_end *
     const double *psi = P->psi, *vx = P->vx, *vy = P->vy;
     double *vxs = s->vxs, *vys = s->vys;
     const khsph__step_end end = e ? *e : (khsph__step_end){.kick = 0, .drift = 0};
-    /* the shift's kernel: Wendland C2 of support 1.95 dx (its h: 0.975 dx) */
-    const double hs = 0.975 * s->kern.h / s->param[KHSPH_P_H_OVER_DX], ihs = 1.0 / hs;
+    /* the shift's kernel: Wendland C2 of support KHSPH__SHIFT_SUPPORT dx (its h: half that) */
+    const double hs = 0.5 * KHSPH__SHIFT_SUPPORT * s->dx, ihs = 1.0 / hs;
     const double fs = -5.0 * 7.0 / (4.0 * KHSPH__PI * hs * hs) * ihs * ihs;
     /* the shift per step over S_i / psi_i, and as a velocity over dt/2 */
-    const double ds = s->param[KHSPH_P_SHIFTING] * s->kern.h * s->param[KHSPH_P_VELOCITY] * end.dt;
+    const double ds = khsph__shift_diffusivity(s) * end.dt;
     const double us = shift ? -2.0 * ds / end.dt : 0.0;
     double *sx_ = s->shiftbuf, *sy_ = shift ? sx_ + s->n : NULL;
     long flips = 0;
@@ -1021,7 +1021,7 @@ KHSPH__INLINE void xsph_impl(khsph_system *s, khsph__parts *P, khsph__step_end *
             }
             if (shift) {
                 const double a = khsph__pos(1.0 - 0.5 * sqrt(rx * rx + ry * ry) * ihs);
-                const double fsr = fs * a * a * a; /* F_s: 0 beyond 1.95 dx */
+                const double fsr = fs * a * a * a; /* F_s: 0 beyond the support */
                 tsx += fsr * rx;
                 tsy += fsr * ry;
                 if (!self) {
@@ -1063,7 +1063,7 @@ int khsph__shift_reserve(khsph_system *s)
 
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)
 {
-    if (e && e->dt > 0.0 && s->param[KHSPH_P_SHIFTING] > 0.0 && s->shiftbuf)
+    if (e && e->dt > 0.0 && khsph__shift_diffusivity(s) > 0.0 && s->shiftbuf)
         xsph_impl(s, P, e, 1);
     else
         xsph_impl(s, P, e, 0);

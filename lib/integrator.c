@@ -53,11 +53,9 @@ double khsph__compute_dt(const khsph_system *s)
     const double D = s->param[KHSPH_P_DYE] > 0.0 ? s->param[KHSPH_P_DYE_DIFFUSIVITY] : 0.0;
     if (D > 0.0)
         lim = fmin(lim, 0.5 * h * h / D);
-    const double Ds = s->param[KHSPH_P_SHIFTING] * h * s->param[KHSPH_P_VELOCITY];
-    if (Ds > 0.0) { /* the shift's explicit step: dx = h / h_over_dx */
-        const double dxs = h / s->param[KHSPH_P_H_OVER_DX];
-        lim = fmin(lim, 0.8 * dxs * dxs / Ds);
-    }
+    const double Ds = khsph__shift_diffusivity(s);
+    if (Ds > 0.0) /* the shift's explicit step */
+        lim = fmin(lim, 0.8 * s->dx * s->dx / Ds);
     if (s->sigma > 0.0)
         lim = fmin(lim, sqrt(fmin(s->rho1, s->rho2) * h * h * h / (2.0 * KHSPH__PI * s->sigma)));
     return s->param[KHSPH_P_CFL] * lim;

@@ -320,6 +320,14 @@ static inline double khsph__reference_density(const khsph_system *s)
 /* the colour C of a particle of this phase: 0 light (1), 1 heavy (2) */
 static inline double khsph__colour(int32_t phase) { return phase == 2 ? 1.0 : 0.0; }
 
+/* Particle shifting (khsph.h): its kernel's support in dx, and its
+ * diffusivity D_s = shifting h U (0: no shift). */
+#define KHSPH__SHIFT_SUPPORT 1.95
+static inline double khsph__shift_diffusivity(const khsph_system *s)
+{
+    return s->param[KHSPH_P_SHIFTING] * s->kern.h * s->param[KHSPH_P_VELOCITY];
+}
+
 /* the rest density of a particle of this phase */
 static inline double khsph__rest_density(const khsph_system *s, int32_t phase)
 {

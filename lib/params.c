@@ -369,13 +369,14 @@ static int resolve(const double *user, const unsigned char *set, const double *f
         eff[KHSPH_P_DYE_DIFFUSIVITY] = eff[KHSPH_P_VELOCITY] * delta * eff[KHSPH_P_HEIGHT] / pe;
         src[KHSPH_P_DYE_DIFFUSIVITY] = KHSPH_SOURCE_DERIVED;
     }
-    /* the shift's kernel reaches 1.95 dx: the pair list's support must */
+    /* the shift's kernel reaches KHSPH__SHIFT_SUPPORT dx: the pair list's support must */
     const double reach = ((int)eff[KHSPH_P_KERNEL] == KHSPH_KERNEL_QUINTIC ? 3.0 : 2.0) *
                          eff[KHSPH_P_H_OVER_DX];
-    if (eff[KHSPH_P_SHIFTING] > 0.0 && reach < 1.95) {
-        snprintf(why, whylen, "shifting = %g needs the kernel's support to reach 1.95 dx, the "
+    if (eff[KHSPH_P_SHIFTING] > 0.0 && reach < KHSPH__SHIFT_SUPPORT) {
+        snprintf(why, whylen, "shifting = %g needs the kernel's support to reach %g dx, the "
                  "shift's kernel's; with h_over_dx = %g it reaches %g dx (raise h_over_dx or "
-                 "set shifting = 0)", eff[KHSPH_P_SHIFTING], eff[KHSPH_P_H_OVER_DX], reach);
+                 "set shifting = 0)", eff[KHSPH_P_SHIFTING], KHSPH__SHIFT_SUPPORT,
+                 eff[KHSPH_P_H_OVER_DX], reach);
         return KHSPH_ERR_PARAM;
     }
     const int given = (int)eff[KHSPH_P_RI_CARRIER] == KHSPH_RI_GIVEN;
