@@ -193,7 +193,9 @@ typedef enum khsph_param {
     KHSPH_P_DYE_DIFFUSIVITY = 47,    /* the dye's diffusivity D [m^2/s]           */
     KHSPH_P_LAYER_PECLET = 48,       /* the layer's U delta / D (0: D as set)     */
     KHSPH_P_SHIFTING = 49,           /* particle shifting's coefficient (below)   */
-    KHSPH_P_COUNT_ = 50              /* this header's count (not ABI; see above)  */
+    KHSPH_P_BULK_PRESSURE = 50,      /* the bulk's force pressure [Pa] (0: off)   */
+    KHSPH_P_BULK_BAND = 51,          /* its band's half-width about H/2, / H      */
+    KHSPH_P_COUNT_ = 52              /* this header's count (not ABI; see above)  */
 } khsph_param;
 
 /* The dye (dye = 1).  Each particle carries a passive concentration C that
@@ -229,6 +231,26 @@ typedef enum khsph_param {
  * 0.8 dx^2 / D_s.  It lowers the shear layer's rate and roughens its
  * sheared interface sooner, so no preset sets it (docs/validation.md).  0
  * (the default): no shift, and no pass or array is spent on it. */
+
+/* The bulk's force pressure (bulk_pressure = p_b > 0; KHI set-up only).
+ * The pair force's sum form, sum_j (A_i + A_j) grad W_ij with A = p/psi^2
+ * (p - p_ref with a hydrostatic reference), is the difference form
+ * sum_j (A_j - A_i) grad W_ij plus 2 A_i sum_j grad W_ij.  The second term is
+ * 0 on an even lattice and pulls a disordered one even; at h = dx it also
+ * drives the square lattice's transverse zigzag, at a rate growing as the
+ * square root of the pressure it carries (docs/method.md).  With p_b > 0
+ * particle i's second term carries A_i - 2 q(y_i)/psi_i^2 instead, with
+ * d = |y - H/2| and b = bulk_band H: q = 0 for d <= b (the interface's band
+ * keeps the sum form, bit for bit), q = s(d) (P_rest(y) - p_b) beyond, P_rest
+ * the rest state's force pressure and s a smooth step (every derivative 0 at
+ * its ends) from 0 at d = b to 1 at d = 2b.  Beyond 2b the term then carries
+ * p_b plus the flow's departure from rest.  On an even lattice the change is
+ * 0, so the rest state and the continuum equations are the sum form's to the
+ * weak compressibility's order (sum_j grad W_ij is the gradient of the
+ * number density); a pair's two forces then differ by 2 (q_i/psi_i^2 -
+ * q_j/psi_j^2) grad W_ij, so momentum is not conserved pair by pair where q
+ * varies.  khsph_set_particles refuses p_b > 0.  0 (the default): off, and
+ * nothing is computed. */
 
 /* The presets (parameter scheme).  All govern the same parameters:
  * shear_thickness, seed, zeta0, alpha, background_pressure,

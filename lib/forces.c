@@ -839,7 +839,8 @@ static double barrier(double d, double d0, double k)
  * sigma = 0 (its two passes are skipped too) and the ghosts' hydrostatic
  * term when g = 0. */
 KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end *e,
-                               const int visc, const int phys, const int tension, const int grav)
+                               const int visc, const int phys, const int tension, const int grav,
+                               const int bulk)
 {
     const double h = s->kern.h, eps_h2 = 1e-4 * h * h;
     const double ahc = s->param[KHSPH_P_ALPHA] * h * s->c; /* 8 mu / rho */
@@ -847,6 +848,10 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
     const double g = s->g;
     /* the hydrostatic reference: rho_light g, 0 without one (khsph.h) */
     const double rl = khsph__reference_density(s), rs = rl * g;
+    /* the bulk's force pressure (khsph.h): i's own term pt_i - 2 q(y_i)/psi_i^2
+     * (bulk = 1; bt is pt otherwise, and unused) */
+    const double *bt = bulk ? s->bulkterm : s->pterm;
+    double *btw = s->bulkterm;
     const double *psi = P->psi, *rho = P->rho, *vx = P->vx, *vy = P->vy, *pt = s->pterm;
     const double *y = P->y, *m = P->m, *gx = s->gx, *gy = s->gy; /* gx, gy: the surface force */
     double *ax = P->ax, *ay = P->ay; /* the force sums, then the accelerations */
@@ -872,19 +877,29 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
         rhow[i] = rh;
         pw[i] = p;
         ptw[i] = (p - rs * (H - y[i])) / (psi[i] * psi[i]);
+        if (bulk)
+            btw[i] = ptw[i] - 2.0 * khsph__bulk_reference(s, y[i]) / (psi[i] * psi[i]);
         ax[i] = ay[i] = 0.0;
     }) {
         const double pti = pt[i], rhoi = rho[i], psii = psi[i], vxi = vx[i], vyi = vy[i];
+        const double bti = bt[i];
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({
-            double pij = pti + pt[j];
+            /* the pair's scalar: pij for both ends; with the bulk's force
+             * pressure pij for i and pjj for j, each end with its own term bt */
+            double pij = bulk ? bti + pt[j] : pti + pt[j];
+            double pjj = bulk ? pti + bt[j] : 0.0;
             if (visc) {
                 const double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
                 /* 8 mu_ij v.r / (psi_i psi_j (r^2 + eps h^2)), one division */
-                pij -= ahc * 2.0 * rhoi * rho[j] * vdotr /
-                       ((rhoi + rho[j]) * psii * psi[j] * (rx * rx + ry * ry + eps_h2));
+                const double av = ahc * 2.0 * rhoi * rho[j] * vdotr /
+                                  ((rhoi + rho[j]) * psii * psi[j] * (rx * rx + ry * ry + eps_h2));
+                pij -= av;
+                pjj -= av;
             }
-            const double fr = pij * f;
+            if (!bulk)
+                pjj = pij;
+            const double fr = pij * f, frj = pjj * f;
             if (phys) { /* i's term; j's: the opposite in x, in y times -ys */
                 const double cv = nu4 * rhoi * rho[j] / ((rhoi + rho[j]) * psii * psi[j]) * f;
                 const double tx = cv * (vxi - vx[j]), ty = cv * (vyi - ys * vy[j]);
@@ -898,8 +913,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
             if (mir == 0.0) { /* a real pair */
                 sx -= fr * rx;
                 sy -= fr * ry;
-                ax[j] += fr * rx;
-                ay[j] += fr * ry;
+                ax[j] += frj * rx;
+                ay[j] += frj * ry;
             } else {
                 /* each ghost's pressure carries its hydrostatic increment
                  * rho g (y - y'), wall-normal only: y_j' = y_i - ry, y_i' = y_j - ry */
@@ -911,8 +926,8 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
                 sx -= fr * rx;
                 sy -= (pij + pei) * f * ry;
                 if (!self) {
-                    ax[j] += fr * rx;
-                    ay[j] -= (pij + pej) * f * ry;
+                    ax[j] += frj * rx;
+                    ay[j] -= (pjj + pej) * f * ry;
                 }
             }
         });
@@ -948,13 +963,22 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
 }
 
 /* One instance per combination of terms switched on, chosen once per pass. */
+KHSPH__INLINE void forces_bulk(khsph_system *s, khsph__parts *P, khsph__step_end *e,
+                               const int visc, const int phys, const int tension, const int grav)
+{
+    if (s->bulk_on && s->bulkterm)
+        forces_impl(s, P, e, visc, phys, tension, grav, 1);
+    else
+        forces_impl(s, P, e, visc, phys, tension, grav, 0);
+}
+
 KHSPH__INLINE void forces_grav(khsph_system *s, khsph__parts *P, khsph__step_end *e,
                                const int visc, const int phys, const int tension)
 {
     if (s->g > 0.0)
-        forces_impl(s, P, e, visc, phys, tension, 1);
+        forces_bulk(s, P, e, visc, phys, tension, 1);
     else
-        forces_impl(s, P, e, visc, phys, tension, 0);
+        forces_bulk(s, P, e, visc, phys, tension, 0);
 }
 
 KHSPH__INLINE void forces_phys(khsph_system *s, khsph__parts *P, khsph__step_end *e,
@@ -1058,6 +1082,16 @@ int khsph__shift_reserve(khsph_system *s)
     if (!(s->shiftbuf = malloc(2 * (s->n + 1) * sizeof *s->shiftbuf)))
         return khsph__fail(s, KHSPH_ERR_NOMEM,
                            "out of memory for particle shifting's sums (%zu particles)", s->n);
+    return KHSPH_OK;
+}
+
+int khsph__bulk_reserve(khsph_system *s)
+{
+    if (s->bulkterm)
+        return KHSPH_OK;
+    if (!(s->bulkterm = malloc((s->n + 1) * sizeof *s->bulkterm)))
+        return khsph__fail(s, KHSPH_ERR_NOMEM,
+                           "out of memory for the bulk's pair terms (%zu particles)", s->n);
     return KHSPH_OK;
 }
 

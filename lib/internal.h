@@ -156,6 +156,8 @@ struct khsph_system {
     double *dyedot;       /* the dye's dC/dt (khsph__pass_dye) */
     double *shiftbuf;     /* particle shifting's sums, 2 arrays of n (forces.c; allocated
                              at the first step that shifts, khsph__shift_reserve) */
+    double *bulkterm;     /* the bulk's force pressure: each particle's own pair term
+                             (forces.c; allocated at the first step, khsph__bulk_reserve) */
     uint8_t *nrel;        /* 1 where the normal is reliable, else 0 */
     uint8_t *mixed;       /* 1 where the 3 x 3 cell block holds two phases, else 0 */
     khsph__cells cells;
@@ -167,6 +169,11 @@ struct khsph_system {
     double c2_phase[2];   /* c_k^2 of the light (phase 1) and heavy (phase 2) fluid in the
                            * equation of state (sound_speed_rule) */
     double p0_lift;       /* p0's part set by background_pressure_rule [Pa] */
+    /* the bulk's force pressure (khsph.h; khsph__set_p0 sets it): on, the band's
+     * ends b and 2b from H/2, the rest state's force pressure at H/2 and its
+     * slopes above and below, and the target p_b */
+    int bulk_on;
+    double bulk_b, bulk_2b, bulk_pi, bulk_above, bulk_below, bulk_p;
     double dt_first;      /* first time step (for collapse detection) */
     double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
     long flips;           /* reflections of the step being taken (counted once it succeeds) */
@@ -263,6 +270,8 @@ void khsph__pass_forces(khsph_system *s, khsph__parts *P, khsph__step_end *e);
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e);
 /* room for the shift's sums (shiftbuf): KHSPH_ERR_NOMEM with a message */
 int khsph__shift_reserve(khsph_system *s);
+/* room for the bulk's own pair terms (bulkterm): KHSPH_ERR_NOMEM with a message */
+int khsph__bulk_reserve(khsph_system *s);
 /* the dye's diffusion (dye_diffusivity > 0): C += dt dC/dt from the half
  * list's pairs and psi, so after any of the step's passes (khsph.h, the dye) */
 void khsph__pass_dye(khsph_system *s, khsph__parts *P, double dt);
@@ -317,6 +326,24 @@ static inline double khsph__reference_density(const khsph_system *s)
         return 0.0;
     return s->rho1 < s->rho2 ? s->rho1 : s->rho2;
 }
+/* The bulk's q(y) (khsph.h, the bulk's force pressure): 0 within bulk_b of
+ * H/2, s(d) (P_rest(y) - p_b) beyond, with s rising from 0 at b to 1 at 2b as
+ * the smooth step e(t) / (e(t) + e(1 - t)), e(t) = exp(-1/t),
+ * t = (d - b) / b: every derivative of s vanishes at both ends. */
+static inline double khsph__bulk_reference(const khsph_system *s, double y)
+{
+    const double yc = y - 0.5 * s->H, d = fabs(yc);
+    if (d <= s->bulk_b)
+        return 0.0;
+    const double slope = yc > 0.0 ? s->bulk_above : s->bulk_below;
+    const double excess = s->bulk_pi + slope * yc - s->bulk_p; /* P_rest(y) - p_b */
+    if (d >= s->bulk_2b)
+        return excess;
+    const double t = (d - s->bulk_b) / (s->bulk_2b - s->bulk_b);
+    const double et = exp(-1.0 / t), eu = exp(-1.0 / (1.0 - t));
+    return et / (et + eu) * excess;
+}
+
 /* the colour C of a particle of this phase: 0 light (1), 1 heavy (2) */
 static inline double khsph__colour(int32_t phase) { return phase == 2 ? 1.0 : 0.0; }
 

@@ -219,6 +219,17 @@ static const param_def defs[KHSPH_P_COUNT_] = {
                           "1.95 dx, which damps the lattice's zigzag under pressure (khsph.h, "
                           "particle shifting; 0: off)",
                           0, 0, 100, 0, NULL},
+    [KHSPH_P_BULK_PRESSURE] = {"bulk_pressure", "Pa",
+                               "the pressure that each particle's own term of the pair force "
+                               "carries at rest beyond 2 bulk_band H from H/2, in place of the "
+                               "rest state's (KHI set-up only; khsph.h, the bulk's force "
+                               "pressure; 0: off)",
+                               0, 0, 1e9, S, NULL},
+    [KHSPH_P_BULK_BAND] = {"bulk_band", "1",
+                           "half-width / H of the band about H/2 where the pair force keeps "
+                           "its sum form when bulk_pressure > 0 (the change is complete at "
+                           "twice this)",
+                           0.15, 0.01, 0.25, S, NULL},
 };
 
 #undef S

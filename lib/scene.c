@@ -86,6 +86,16 @@ void khsph__set_p0(khsph_system *s)
 {
     s->p0 = s->param[KHSPH_P_BACKGROUND_PRESSURE] * fmax(s->rho1, s->rho2) * s->c * s->c +
             s->p0_lift;
+    /* the bulk's force pressure (khsph.h) from the KHI rest state: p0 at H/2, the
+     * light fluid (rho1) above and the heavy (rho2) below, less the reference */
+    const double rl = khsph__reference_density(s), rs = rl * s->g;
+    s->bulk_on = s->param[KHSPH_P_BULK_PRESSURE] > 0.0;
+    s->bulk_b = s->param[KHSPH_P_BULK_BAND] * s->H;
+    s->bulk_2b = 2.0 * s->bulk_b;
+    s->bulk_pi = s->p0 - 0.5 * rs * s->H;
+    s->bulk_above = rs - s->rho1 * s->g;
+    s->bulk_below = rs - s->rho2 * s->g;
+    s->bulk_p = s->param[KHSPH_P_BULK_PRESSURE];
 }
 
 /* The linear perturbation's velocity and pressure, added to the KHI lattice.
@@ -351,6 +361,11 @@ KHSPH_API int khsph_set_particles(khsph_system *s, size_t n, const double *x, co
                            "dye_thickness = %g needs the KHI set-up's interface; with "
                            "khsph_set_particles the dye starts as the heavy indicator "
                            "(dye_thickness 0)", s->param[KHSPH_P_DYE_THICKNESS]);
+    if (s->param[KHSPH_P_BULK_PRESSURE] > 0.0)
+        return khsph__fail(s, KHSPH_ERR_PARAM,
+                           "bulk_pressure = %g needs the KHI set-up's rest state (the heavy "
+                           "fluid below H/2); with khsph_set_particles set it to 0",
+                           s->param[KHSPH_P_BULK_PRESSURE]);
     const double L = s->param[KHSPH_P_LENGTH], H = s->param[KHSPH_P_HEIGHT];
     double vmax = 0.0;
     for (size_t i = 0; i < n; i++) {

@@ -144,6 +144,8 @@ void khsph__free_state(khsph_system *s)
     s->vxs = s->vys = NULL;
     free(s->shiftbuf);
     s->shiftbuf = NULL;
+    free(s->bulkterm);
+    s->bulkterm = NULL;
     free(s->arena);
     s->arena = NULL;
     free(s->nboff);

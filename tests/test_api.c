@@ -741,6 +741,30 @@ static void test_shifting_params(void **state)
     khsph_destroy(s);
 }
 
+static void test_bulk_pressure_params(void **state)
+{
+    (void)state;
+    khsph_system *s = new_sys();
+    assert_true(get(s, KHSPH_P_BULK_PRESSURE) == 0.0 && get(s, KHSPH_P_BULK_BAND) == 0.15);
+    assert_int_equal(khsph_set(s, KHSPH_P_BULK_PRESSURE, -1.0), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_BULK_BAND, 0.3), KHSPH_ERR_RANGE);
+    assert_int_equal(khsph_set(s, KHSPH_P_NX, 24), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_BULK_PRESSURE, 30.0), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_BULK_BAND, 0.25), KHSPH_OK); /* the ramp to the walls */
+    assert_int_equal(khsph_setup_khi(s), KHSPH_OK);
+    assert_int_equal(khsph_step(s, 5), KHSPH_OK);
+    assert_int_equal(khsph_set(s, KHSPH_P_BULK_PRESSURE, 10.0), KHSPH_ERR_STAGE); /* structural */
+    khsph_destroy(s);
+    /* caller particles have no KHI rest state to take it from */
+    s = new_sys();
+    assert_int_equal(khsph_set(s, KHSPH_P_BULK_PRESSURE, 30.0), KHSPH_OK);
+    const double x[2] = {0.2, 0.6}, y[2] = {0.3, 0.7}, v[2] = {0.0, 0.0};
+    const int32_t ph[2] = {2, 1};
+    assert_int_equal(khsph_set_particles(s, 2, x, y, v, v, ph, NULL), KHSPH_ERR_PARAM);
+    assert_msg_has(s, "bulk_pressure = 30 needs the KHI set-up");
+    khsph_destroy(s);
+}
+
 static void test_dye_params(void **state)
 {
     (void)state;
@@ -1433,6 +1457,7 @@ int main(void)
         cmocka_unit_test(test_layer_reynolds),
         cmocka_unit_test(test_dye_params),
         cmocka_unit_test(test_shifting_params),
+        cmocka_unit_test(test_bulk_pressure_params),
         cmocka_unit_test(test_mixing_thickness),
         cmocka_unit_test(test_history_and_stops),
         cmocka_unit_test(test_history_is_diagnostics),

@@ -114,10 +114,11 @@ static khsph_system *still_layers(int nx, double zeta0)
  * faster than 1e-3 sqrt(g H) (measured 2.8e-4 m/s = 2e-4 sqrt(g H)), and the
  * pressure at mid-depth of each layer is within 3% of the layer's hydrostatic
  * increment rho g H/4 (measured 1.1%, the acoustic ringing). */
-static void rest_with(int reference)
+static void rest_with(int reference, double bulk_pressure)
 {
     khsph_system *s = still_layers(32, 0.0);
     OK(khsph_set(s, KHSPH_P_HYDROSTATIC_REFERENCE, reference));
+    OK(khsph_set(s, KHSPH_P_BULK_PRESSURE, bulk_pressure));
     OK(khsph_setup_khi(s));
     OK(khsph_advance_to(s, 1.0));
     size_t n;
@@ -130,8 +131,8 @@ static void rest_with(int reference)
     double vmax = 0.0, c, p0f;
     for (size_t i = 0; i < n; i++)
         vmax = fmax(vmax, hypot(vx[i], vy[i]));
-    printf("# rest, hydrostatic_reference %d: max |v| = %.3e m/s (bound %.3e)\n", reference,
-           vmax, 1e-3 * sqrt(2.0));
+    printf("# rest, hydrostatic_reference %d, bulk_pressure %g: max |v| = %.3e m/s (bound "
+           "%.3e)\n", reference, bulk_pressure, vmax, 1e-3 * sqrt(2.0));
     assert_true(vmax < 1e-3 * sqrt(2.0));
     OK(khsph_get(s, KHSPH_P_BACKGROUND_PRESSURE, &p0f));
     c = 20.0 * sqrt(2.0);
@@ -148,12 +149,18 @@ static void rest_with(int reference)
 /* ... with either hydrostatic reference (khsph.h): with the light one the
  * pair force sees p - rho1 g (H - y), uniform in the upper layer, and gravity
  * acts as g (1 - rho1/rho_i); the same bounds hold (measured 2.8e-4 and
- * 3.6e-4 m/s). */
+ * 3.6e-4 m/s).  The bulk's force pressure (bulk_pressure 30 Pa, khsph.h) is a
+ * further reference q(y) with -q'(y)/rho_i in gravity's place: the same
+ * continuum equations, so the same rest state within the same bounds, its
+ * ramp (0.15-0.3 H from H/2) holding the rows at y = 0.25 and 0.75 whose
+ * pressure is checked. */
 static void test_rest(void **state)
 {
     (void)state;
-    rest_with(KHSPH_REFERENCE_NONE);
-    rest_with(KHSPH_REFERENCE_LIGHT);
+    rest_with(KHSPH_REFERENCE_NONE, 0.0);
+    rest_with(KHSPH_REFERENCE_LIGHT, 0.0);
+    rest_with(KHSPH_REFERENCE_NONE, 30.0);
+    rest_with(KHSPH_REFERENCE_LIGHT, 30.0);
 }
 
 /* The sound speed in use, from the set-up's state: p = p0 + c^2 (rho - rho0)
@@ -495,9 +502,9 @@ static void test_flow_seed(void **state)
 }
 
 /* Every pass on (gravity, surface tension, artificial viscosity, XSPH, the
- * dye, and with nu > 0 the physical viscosity, the dye's diffusion and
- * particle shifting): 1 and 2 threads must give bitwise identical particle
- * data. */
+ * dye, and with nu > 0 the physical viscosity, the dye's diffusion, particle
+ * shifting and the bulk's force pressure): 1 and 2 threads must give bitwise
+ * identical particle data. */
 static void threads_with(double nu)
 {
     khsph_system *s[2];
@@ -509,6 +516,7 @@ static void threads_with(double nu)
         OK(khsph_set(s[k], KHSPH_P_DYE_THICKNESS, 0.02));
         OK(khsph_set(s[k], KHSPH_P_DYE_DIFFUSIVITY, nu));
         OK(khsph_set(s[k], KHSPH_P_SHIFTING, nu > 0.0 ? 2.0 : 0.0));
+        OK(khsph_set(s[k], KHSPH_P_BULK_PRESSURE, nu > 0.0 ? 30.0 : 0.0));
         OK(khsph_setup_khi(s[k]));
         OK(khsph_step(s[k], 60));
     }
@@ -987,6 +995,7 @@ static void test_restart_bitwise(void **state)
     OK(khsph_set(a, KHSPH_P_DYE_THICKNESS, 0.02));
     OK(khsph_set(a, KHSPH_P_DYE_DIFFUSIVITY, 1e-4));
     OK(khsph_set(a, KHSPH_P_SHIFTING, 2.0));
+    OK(khsph_set(a, KHSPH_P_BULK_PRESSURE, 30.0));
     OK(khsph_setup_khi(a));
     OK(khsph_step(a, 40));
     assert_int_equal(khsph_checkpoint_write(a, path), KHSPH_OK);
