@@ -837,7 +837,10 @@ static double barrier(double d, double d0, double k)
  * the other particle's hydrostatic increment.  The viscous term is compiled
  * out when alpha = 0, the physical one when nu = 0, the surface force when
  * sigma = 0 (its two passes are skipped too) and the ghosts' hydrostatic
- * term when g = 0. */
+ * term when g = 0.  With the bulk's force pressure (bulk = 1; khsph.h) each
+ * end of a pair takes its own term from bulkterm, p_i/psi_i^2 less
+ * 2 q(y_i)/psi_i^2, and its neighbour's from pterm, so the pair's scalar
+ * differs between its two ends. */
 KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end *e,
                                const int visc, const int phys, const int tension, const int grav,
                                const int bulk)
