@@ -239,7 +239,7 @@ typedef enum khsph_param {
  * 0 on an even lattice and pulls a disordered one even; at h = dx it also
  * drives the square lattice's transverse zigzag, at a rate growing as the
  * square root of the pressure it carries (docs/method.md).  With p_b > 0
- * particle i's second term carries A_i - 2 q(y_i)/psi_i^2 instead, with
+ * particle i's second term is 2 (A_i - q(y_i)/psi_i^2) instead, with
  * d = |y - H/2| and b = bulk_band H: q = 0 for d <= b (the interface's band
  * keeps the sum form, bit for bit), q = s(d) (P_rest(y) - p_b) beyond, P_rest
  * the rest state's force pressure and s a smooth step (every derivative 0 at
