@@ -888,20 +888,17 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
         const double bti = bt[i];
         double sx = 0.0, sy = 0.0;
         KHSPH__OWNED_PAIRS({
-            /* the pair's scalar: pij for both ends; with the bulk's force
-             * pressure pij for i and pjj for j, each end with its own term bt */
-            double pij = bulk ? bti + pt[j] : pti + pt[j];
-            double pjj = bulk ? pti + bt[j] : 0.0;
+            double av = 0.0;
             if (visc) {
                 const double vdotr = (vxi - vx[j]) * rx + (vyi - ys * vy[j]) * ry;
                 /* 8 mu_ij v.r / (psi_i psi_j (r^2 + eps h^2)), one division */
-                const double av = ahc * 2.0 * rhoi * rho[j] * vdotr /
-                                  ((rhoi + rho[j]) * psii * psi[j] * (rx * rx + ry * ry + eps_h2));
-                pij -= av;
-                pjj -= av;
+                av = ahc * 2.0 * rhoi * rho[j] * vdotr /
+                     ((rhoi + rho[j]) * psii * psi[j] * (rx * rx + ry * ry + eps_h2));
             }
-            if (!bulk)
-                pjj = pij;
+            /* the pair's scalar: pij for both ends; with the bulk's force
+             * pressure pij for i and pjj for j, each end with its own term bt */
+            const double pij = (bulk ? bti : pti) + pt[j] - av;
+            const double pjj = bulk ? pti + bt[j] - av : pij;
             const double fr = pij * f, frj = pjj * f;
             if (phys) { /* i's term; j's: the opposite in x, in y times -ys */
                 const double cv = nu4 * rhoi * rho[j] / ((rhoi + rho[j]) * psii * psi[j]) * f;
@@ -969,7 +966,7 @@ KHSPH__INLINE void forces_impl(khsph_system *s, khsph__parts *P, khsph__step_end
 KHSPH__INLINE void forces_bulk(khsph_system *s, khsph__parts *P, khsph__step_end *e,
                                const int visc, const int phys, const int tension, const int grav)
 {
-    if (s->bulk_on && s->bulkterm)
+    if (s->param[KHSPH_P_BULK_PRESSURE] > 0.0 && s->bulkterm)
         forces_impl(s, P, e, visc, phys, tension, grav, 1);
     else
         forces_impl(s, P, e, visc, phys, tension, grav, 0);
@@ -1078,24 +1075,25 @@ KHSPH__INLINE void xsph_impl(khsph_system *s, khsph__parts *P, khsph__step_end *
         e->flips = flips, e->first = first, e->v2 = v2, e->a2 = a2;
 }
 
+/* a lazily allocated scratch buffer of `arrays` arrays of n + 1 doubles */
+static int reserve(khsph_system *s, double **buf, size_t arrays, const char *what)
+{
+    if (*buf)
+        return KHSPH_OK;
+    if (!(*buf = malloc(arrays * (s->n + 1) * sizeof **buf)))
+        return khsph__fail(s, KHSPH_ERR_NOMEM, "out of memory for %s (%zu particles)", what,
+                           s->n);
+    return KHSPH_OK;
+}
+
 int khsph__shift_reserve(khsph_system *s)
 {
-    if (s->shiftbuf)
-        return KHSPH_OK;
-    if (!(s->shiftbuf = malloc(2 * (s->n + 1) * sizeof *s->shiftbuf)))
-        return khsph__fail(s, KHSPH_ERR_NOMEM,
-                           "out of memory for particle shifting's sums (%zu particles)", s->n);
-    return KHSPH_OK;
+    return reserve(s, &s->shiftbuf, 2, "particle shifting's sums");
 }
 
 int khsph__bulk_reserve(khsph_system *s)
 {
-    if (s->bulkterm)
-        return KHSPH_OK;
-    if (!(s->bulkterm = malloc((s->n + 1) * sizeof *s->bulkterm)))
-        return khsph__fail(s, KHSPH_ERR_NOMEM,
-                           "out of memory for the bulk's pair terms (%zu particles)", s->n);
-    return KHSPH_OK;
+    return reserve(s, &s->bulkterm, 1, "the bulk's pair terms");
 }
 
 void khsph__pass_xsph(khsph_system *s, khsph__parts *P, khsph__step_end *e)

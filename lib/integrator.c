@@ -197,7 +197,7 @@ static int one_step(khsph_system *s, double dt)
     const int shifting = s->param[KHSPH_P_SHIFTING] > 0.0;
     if (shifting && (rc = khsph__shift_reserve(s)) != KHSPH_OK)
         return rc;
-    if (s->bulk_on && (rc = khsph__bulk_reserve(s)) != KHSPH_OK)
+    if (s->param[KHSPH_P_BULK_PRESSURE] > 0.0 && (rc = khsph__bulk_reserve(s)) != KHSPH_OK)
         return rc;
     KHSPH__TIMED(s, KHSPH_TIMER_CELLS, rc = predict_and_sort(s, 0.5 * dt));
     if (rc != KHSPH_OK)

@@ -169,11 +169,10 @@ struct khsph_system {
     double c2_phase[2];   /* c_k^2 of the light (phase 1) and heavy (phase 2) fluid in the
                            * equation of state (sound_speed_rule) */
     double p0_lift;       /* p0's part set by background_pressure_rule [Pa] */
-    /* the bulk's force pressure (khsph.h; khsph__set_p0 sets it): on, the band's
-     * ends b and 2b from H/2, the rest state's force pressure at H/2 and its
-     * slopes above and below, and the target p_b */
-    int bulk_on;
-    double bulk_b, bulk_2b, bulk_pi, bulk_above, bulk_below, bulk_p;
+    /* the bulk's force pressure (khsph.h; khsph__set_p0 sets it): the band's
+     * half-width b, the rest state's force pressure at H/2 and its slopes
+     * above and below */
+    double bulk_b, bulk_pi, bulk_above, bulk_below;
     double dt_first;      /* first time step (for collapse detection) */
     double reflections;   /* particles reflected at a wall since t = 0 (walls = reflect) */
     long flips;           /* reflections of the step being taken (counted once it succeeds) */
@@ -309,7 +308,8 @@ void khsph__heavy_mode(size_t n, const double *x, const int32_t *phase, const do
 
 /* scene (scene.c): constants, cell grid and arrays for n particles */
 int khsph__prepare(khsph_system *s, size_t n, double vref);
-/* p0 = background_pressure rho_heavy c^2 + p0_lift: the one place p0 is set */
+/* p0 = background_pressure rho_heavy c^2 + p0_lift: the one place p0 is set,
+ * and with it the bulk's force pressure's constants, which follow from p0 */
 void khsph__set_p0(khsph_system *s);
 /* c2_phase from c and sound_speed_rule (set-up and restart) */
 void khsph__set_phase_sound(khsph_system *s);
@@ -336,10 +336,10 @@ static inline double khsph__bulk_reference(const khsph_system *s, double y)
     if (d <= s->bulk_b)
         return 0.0;
     const double slope = yc > 0.0 ? s->bulk_above : s->bulk_below;
-    const double excess = s->bulk_pi + slope * yc - s->bulk_p; /* P_rest(y) - p_b */
-    if (d >= s->bulk_2b)
+    const double excess = s->bulk_pi + slope * yc - s->param[KHSPH_P_BULK_PRESSURE];
+    if (d >= 2.0 * s->bulk_b) /* excess: P_rest(y) - p_b */
         return excess;
-    const double t = (d - s->bulk_b) / (s->bulk_2b - s->bulk_b);
+    const double t = (d - s->bulk_b) / s->bulk_b;
     const double et = exp(-1.0 / t), eu = exp(-1.0 / (1.0 - t));
     return et / (et + eu) * excess;
 }

@@ -89,13 +89,10 @@ void khsph__set_p0(khsph_system *s)
     /* the bulk's force pressure (khsph.h) from the KHI rest state: p0 at H/2, the
      * light fluid (rho1) above and the heavy (rho2) below, less the reference */
     const double rl = khsph__reference_density(s), rs = rl * s->g;
-    s->bulk_on = s->param[KHSPH_P_BULK_PRESSURE] > 0.0;
     s->bulk_b = s->param[KHSPH_P_BULK_BAND] * s->H;
-    s->bulk_2b = 2.0 * s->bulk_b;
     s->bulk_pi = s->p0 - 0.5 * rs * s->H;
     s->bulk_above = rs - s->rho1 * s->g;
     s->bulk_below = rs - s->rho2 * s->g;
-    s->bulk_p = s->param[KHSPH_P_BULK_PRESSURE];
 }
 
 /* The linear perturbation's velocity and pressure, added to the KHI lattice.
